@@ -88,6 +88,9 @@ def test_simulate_3d_json_and_files(tmp_path):
                 "servo_torque_max_Nm", "slip", "feasible", "causes"):
         assert key in doc
     assert (out / "scenario3d.csv").is_file() and (out / "scenario3d.png").is_file()
+    from amdesign.fullsystem.scenario import Scenario
+
+    assert doc["scenario"]["controller"] == doc["controller"] == Scenario().controller
 
 
 def test_simulate_human_and_force_controller(soft_design):

@@ -93,8 +93,9 @@ def simulate_command(
         float | None, typer.Option("--duration", help="Simulated time [s] (3; 6 from free flight).")
     ] = None,
     controller: Annotated[
-        str, typer.Option("--controller", help="paper (IO-linearisation) or force.")
-    ] = "paper",
+        str | None, typer.Option("--controller", help="paper (IO-linearisation) or force "
+                                 "(default: paper for the planar models, force for 3d).")
+    ] = None,
     from_free_flight: Annotated[
         bool, typer.Option("--from-free-flight", help="Approach, detect contact, switch.")
     ] = False,
@@ -129,10 +130,14 @@ def simulate_command(
     if model == "3d":
         robot = build_robot(design, lengths, urdf, ee_frame, task)
         q = parse_config(config, robot, degrees) if config is not None else None
+        # the 3-D default is the library's (Scenario.controller): the force loop, since
+        # the paper's law settles too slowly in 3-D to reach the force in the hold
+        law = Scenario.controller if controller is None else controller
         _run_3d(robot, q, Scenario(hover_s=hover, press_s=press, hold_s=hold, retract_s=retract,
-                                   controller="paper" if controller == "paper" else "force",
-                                   desired_force_N=force), json_output, out)
+                                   controller=law, desired_force_N=force).check(),
+                json_output, out)
         return
+    controller = "paper" if controller is None else controller
     check_controller(controller)
     if from_free_flight and sweep is not None:
         raise AmdesignError("--from-free-flight and --sweep cannot be combined; choose one")

@@ -32,6 +32,9 @@ class Cause(StrEnum):
     """The tool slid along the wall (friction demand above μ · normal force)."""
     NO_TOUCH = "no_touch"
     """The tool never reached the trigger force during the approach."""
+    FORCE_NOT_REACHED = "force_not_reached"
+    """The normal force at the end of the hold is off the desired force by more than the
+    tolerance (3-D scenario: :data:`amdesign.fullsystem.scenario.FORCE_TOLERANCE`)."""
     DIVERGED = "diverged"
     """The state left any physical range (non-finite or the vehicle tumbled)."""
 
@@ -46,6 +49,7 @@ DESCRIPTIONS: dict[Cause, str] = {
     Cause.ALTITUDE_LOSS: "altitude error above its tolerance",
     Cause.SLIP: "tool slips on the wall",
     Cause.NO_TOUCH: "no touch during the approach",
+    Cause.FORCE_NOT_REACHED: "desired force not reached in the hold",
     Cause.DIVERGED: "simulation diverged",
 }
 """One-line text for each cause (for tables and figure legends)."""

@@ -18,6 +18,19 @@
   its CoM at the arm's reference pose, ω_a = 14 rad/s for roll and pitch — the planar
   pitch loop — and 4 rad/s for yaw, ζ = 1): the gains follow the vehicle's inertia, so
   every axis has the same closed-loop poles.
+- **Attitude in contact** (:meth:`Controller3D.contact_gains`): while the tool sticks, the
+  vehicle turns about the tool tip, not its CoM: the inertia about the tip, J_c = J +
+  M [r]ₓᵀ[r]ₓ (r the tip from the CoM), is 13× J in pitch for the default design, so the
+  free-flight gains leave the pitch loop at ω_a (J/J_c)^½ = 3.9 rad/s with ζ = 0.28 — at
+  the frequency of the vehicle on the tool spring (sqrt(k/M) = 4.1 rad/s): that mode,
+  which the force must be pushed through (force through pitch), is then undamped under
+  the paper's law (ζ = 0.002 at 4.9 rad/s, linearised about the hold) and unstable under
+  the force loop (ζ = −0.05). In contact the gains are per axis K_R = J ω_a² s_i,
+  K_ω = 2 ζ ω_a J s_i^{3/2}, s_i = (J_c,ii / J_ii)^½: critically damped about the tip at
+  ω_a (J_ii/J_c,ii)^¼ (7.4 rad/s in pitch) while the tool sticks, and still stable
+  (overdamped, ζ (J_c/J)^¼) about the CoM when it slides — one set of gains for both,
+  since the controller cannot know which holds. Linearised about the hold at 8.5 N, the
+  slowest contact mode becomes ζ = 0.15 (paper's law) and 0.08 (force loop).
 - **Allocation**: T = A_r⁺ [F_z, τ] about the CoM (:class:`.rotors.Allocator`); the
   demand before saturation is what decides feasibility, the plant gets it clipped to
   [0, T_max] through the motor lag.
@@ -36,14 +49,16 @@ from amdesign.results import dataclass_dict
 
 @dataclass(frozen=True)
 class Gains3D:
-    """Bandwidths (rad/s) of the cascade and the contact-law gains (as the planar ones)."""
+    """Bandwidths (rad/s) of the cascade and the contact-law gains: ``kp_x``, ``kd_x`` the
+    planar paper law's (s⁻², s⁻¹); ``kp_f``, ``kd_f`` the force loop's, critically damped at
+    3 rad/s (s⁻², s⁻¹; the planar 4, 4 leave the 3-D force 6 % short after a 4 s hold)."""
 
     position_rad_s: float = 2.0
     attitude_rad_s: float = 14.0
     yaw_rad_s: float = 4.0
     damping_ratio: float = 1.0
-    kp_f: float = 4.0
-    kd_f: float = 4.0
+    kp_f: float = 9.0
+    kd_f: float = 6.0
     kp_x: float = 1.0
     kd_x: float = 2.0
     control_rate_hz: float = 250.0
@@ -69,6 +84,21 @@ class Controller3D:
         wa = np.array([self.g.attitude_rad_s, self.g.attitude_rad_s, self.g.yaw_rad_s])
         self.KR = self.J * (wa ** 2)[None, :]
         self.Kw = self.J * (2.0 * self.g.damping_ratio * wa)[None, :]
+        self.free_gains = (self.KR, self.Kw)
+
+    def contact_gains(self, r_tip_body, blend: float = 1.0) -> None:
+        """Switch to the contact attitude gains (module docstring) for the tool tip at
+        ``r_tip_body`` (m, body axes, from the CoM); ``blend`` in [0, 1] moves from the
+        free-flight gains (0) to them (1)."""
+        r = np.asarray(r_tip_body, dtype=float)
+        Jc_diag = np.diag(self.J) + self.M * (float(r @ r) - r * r)
+        s = 1.0 + blend * (np.sqrt(Jc_diag / np.diag(self.J)) - 1.0)
+        KR0, Kw0 = self.free_gains
+        self.KR, self.Kw = KR0 * s[None, :], Kw0 * (s ** 1.5)[None, :]
+
+    def free_flight_gains(self) -> None:
+        """Switch back to the free-flight attitude gains."""
+        self.KR, self.Kw = self.free_gains
 
     def thrust_vector(self, p, v_world, p_ref, v_ref, f_wall, contact=None) -> np.ndarray:
         """f_d, N (world). ``contact`` = (mode, n, F_ref, F_meas, stiffness, x_ref, v_body)

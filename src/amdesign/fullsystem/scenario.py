@@ -39,6 +39,11 @@ from amdesign.robot import Robot
 from amdesign.sizing.rating import rated_torques
 
 PHASES = ("hover", "approach", "press", "hold", "retract")
+FORCE_TOLERANCE = 0.02
+"""Largest relative error of the normal force at the end of the hold (2 %)."""
+STEADY_WINDOW_S = 1.0
+"""The steady values (pitch, thrusts, servo torques) average the last second of the hold:
+about one period of the slowest contact mode (5.5 rad/s, lightly damped)."""
 STEP_S = 0.002
 """Integration step, s (the controller runs every ``round(1 / (rate · STEP_S))`` steps)."""
 
@@ -206,10 +211,14 @@ class _Run:
 
     def force_reference(self, t: float) -> float:
         """Smoothstep from the touch force to the desired force over the press, N."""
+        return self.F_touch + (self.F_d - self.F_touch) * self.press_progress(t)
+
+    def press_progress(self, t: float) -> float:
+        """Smoothstep of the press, 0 at the touch to 1 at its end (and in the hold)."""
         if self.phase == 3 or self.sc.press_s <= 0.0:
-            return self.F_d
+            return 1.0
         s = min(1.0, (t - self.t_phase) / self.sc.press_s)
-        return self.F_touch + (self.F_d - self.F_touch) * (s * s * (3.0 - 2.0 * s))
+        return s * s * (3.0 - 2.0 * s)
 
     def control(self, t: float, Tc: float, q, v, last) -> tuple[np.ndarray, float]:
         """Rotor thrust demand (N) and the attitude error (rad) at a control instant."""
@@ -228,7 +237,9 @@ class _Run:
             contact = (self.sc.controller, wall.normal, self.force_reference(t),
                        last["normal_force"], wall.stiffness_N_per_m, x_tip, v_world)
             f_d = ctrl.thrust_vector(p_tip, v_tip, self.tip_touch, v_ref, f_wall, contact)
+            ctrl.contact_gains(R.T @ (p_tip - p) - ctrl.c, self.press_progress(t))
         else:
+            ctrl.free_flight_gains()
             if self.phase in (1, 4):
                 sign = 1.0 if self.phase == 1 else -1.0
                 v_ref = sign * self.sc.approach_speed_m_s * wall.normal
@@ -334,14 +345,17 @@ def _summary(robot, sc, run: _Run, diverged, F_d, q_c, rotors, plant, wall, plat
     flags[Cause.RATE_LIMIT] = pitch_rate_max > plat.pitch_rate_limit_rad_per_s
     flags[Cause.DIVERGED] = diverged
     hold = s["phase"] == 3
-    steady = hold & (s["t"] >= (s["t"][hold][-1] - 0.2)) if hold.any() else hold
+    final_force = float(s["normal_force"][hold][-1]) if hold.any() else 0.0
+    flags[Cause.FORCE_NOT_REACHED] = (sc.hold_s > 0.0
+                                      and abs(final_force - F_d) > FORCE_TOLERANCE * F_d)
+    steady = hold & (s["t"] >= (s["t"][hold][-1] - STEADY_WINDOW_S)) if hold.any() else hold
     causes = cause_list(flags)
     dt = np.diff(s["t"], prepend=s["t"][0])
     return Scenario3DResult(
         robot=robot.name, rotor_source=rotors.source, rotor_count=rotors.count,
         rotor_thrust_max_N=float(Td.max()), rotor_thrust_min_N=float(Td.min()),
         rotor_thrust_limit_N=rotors.thrust_limit_N,
-        final_normal_force_N=float(s["normal_force"][hold][-1]) if hold.any() else 0.0,
+        final_normal_force_N=final_force,
         desired_force_N=F_d,
         max_tangential_force_N=float(s["tangential_force"].max()),
         servo_torque_max_Nm=[float(v) for v in np.abs(tau_d).max(axis=0)] if plant.na else [],
