@@ -311,7 +311,7 @@ def _run_3d(robot, q, scenario: Scenario, json_output: bool, out) -> None:
             f"{res.final_normal_force_N:.3f} / {res.desired_force_N:.3f}",
         "servo torque max [N·m]": ", ".join(f"{v:.3f}" for v in res.servo_torque_max_Nm),
         "servo rating [N·m]": ", ".join(f"{v:.3f}" for v in res.servo_torque_limit_Nm),
-        "slip": res.slip,
+        "slip / distance [m]": f"{res.slip} / {res.slip_distance_m:.4f}",
         "max altitude error [m]": res.max_altitude_error_m,
         "energy [J]": res.energy_J,
     }))

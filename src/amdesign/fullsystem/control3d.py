@@ -6,10 +6,11 @@
   − k_df v_n, the planar force controller (:mod:`.control`) through the spring stiffness
   k; ``paper``: a_n = k_px (x_ref − x_n) − k_dx v_n towards the position at which the spring
   holds the force (the paper's law: force through pitch and position).
-- **Thrust vector**: f_d = M (a_d + g e_z) − F̂_wall, the measured wall force compensated
-  (the paper's IO linearisation uses the sensor the same way; the sensor measures the
-  normal force, F̂_wall = −F̂_n n, and its moment about the CoM is compensated in the
-  attitude loop). In contact the tangential channels regulate the tool tip (tool-point
+- **Thrust vector**: f_d = M (a_d + g e_z) − F̂_wall, the wall force compensated: under
+  ``force`` the measured one (the sensor measures the normal force, F̂_wall = −F̂_n n), under
+  ``paper`` the force reference (−F_ref n: the paper's law has no force feedback, the
+  force is a model term that goes through the pitch); its moment about the CoM is
+  compensated in the attitude loop. In contact the tangential channels regulate the tool tip (tool-point
   control: the tip holds the point where it touched, so the vehicle translates as it
   pitches in instead of dragging the tool along the wall), b3_d = f_d / |f_d|, yaw 0,
   collective thrust F_z = f_d · b3 (the current body z axis).

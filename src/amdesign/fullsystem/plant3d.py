@@ -140,6 +140,7 @@ class Plant3D:
             a = pin.aba(model, data, q, v, tau)
         if keep:
             self.last = {"f_world": f, "normal_force": F_n, "slipping": slipping,
+                         "anchor_rate": anchor_rate,
                          "bottomed": bottomed, "servo_demand": demand, "tau": tau,
                          "p_tip": None if p_tip is None else np.array(p_tip),
                          "v_tip": None if v_tip is None else np.array(v_tip), "R": R.copy()}

@@ -84,7 +84,8 @@ class Scenario3DResult(WithSeries):
     q0 … (the Pinocchio configuration: position, quaternion x y z w, arm joints),
     rotor thrusts and demands, normal and tangential force, servo torques and demands,
     tangential position error and height error (body in free flight, tool tip in contact),
-    slipping (0/1), power)."""
+    slipping (0/1), power). ``slip_distance_m``: how far the tool slid along the wall
+    while pressing (press and hold), m."""
 
     robot: str
     rotor_source: str
@@ -98,6 +99,7 @@ class Scenario3DResult(WithSeries):
     servo_torque_max_Nm: list
     servo_torque_limit_Nm: list
     slip: bool
+    slip_distance_m: float
     touch_time_s: float | None
     max_position_error_m: float
     max_attitude_error_rad: float
@@ -188,6 +190,7 @@ class _Run:
         self.arrays: dict[str, list] = {"T": [], "T_demand": [], "tau": [], "tau_demand": [],
                                         "q": []}
         self.pitch_rate_max = 0.0
+        self.slip_distance = 0.0
 
     def advance_phase(self, t: float, F_n: float, p: np.ndarray, p_tip: np.ndarray) -> bool:
         """Move to the next phase when its condition holds; False when the run ends."""
@@ -232,9 +235,16 @@ class _Run:
         f_wall = -last["normal_force"] * wall.normal
         v_ref = np.zeros(3)
         if self.phase in (2, 3):  # tool-point control: the tip holds its touch point
+            F_ref = self.force_reference(t)
+            if self.sc.controller == "paper":
+                # the paper's law has no force feedback: the force it means to press goes
+                # through the pitch (thrust vector) as a model term, position feedback
+                # does the rest; compensating the measured force instead cancels the
+                # tool spring's own stiffness and leaves its mode undamped
+                f_wall = -F_ref * wall.normal
             k = wall.series_stiffness_N_per_m
             x_tip = float(self.tip_touch @ wall.normal) + (self.F_d - self.F_touch) / k
-            contact = (self.sc.controller, wall.normal, self.force_reference(t),
+            contact = (self.sc.controller, wall.normal, F_ref,
                        last["normal_force"], wall.stiffness_N_per_m, x_tip, v_world)
             f_d = ctrl.thrust_vector(p_tip, v_tip, self.tip_touch, v_ref, f_wall, contact)
             ctrl.contact_gains(R.T @ (p_tip - p) - ctrl.c, self.press_progress(t))
@@ -274,7 +284,10 @@ class _Run:
         F_n = last["normal_force"]
         if self.phase in (2, 3):
             self.flags[Cause.CONTACT_LOST] |= F_n <= 0.0 and t - (self.touch or 0.0) > 0.05
-            self.flags[Cause.SLIP] |= bool(F_n > 0.0 and last["slipping"])
+            if F_n > 0.0 and last["slipping"]:
+                self.flags[Cause.SLIP] = True
+                u = last["anchor_rate"]
+                self.slip_distance += math.sqrt(float(u @ u)) * STEP_S
             self.flags[Cause.SPRING_BOTTOMED] |= bool(last["bottomed"])
         self.pitch_rate_max = max(self.pitch_rate_max, abs(float(omega[1])))
 
@@ -360,7 +373,7 @@ def _summary(robot, sc, run: _Run, diverged, F_d, q_c, rotors, plant, wall, plat
         max_tangential_force_N=float(s["tangential_force"].max()),
         servo_torque_max_Nm=[float(v) for v in np.abs(tau_d).max(axis=0)] if plant.na else [],
         servo_torque_limit_Nm=[float(v) for v in plant.servo_limit],
-        slip=flags[Cause.SLIP], touch_time_s=touch,
+        slip=flags[Cause.SLIP], slip_distance_m=run.slip_distance, touch_time_s=touch,
         max_position_error_m=float(s["position_error"].max()),
         max_attitude_error_rad=float(s["attitude_error"].max()),
         max_altitude_error_m=alt, altitude_error_max_m=float(plat.altitude_tolerance_m),
