@@ -54,3 +54,37 @@ def test_library_and_cli_default_contact_law_agree():
     default = inspect.signature(simulate_command).parameters["controller"].default
     assert default is None  # the CLI defers to the library for 3d
     assert Scenario().controller == Scenario.controller == "force"
+
+
+def _finite_json(res) -> dict:
+    """The summary as JSON: no NaN or inf anywhere (json refuses them)."""
+    import json
+
+    return json.loads(json.dumps({k: v for k, v in res.to_dict().items() if k != "series"},
+                                 allow_nan=False))
+
+
+@pytest.mark.parametrize("example,force,expected", [
+    ("borinot", 8.5, {"thrust_below_zero"}),  # the rear rotors would have to pull
+    ("hextilt", None, {"wall_unreachable", "force_below_preload"}),  # 1 N < 2 N preload
+    ("borinot", None, set()),  # its own 3 N task: the statics hold
+])
+def test_examples_name_their_static_limits_before_the_run(example, force, expected):
+    """Borinot and hextilt (examples/*.toml): what the static equilibrium at the desired
+    force rules out is named before the run (``static_causes``, also in ``causes``); the
+    summary stays finite whatever the run does."""
+    from pathlib import Path
+
+    from amdesign.design import load_design
+
+    path = Path(__file__).resolve().parents[1] / "examples" / f"{example}.toml"
+    robot = robot_from_design(load_design(path))
+    res = run_scenario(robot, Scenario(hover_s=0.1, gap_m=0.02, press_s=0.4, hold_s=0.3,
+                                       retract_s=0.0, desired_force_N=force))
+    doc = _finite_json(res)
+    assert expected <= set(doc["static_causes"]) <= set(doc["causes"])
+    if not expected:
+        assert doc["static_causes"] == []
+        assert Cause.DIVERGED not in res.causes and res.final_normal_force_N > 0.0
+    eq = doc["static_equilibrium"]
+    assert len(eq["rotor_thrusts_N"]) == res.rotor_count

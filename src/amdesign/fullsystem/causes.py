@@ -30,6 +30,11 @@ class Cause(StrEnum):
     """The vehicle's height left the tolerance band around its reference."""
     SLIP = "slip"
     """The tool slid along the wall (friction demand above μ · normal force)."""
+    WALL_UNREACHABLE = "wall_unreachable"
+    """The tool cannot face the wall ahead of the propeller tips (contact pose outside the
+    application space)."""
+    FORCE_BELOW_PRELOAD = "force_below_preload"
+    """The desired force is below the tool spring's preload, the least force of a contact."""
     NO_TOUCH = "no_touch"
     """The tool never reached the trigger force during the approach."""
     FORCE_NOT_REACHED = "force_not_reached"
@@ -48,6 +53,8 @@ DESCRIPTIONS: dict[Cause, str] = {
     Cause.SERVO_TORQUE: "servo torque above its rating",
     Cause.ALTITUDE_LOSS: "altitude error above its tolerance",
     Cause.SLIP: "tool slips on the wall",
+    Cause.WALL_UNREACHABLE: "wall out of reach ahead of the rotors",
+    Cause.FORCE_BELOW_PRELOAD: "desired force below the tool preload",
     Cause.NO_TOUCH: "no touch during the approach",
     Cause.FORCE_NOT_REACHED: "desired force not reached in the hold",
     Cause.DIVERGED: "simulation diverged",

@@ -2,16 +2,17 @@
 
 - **Position** (world): a_d = K_p (p_ref − p) + K_d (v_ref − v), K_p = ω_p², K_d = 2 ω_p
   (ω_p = 2 rad/s, critically damped — the planar model's altitude loop). In contact the
-  wall-normal channel is the contact law: ``force`` (default): a_n = k_pf (F_ref − F̂_n)/k
-  − k_df v_n, the planar force controller (:mod:`.control`) through the spring stiffness
-  k; ``paper``: a_n = k_px (x_ref − x_n) − k_dx v_n towards the position at which the spring
-  holds the force (the paper's law: force through pitch and position).
+  wall-normal channel is the contact law: ``force`` (default): a_n = (k_pf (F_ref − F̂_n)
+  + k_if ∫(F_ref − F̂_n) dt)/k − k_df v_n, the planar force controller (:mod:`.control`)
+  through the spring stiffness k, integrating in the hold; ``paper``: a_n = k_px (x_ref −
+  x_n) − k_dx v_n towards the position at which the spring holds the force (the paper's
+  law: force through pitch and position).
 - **Thrust vector**: f_d = M (a_d + g e_z) − F̂_wall, the wall force compensated: under
   ``force`` the measured one (the sensor measures the normal force, F̂_wall = −F̂_n n), under
   ``paper`` the force reference (−F_ref n: the paper's law has no force feedback, the
   force is a model term that goes through the pitch); its moment about the CoM is
-  compensated in the attitude loop. In contact the tangential channels regulate the tool tip (tool-point
-  control: the tip holds the point where it touched, so the vehicle translates as it
+  compensated in the attitude loop. In contact the tangential channels regulate the tool
+  tip (tool-point control: the tip holds the point where it touched, so the vehicle translates as it
   pitches in instead of dragging the tool along the wall), b3_d = f_d / |f_d|, yaw 0,
   collective thrust F_z = f_d · b3 (the current body z axis).
 - **Attitude** (geometric, on SO(3)): e_R = ½ vee(R_dᵀ R − Rᵀ R_d), τ = −K_R e_R − K_ω ω +
@@ -23,15 +24,18 @@
   vehicle turns about the tool tip, not its CoM: the inertia about the tip, J_c = J +
   M [r]ₓᵀ[r]ₓ (r the tip from the CoM), is 13× J in pitch for the default design, so the
   free-flight gains leave the pitch loop at ω_a (J/J_c)^½ = 3.9 rad/s with ζ = 0.28 — at
-  the frequency of the vehicle on the tool spring (sqrt(k/M) = 4.1 rad/s): that mode,
-  which the force must be pushed through (force through pitch), is then undamped under
-  the paper's law (ζ = 0.002 at 4.9 rad/s, linearised about the hold) and unstable under
-  the force loop (ζ = −0.05). In contact the gains are per axis K_R = J ω_a² s_i,
+  the frequency of the vehicle on the tool spring (sqrt(k/M) = 4.1 rad/s), the mode the
+  force is pushed through (force through pitch). Linearised about the hold at 8.5 N
+  (strong servos), that mode is unstable with the free-flight gains (ζ = −0.11 at 4.7 rad/s
+  under the paper's law, −0.09 at 5.1 rad/s under the force loop; with the earlier
+  measured-force compensation and planar force gains it was ζ = 0.002 and −0.05: the
+  3-D force never settled). In contact the gains are per axis K_R = J ω_a² s_i,
   K_ω = 2 ζ ω_a J s_i^{3/2}, s_i = (J_c,ii / J_ii)^½: critically damped about the tip at
   ω_a (J_ii/J_c,ii)^¼ (7.4 rad/s in pitch) while the tool sticks, and still stable
   (overdamped, ζ (J_c/J)^¼) about the CoM when it slides — one set of gains for both,
-  since the controller cannot know which holds. Linearised about the hold at 8.5 N, the
-  slowest contact mode becomes ζ = 0.15 (paper's law) and 0.08 (force loop).
+  since the controller cannot know which holds. With them the mode is stable but lightly
+  damped (ζ = 0.063 paper's law, 0.037 force loop; sliding, μ = 0: least damped 0.077 at
+  77 rad/s). They blend in over the press (smoothstep) from the free-flight gains.
 - **Allocation**: T = A_r⁺ [F_z, τ] about the CoM (:class:`.rotors.Allocator`); the
   demand before saturation is what decides feasibility, the plant gets it clipped to
   [0, T_max] through the motor lag.
@@ -52,13 +56,17 @@ from amdesign.results import dataclass_dict
 class Gains3D:
     """Bandwidths (rad/s) of the cascade and the contact-law gains: ``kp_x``, ``kd_x`` the
     planar paper law's (s⁻², s⁻¹); ``kp_f``, ``kd_f`` the force loop's, critically damped at
-    3 rad/s (s⁻², s⁻¹; the planar 4, 4 leave the 3-D force 6 % short after a 4 s hold)."""
+    3 rad/s (s⁻², s⁻¹; the planar 4, 4 leave the 3-D force 6 % short after a 4 s hold), and
+    ``ki_f`` its integral (s⁻³; zero at 1 rad/s, kd_f kp_f > ki_f for stability): a thrust
+    direction off by an attitude error e biases a proportional force loop by
+    M g e k / (M kp_f) (0.5 N on borinot at e = 0.013 rad); the integral removes it."""
 
     position_rad_s: float = 2.0
     attitude_rad_s: float = 14.0
     yaw_rad_s: float = 4.0
     damping_ratio: float = 1.0
     kp_f: float = 9.0
+    ki_f: float = 9.0
     kd_f: float = 6.0
     kp_x: float = 1.0
     kd_x: float = 2.0
@@ -102,17 +110,19 @@ class Controller3D:
         self.KR, self.Kw = self.free_gains
 
     def thrust_vector(self, p, v_world, p_ref, v_ref, f_wall, contact=None) -> np.ndarray:
-        """f_d, N (world). ``contact`` = (mode, n, F_ref, F_meas, stiffness, x_ref, v_body)
+        """f_d, N (world). ``contact`` = (mode, n, F_ref, F_meas, stiffness, x_ref, v_body,
+        ∫(F_ref − F_meas) dt in N·s)
         switches the wall-normal channel to the contact law, damped on the body's velocity
         (as the planar force loop: the tip's velocity adds r_z θ̇, which couples the lean
         into the damping)."""
         wp = self.g.position_rad_s
         a = wp * wp * (p_ref - p) + 2.0 * wp * (v_ref - v_world)
         if contact is not None:
-            mode, n, F_ref, F_meas, k, x_ref, v_body = contact
+            mode, n, F_ref, F_meas, k, x_ref, v_body, integral = contact
             vn = float(v_body @ n)
             if mode == "force":
-                an = self.g.kp_f * (F_ref - F_meas) / k - self.g.kd_f * vn
+                an = (self.g.kp_f * (F_ref - F_meas) + self.g.ki_f * integral) / k \
+                    - self.g.kd_f * vn
             else:
                 an = self.g.kp_x * (x_ref - float(p @ n)) - self.g.kd_x * vn
             a = a - float(a @ n) * n + an * n

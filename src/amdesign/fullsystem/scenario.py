@@ -19,31 +19,33 @@ Fixed step 2 ms RK4 (:mod:`.wholebody`) with the controller at 250 Hz (zero-orde
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
 
+from amdesign.contact import contact_pose
 from amdesign.errors import InvalidValue
-from amdesign.fullsystem.causes import Cause, cause_list
+from amdesign.fullsystem.causes import Cause
 from amdesign.fullsystem.contact3d import Wall
 from amdesign.fullsystem.control3d import Controller3D, Gains3D
 from amdesign.fullsystem.equilibrium3d import Equilibrium3D, deflected_equilibrium
 from amdesign.fullsystem.integrate import rk4_step_array
 from amdesign.fullsystem.params import contact_config
 from amdesign.fullsystem.plant3d import Plant3D
+from amdesign.fullsystem.precheck3d import static_check
 from amdesign.fullsystem.rotors import induced_power_W, robot_rotors
+from amdesign.fullsystem.scenario_result import (  # noqa: F401 (re-exported)
+    FORCE_TOLERANCE,
+    STEADY_WINDOW_S,
+    Scenario3DResult,
+    summarise,
+)
 from amdesign.fullsystem.wholebody import cross3, pitch_quaternion, rotation_pitch, whole_body
-from amdesign.results import WithSeries
 from amdesign.robot import Robot
 from amdesign.sizing.rating import rated_torques
 
 PHASES = ("hover", "approach", "press", "hold", "retract")
-FORCE_TOLERANCE = 0.02
-"""Largest relative error of the normal force at the end of the hold (2 %)."""
-STEADY_WINDOW_S = 1.0
-"""The steady values (pitch, thrusts, servo torques) average the last second of the hold:
-about one period of the slowest contact mode (5.5 rad/s, lightly damped)."""
 STEP_S = 0.002
 """Integration step, s (the controller runs every ``round(1 / (rate · STEP_S))`` steps)."""
 
@@ -78,47 +80,6 @@ class Scenario:
         return self
 
 
-@dataclass(frozen=True)
-class Scenario3DResult(WithSeries):
-    """Summary of a 3-D scenario (SI) and its series (``series``: t, phase index, p, rpy,
-    q0 … (the Pinocchio configuration: position, quaternion x y z w, arm joints),
-    rotor thrusts and demands, normal and tangential force, servo torques and demands,
-    tangential position error and height error (body in free flight, tool tip in contact),
-    slipping (0/1), power). ``slip_distance_m``: how far the tool slid along the wall
-    while pressing (press and hold), m."""
-
-    robot: str
-    rotor_source: str
-    rotor_count: int
-    rotor_thrust_max_N: float
-    rotor_thrust_min_N: float
-    rotor_thrust_limit_N: float
-    final_normal_force_N: float
-    desired_force_N: float
-    max_tangential_force_N: float
-    servo_torque_max_Nm: list
-    servo_torque_limit_Nm: list
-    slip: bool
-    slip_distance_m: float
-    touch_time_s: float | None
-    max_position_error_m: float
-    max_attitude_error_rad: float
-    max_altitude_error_m: float
-    altitude_error_max_m: float
-    max_pitch_rate_rad_per_s: float
-    steady_pitch_rad: float | None
-    steady_rotor_thrusts_N: list | None
-    steady_servo_torques_Nm: list | None
-    energy_J: float
-    duration_s: float
-    feasible: bool
-    causes: list
-    contact_config_rad: list
-    wall_x_m: float
-    controller: str
-    series: dict = field(repr=False)
-
-
 def _servo_limits(robot: Robot) -> np.ndarray:
     limit = np.asarray(rated_torques(robot).torque_Nm, dtype=float)
     return np.where(np.isfinite(limit) & (limit > 0.0), limit, np.inf)
@@ -133,7 +94,8 @@ def run_scenario(robot: Robot, scenario: Scenario | None = None, q_contact=None,
     F_d = float(task.force_N if sc.desired_force_N is None else sc.desired_force_N)
     if not math.isfinite(F_d) or F_d <= 0.0:
         raise InvalidValue("desired_force_N", F_d, "must be a positive force in N")
-    q_c = contact_config(robot, None if q_contact is None else np.asarray(q_contact, float))
+    pose = contact_pose(robot, None if q_contact is None else np.asarray(q_contact, float))
+    q_c = np.asarray(pose.config_rad, dtype=float)
     wb = whole_body(robot)
     rotors = robot_rotors(robot)
     g = float(np.linalg.norm(wb.model.gravity.linear))
@@ -147,15 +109,18 @@ def run_scenario(robot: Robot, scenario: Scenario | None = None, q_contact=None,
                 preload_N=ee.preload_N, damping_N_s_per_m=ee.damping_N_s_per_m,
                 travel_m=ee.travel_m, friction_coefficient=task.friction_coefficient)
     plant = Plant3D(wb, rotors, _servo_limits(robot), q_c, wall)
+    static = static_check(wb, rotors, q_c, F_d, plant.kp, plant.servo_limit, wall.preload_N,
+                          pose.in_application_space, n)
     if sc.start_in_contact:
-        return _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat)
+        return _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat,
+                                 static)
     hover = ctrl.thrusts(np.array([wb.mass_kg * g, 0.0, 0.0, 0.0]))
     plant.T_cmd = hover
     y = plant.state(q0, np.zeros(wb.nv), hover)
-    return _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat)
+    return _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, static=static)
 
 
-def _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat):
+def _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat, static):
     """Start at rest in contact: the arm deflected by its servo torques (a fixed point of
     q = q_ref − τ(q) / K_p), the body at the equilibrium pitch, the wall where the tool
     presses F_d, the rotors at their equilibrium thrusts; then hold and retract."""
@@ -171,7 +136,7 @@ def _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat):
     y = plant.state(q0, np.zeros(wb.nv), T)
     sc = replace(sc, hover_s=0.0, press_s=0.0)
     return _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat,
-                 start=(3, tip, F_d))
+                 start=(3, tip, F_d), static=static)
 
 
 class _Run:
@@ -191,6 +156,8 @@ class _Run:
                                         "q": []}
         self.pitch_rate_max = 0.0
         self.slip_distance = 0.0
+        self.force_integral = 0.0  # ∫(F_ref − F̂_n) dt over the contact phases, N·s
+        self.static = None  # the StaticCheck of the run (precheck3d)
 
     def advance_phase(self, t: float, F_n: float, p: np.ndarray, p_tip: np.ndarray) -> bool:
         """Move to the next phase when its condition holds; False when the run ends."""
@@ -244,8 +211,10 @@ class _Run:
                 f_wall = -F_ref * wall.normal
             k = wall.series_stiffness_N_per_m
             x_tip = float(self.tip_touch @ wall.normal) + (self.F_d - self.F_touch) / k
-            contact = (self.sc.controller, wall.normal, F_ref,
-                       last["normal_force"], wall.stiffness_N_per_m, x_tip, v_world)
+            if self.phase == 3:  # no wind-up while the press ramps the reference
+                self.force_integral += (F_ref - last["normal_force"]) * Tc
+            contact = (self.sc.controller, wall.normal, F_ref, last["normal_force"],
+                       wall.stiffness_N_per_m, x_tip, v_world, self.force_integral)
             f_d = ctrl.thrust_vector(p_tip, v_tip, self.tip_touch, v_ref, f_wall, contact)
             ctrl.contact_gains(R.T @ (p_tip - p) - ctrl.c, self.press_progress(t))
         else:
@@ -296,14 +265,15 @@ RECORDED = ("t", "phase", "x", "y", "z", "height_error", "roll", "pitch", "yaw",
             "tangential_force", "slipping", "position_error", "attitude_error", "power_W")
 
 
-def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=None
-          ) -> Scenario3DResult:
+def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=None,
+          static=None) -> Scenario3DResult:
     """The fixed-step loop: controller at its rate, RK4 in between; then the summary.
     ``start`` = (phase, tip touch point, touch force) starts in contact."""
     every = max(1, int(round(1.0 / (ctrl.g.control_rate_hz * STEP_S))))
     Tc = every * STEP_S
     run = _Run(sc, wb, plant, ctrl, wall, F_d, float(robot.design.task.trigger_force_N),
                plat.propeller_radius_m)
+    run.static = static
     if start is not None:
         run.phase, run.tip_touch, run.F_touch = start[0], start[1].copy(), start[2]
         run.touch = 0.0
@@ -327,65 +297,7 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=Non
         if not np.all(np.isfinite(y)) or abs(rotation_pitch(last["R"])) > 1.2:
             diverged = True
             break
-    return _summary(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat)
-
-
-def _summary(robot, sc, run: _Run, diverged, F_d, q_c, rotors, plant, wall, plat
-             ) -> Scenario3DResult:
-    s = {k: np.asarray(v, dtype=float) for k, v in run.rec.items()}
-    flags, pitch_rate_max, touch = run.flags, run.pitch_rate_max, run.touch
-    T = np.asarray(run.arrays["T"])
-    Td = np.asarray(run.arrays["T_demand"])
-    tau = np.asarray(run.arrays["tau"]) if plant.na else np.zeros((len(T), 0))
-    tau_d = np.asarray(run.arrays["tau_demand"]) if plant.na else np.zeros((len(T), 0))
-    for i in range(rotors.count):
-        s[f"T{i + 1}"] = T[:, i]
-        s[f"T{i + 1}_demand"] = Td[:, i]
-    Q = np.asarray(run.arrays["q"])
-    for k in range(Q.shape[1]):
-        s[f"q{k}"] = Q[:, k]
-    for j in range(plant.na):
-        s[f"tau{j + 1}"] = tau[:, j]
-        s[f"tau{j + 1}_demand"] = tau_d[:, j]
-    flags[Cause.THRUST_ABOVE_LIMIT] = bool(np.any(Td > rotors.thrust_limit_N))
-    flags[Cause.THRUST_BELOW_ZERO] = bool(np.any(Td < 0.0))
-    flags[Cause.SERVO_TORQUE] = bool(plant.na
-                                     and np.any(np.abs(tau_d) > plant.servo_limit[None, :]))
-    # height error: of the body against its reference in free flight, of the tool tip
-    # against its touch point in contact (pitching in about a held tool moves the body)
-    alt = float(np.max(np.abs(s["height_error"])))
-    flags[Cause.ALTITUDE_LOSS] = alt > plat.altitude_tolerance_m
-    flags[Cause.RATE_LIMIT] = pitch_rate_max > plat.pitch_rate_limit_rad_per_s
-    flags[Cause.DIVERGED] = diverged
-    hold = s["phase"] == 3
-    final_force = float(s["normal_force"][hold][-1]) if hold.any() else 0.0
-    flags[Cause.FORCE_NOT_REACHED] = (sc.hold_s > 0.0
-                                      and abs(final_force - F_d) > FORCE_TOLERANCE * F_d)
-    steady = hold & (s["t"] >= (s["t"][hold][-1] - STEADY_WINDOW_S)) if hold.any() else hold
-    causes = cause_list(flags)
-    dt = np.diff(s["t"], prepend=s["t"][0])
-    return Scenario3DResult(
-        robot=robot.name, rotor_source=rotors.source, rotor_count=rotors.count,
-        rotor_thrust_max_N=float(Td.max()), rotor_thrust_min_N=float(Td.min()),
-        rotor_thrust_limit_N=rotors.thrust_limit_N,
-        final_normal_force_N=final_force,
-        desired_force_N=F_d,
-        max_tangential_force_N=float(s["tangential_force"].max()),
-        servo_torque_max_Nm=[float(v) for v in np.abs(tau_d).max(axis=0)] if plant.na else [],
-        servo_torque_limit_Nm=[float(v) for v in plant.servo_limit],
-        slip=flags[Cause.SLIP], slip_distance_m=run.slip_distance, touch_time_s=touch,
-        max_position_error_m=float(s["position_error"].max()),
-        max_attitude_error_rad=float(s["attitude_error"].max()),
-        max_altitude_error_m=alt, altitude_error_max_m=float(plat.altitude_tolerance_m),
-        max_pitch_rate_rad_per_s=pitch_rate_max,
-        steady_pitch_rad=float(np.mean(s["pitch"][steady])) if steady.any() else None,
-        steady_rotor_thrusts_N=[float(v) for v in T[steady].mean(axis=0)] if steady.any() else None,
-        steady_servo_torques_Nm=([float(v) for v in tau[steady].mean(axis=0)]
-                                 if steady.any() and plant.na else None),
-        energy_J=float(np.sum(s["power_W"] * dt)), duration_s=float(s["t"][-1]),
-        feasible=not causes, causes=causes, contact_config_rad=[float(v) for v in q_c],
-        wall_x_m=float(wall.point_m[0]), controller=sc.controller, series=s,
-    )
+    return summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat)
 
 
 def rest_equilibrium(robot: Robot, force_N: float, q_contact=None) -> Equilibrium3D:
