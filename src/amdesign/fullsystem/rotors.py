@@ -1,7 +1,10 @@
 """Rotors as individual actuators: layout, limits, motor lag and the allocation matrix.
 
-Where the rotor positions come from:
+Where the rotor positions come from (first that applies):
 
+0. a design file that gives the rotor layout itself (any of ``platform.rotor_count``,
+   ``platform.wheelbase_m``, ``platform.rotor_layout`` written in the file, not borrowed
+   from the default design): the design's ``[platform]`` (rule 3) — the file wins;
 1. the URDF, when it has rotor links — the naming rule: a link whose name contains
    ``rotor`` or ``prop`` (case-insensitive) followed by a number (``rotor_0``,
    ``borinot__rotor3``, ``prop2``) is a rotor; its position is the link origin in the
@@ -87,7 +90,7 @@ class RotorSet:
 
 
 def rotors_from_platform(platform: Platform) -> RotorSet:
-    """The design's rotors (rule 2 of the module docstring)."""
+    """The design's rotors (rule 3 of the module docstring)."""
     n = platform.rotor_count
     ang = np.array(platform.rotor_angles_rad)
     r = platform.rotor_arm_m
@@ -165,10 +168,23 @@ UPSTREAM_ROTORS = {
 """Rotor layouts of URDFs whose rotor links example-robot-data dropped, keyed by root link."""
 
 
+ROTOR_FIELDS = ("rotor_count", "wheelbase_m", "rotor_layout")
+"""The ``[platform]`` fields that give a rotor layout (rule 0)."""
+
+
+def design_gives_rotors(design) -> bool:
+    """Does a design file around a URDF write its rotor layout itself (rule 0)?"""
+    src = getattr(design, "robot", None)
+    if src is None:
+        return False
+    return any(f"platform.{k}" not in src.borrowed for k in ROTOR_FIELDS)
+
+
 def robot_rotors(robot) -> RotorSet:
-    """The rotors of a Robot: its URDF's rotor links, the upstream layout of a known URDF,
-    else its design's platform (module docstring)."""
-    if not robot.from_design:
+    """The rotors of a Robot: the design file's layout when it gives one, its URDF's rotor
+    links, the upstream layout of a known URDF, else its design's platform (module
+    docstring)."""
+    if not robot.from_design and not design_gives_rotors(robot.design):
         found = rotors_from_urdf(robot.urdf_path, robot.design.platform)
         if found is not None:
             return found
