@@ -11,7 +11,9 @@ K_p = τ_rated / 2° (the servo reaches its rated torque at a 2° error; at most
 m_eff · (200 rad/s)², :data:`SERVO_MAX_BANDWIDTH_RAD_S`) and K_d = 2 sqrt(K_p m_i)
 (critically damped for the joint's own inertia m_i, the diagonal of the mass matrix at the
 reference pose); τ_rated is the catalogue's rated torque (the URDF effort limit for a bare
-URDF; K_p = m_i ω_s² where neither exists). Rotors: Ṫ = (sat(T_cmd) − T) / τ_m.
+URDF; K_p = m_i ω_s² where neither exists). Joint limits: end stops, a spring-damper past
+the limit (K = m_eff (200 rad/s)²) — an under-rated servo gives way to
+its stop, not through it. Rotors: Ṫ = (sat(T_cmd) − T) / τ_m.
 """
 
 from __future__ import annotations
@@ -69,6 +71,13 @@ class Plant3D:
         kp = np.where(finite, rated / SERVO_FULL_TORQUE_ERROR_RAD, Mdiag * w * w)
         self.kp = np.minimum(kp, Meff * SERVO_MAX_BANDWIDTH_RAD_S ** 2)
         self.kd = 2.0 * np.sqrt(self.kp * Mdiag)
+        # mechanical end stops at the joint limits: the stiffest spring the step resolves
+        # (SERVO_MAX_BANDWIDTH_RAD_S on the joint's free inertia), undamped — the servo's
+        # damping acts there too, and more would put the overdamped fast pole of a light
+        # joint (borinot's) past RK4's stability bound at the 2 ms step
+        self.q_lower = np.asarray(wb.model.lowerPositionLimit[7:], dtype=float)
+        self.q_upper = np.asarray(wb.model.upperPositionLimit[7:], dtype=float)
+        self.k_stop = Meff * SERVO_MAX_BANDWIDTH_RAD_S ** 2
         self.T_cmd = np.zeros(self.nr)
         self.servo_enabled = True
         self.last: dict = {}
@@ -105,6 +114,11 @@ class Plant3D:
         demand = self.kp * (self.q_ref - q_arm) - self.kd * qd_arm
         return np.minimum(np.maximum(demand, -self.servo_limit), self.servo_limit), demand
 
+    def stop_torque(self, q_arm) -> np.ndarray:
+        """Torque of the joints' end stops (zero within the limits), N·m."""
+        over = np.maximum(q_arm - self.q_upper, 0.0) + np.minimum(q_arm - self.q_lower, 0.0)
+        return -self.k_stop * over
+
     def rhs(self, y: np.ndarray, keep: bool = False) -> np.ndarray:
         """dy/dt; ``keep`` stores the contact force, tip state and servo demand in
         :attr:`last` (the loop asks for it at the start of a step)."""
@@ -132,6 +146,7 @@ class Plant3D:
                 tau[6:], demand = self.servo_torque(q[7:], v[6:])
             else:
                 tau[6:] = 0.0
+            tau[6:] += self.stop_torque(q[7:])
         if F_n > 0.0 or f is not _ZERO3:
             wb.set_contact_force(q, f)
             a = pin.aba(model, data, q, v, tau, wb.fext)

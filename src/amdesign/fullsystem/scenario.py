@@ -46,6 +46,12 @@ from amdesign.robot import Robot
 from amdesign.sizing.rating import rated_torques
 
 PHASES = ("hover", "approach", "press", "hold", "retract")
+INTEGRAL_SHARE = 0.2
+"""Anti-windup: the force loop's integral term is held within ±20 % of the desired force
+(it removes a bias, it does not push the press; an arm that gives way cannot wind it up)."""
+DIVERGED_SPEED = 30.0
+"""The last resort: a body speed (m/s) or rate (rad/s) above this stops the run as
+``diverged`` (no multirotor in contact gets near it; the causes found first say why)."""
 STEP_S = 0.002
 """Integration step, s (the controller runs every ``round(1 / (rate · STEP_S))`` steps)."""
 
@@ -212,7 +218,11 @@ class _Run:
             k = wall.series_stiffness_N_per_m
             x_tip = float(self.tip_touch @ wall.normal) + (self.F_d - self.F_touch) / k
             if self.phase == 3:  # no wind-up while the press ramps the reference
-                self.force_integral += (F_ref - last["normal_force"]) * Tc
+                # its thrust M k_if I / k within ±INTEGRAL_SHARE F_d
+                bound = (INTEGRAL_SHARE * self.F_d * wall.stiffness_N_per_m
+                         / (ctrl.M * max(ctrl.g.ki_f, 1e-12)))
+                self.force_integral = min(bound, max(-bound, self.force_integral + (
+                    F_ref - last["normal_force"]) * Tc))
             contact = (self.sc.controller, wall.normal, F_ref, last["normal_force"],
                        wall.stiffness_N_per_m, x_tip, v_world, self.force_integral)
             f_d = ctrl.thrust_vector(p_tip, v_tip, self.tip_touch, v_ref, f_wall, contact)
@@ -294,7 +304,8 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=Non
         y[3:7] /= np.linalg.norm(y[3:7])
         t += STEP_S
         step += 1
-        if not np.all(np.isfinite(y)) or abs(rotation_pitch(last["R"])) > 1.2:
+        if (not np.all(np.isfinite(y)) or abs(rotation_pitch(last["R"])) > 1.2
+                or float(np.abs(v[:6]).max()) > DIVERGED_SPEED):
             diverged = True
             break
     return summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat)
