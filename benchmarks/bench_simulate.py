@@ -16,6 +16,7 @@ states (printed as such), so that the script itself stays quick.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -65,7 +66,9 @@ def main() -> None:
         pin.aba(wb.model, wb.data, q, v, tau)
     el_aba = time.perf_counter() - t0
     print(f"plain Pinocchio aba loop, same step count: {el_aba:.2f} s "
-          f"({res3.duration_s / el_aba:.0f}x real time)")
+          f"({res3.duration_s / el_aba:.0f}x real time); the scenario costs "
+          f"{el3 / el_aba:.0f}x the bare loop (Python per RK4 stage: kinematics, contact, "
+          f"servos, controller); load average {os.getloadavg()[0]:.2f}")
 
     simulate(params, CASE_A)  # warm-up
     reps = 20

@@ -43,6 +43,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -130,11 +131,17 @@ class Controller3D:
 
     def wrench(self, R, omega, f_d, tau_wall_body) -> tuple[np.ndarray, np.ndarray]:
         """(collective thrust + body torque about the CoM [F_z, τ], desired rotation)."""
-        b3 = f_d / np.linalg.norm(f_d)
-        b2 = cross3(b3, (1.0, 0.0, 0.0))
-        b2 /= np.linalg.norm(b2)
-        Rd = np.column_stack([cross3(b2, b3), b2, b3])
-        eR = 0.5 * vee(Rd.T @ R - R.T @ Rd)
+        f0, f1, f2 = f_d.tolist()
+        n = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+        b30, b31, b32 = f0 / n, f1 / n, f2 / n
+        # b2 = b3 × e_x / |b3 × e_x| = (0, b3_z, −b3_y) / ..., b1 = b2 × b3
+        m = math.sqrt(b32 * b32 + b31 * b31)
+        b21, b22 = b32 / m, -b31 / m
+        Rd = np.array([[b21 * b32 - b22 * b31, 0.0, b30],
+                       [b22 * b30, b21, b31],
+                       [-b21 * b30, b22, b32]])
+        E = Rd.T @ R
+        eR = 0.5 * vee(E - E.T)
         tau = -self.KR @ eR - self.Kw @ omega + cross3(omega, self.J @ omega) - tau_wall_body
         return np.concatenate([[float(f_d @ R[:, 2])], tau]), Rd
 

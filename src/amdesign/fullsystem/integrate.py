@@ -25,6 +25,12 @@ def rk4_step(f: Callable, y: tuple, h: float, k1: tuple | None = None) -> tuple:
 
 
 def rk4_step_array(f: Callable, y, h: float, k1=None):
-    """:func:`rk4_step` for a state held in one flat numpy array (the 3-D model)."""
-    out = rk4_step(lambda s: (f(s[0]),), (y,), h, None if k1 is None else (k1,))
-    return out[0]
+    """:func:`rk4_step` for a state held in one flat numpy array (the 3-D model): the same
+    stages and weights, on the array directly (a test holds the two equal)."""
+    if k1 is None:
+        k1 = f(y)
+    hh = 0.5 * h
+    k2 = f(y + hh * k1)
+    k3 = f(y + hh * k2)
+    k4 = f(y + h * k3)
+    return y + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)

@@ -82,6 +82,8 @@ class Plant3D:
         self.servo_enabled = True
         self.last: dict = {}
         n = wb.nq
+        self._nq = n
+        self._inv_tau = 1.0 / rotors.time_constant_s
         self.i_v = n
         self.i_T = n + wb.nv
         self.i_A = self.i_T + self.nr
@@ -121,9 +123,15 @@ class Plant3D:
 
     def rhs(self, y: np.ndarray, keep: bool = False) -> np.ndarray:
         """dy/dt; ``keep`` stores the contact force, tip state and servo demand in
-        :attr:`last` (the loop asks for it at the start of a step)."""
-        wb = self.wb
-        q, v, T = self.split(y)
+        :attr:`last` (the loop asks for it at the start of a step). Written for speed (it
+        runs four times per step): Pinocchio's own kinematics, the servo and end-stop
+        torques in one pass, the contact wrench only while touching."""
+        wb, nq, i_v, i_T, i_A = self.wb, self._nq, self.i_v, self.i_T, self.i_A
+        q = y[:nq].copy()
+        x, yy, z, w = q[3:7].tolist()
+        q[3:7] *= 1.0 / math.sqrt(x * x + yy * yy + z * z + w * w)
+        v = y[i_v:i_T]
+        T = y[i_T:i_A]
         model, data = wb.model, wb.data
         pin.forwardKinematics(model, data, q, v)
         R = data.oMi[1].rotation
@@ -132,21 +140,24 @@ class Plant3D:
         f = _ZERO3
         anchor_rate = _ZERO3
         if self.wall is not None:
-            pin.updateFramePlacement(model, data, wb.ee_frame_id)
-            p_tip = data.oMf[wb.ee_frame_id].translation
+            p_tip = pin.updateFramePlacement(model, data, wb.ee_frame_id).translation
             v_tip = pin.getFrameVelocity(model, data, wb.ee_frame_id,
                                          pin.LOCAL_WORLD_ALIGNED).linear
-            f, F_n, slipping, bottomed, anchor_rate = self.wall.force(p_tip, v_tip,
-                                                                     y[self.i_A :])
+            f, F_n, slipping, bottomed, anchor_rate = self.wall.force(p_tip, v_tip, y[i_A:])
         tau = np.empty(wb.nv)
         tau[:6] = self.A_origin @ T
         demand = _EMPTY
         if self.na:
+            q_arm = q[7:]
+            # end stops: the part of q past its limits
+            stop = self.k_stop * (np.minimum(np.maximum(q_arm, self.q_lower), self.q_upper)
+                                  - q_arm)
             if self.servo_enabled:
-                tau[6:], demand = self.servo_torque(q[7:], v[6:])
+                demand = self.kp * (self.q_ref - q_arm) - self.kd * v[6:]
+                lim = self.servo_limit
+                tau[6:] = np.minimum(np.maximum(demand, -lim), lim) + stop
             else:
-                tau[6:] = 0.0
-            tau[6:] += self.stop_torque(q[7:])
+                tau[6:] = stop
         if F_n > 0.0 or f is not _ZERO3:
             wb.set_contact_force(q, f)
             a = pin.aba(model, data, q, v, tau, wb.fext)
@@ -162,8 +173,8 @@ class Plant3D:
         dy = np.empty_like(y)
         dy[:3] = R @ v[:3]
         dy[3:7] = quat_derivative(y[3:7], v[3:6])
-        dy[7 : wb.nq] = v[6:]
-        dy[self.i_v : self.i_T] = a
-        dy[self.i_T : self.i_A] = (self._T_sat - T) * (1.0 / self.rotors.time_constant_s)
-        dy[self.i_A :] = anchor_rate
+        dy[7:nq] = v[6:]
+        dy[i_v:i_T] = a
+        dy[i_T:i_A] = (self._T_sat - T) * self._inv_tau
+        dy[i_A:] = anchor_rate
         return dy

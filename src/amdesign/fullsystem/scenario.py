@@ -41,7 +41,7 @@ from amdesign.fullsystem.scenario_result import (  # noqa: F401 (re-exported)
     Scenario3DResult,
     summarise,
 )
-from amdesign.fullsystem.wholebody import cross3, pitch_quaternion, rotation_pitch, whole_body
+from amdesign.fullsystem.wholebody import cross3, pitch_quaternion, whole_body
 from amdesign.robot import Robot
 from amdesign.sizing.rating import rated_torques
 
@@ -301,13 +301,18 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=Non
             run.record(t, q, T, T_cmd, last, e_att)
         run.watch(t, last, v[3:6])
         y = rk4_step_array(plant.rhs, y, STEP_S, k1)
-        y[3:7] /= np.linalg.norm(y[3:7])
+        qx, qy, qz, qw = y[3:7].tolist()
+        norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
         t += STEP_S
         step += 1
-        if (not np.all(np.isfinite(y)) or abs(rotation_pitch(last["R"])) > 1.2
-                or float(np.abs(v[:6]).max()) > DIVERGED_SPEED):
+        R = last["R"]
+        # a NaN fails every comparison: `not norm > 0` and `not speed <= limit` catch it
+        if (not norm > 0.0 or not math.isfinite(float(y.sum()))
+                or abs(math.atan2(R[0, 2], R[2, 2])) > 1.2
+                or not float(np.abs(v[:6]).max()) <= DIVERGED_SPEED):
             diverged = True
             break
+        y[3:7] *= 1.0 / norm
     return summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat)
 
 
