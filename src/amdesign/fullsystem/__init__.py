@@ -8,13 +8,16 @@ Modules (one concept each):
 - :mod:`.integrate`: the one RK4 step every model uses.
 - :mod:`.settling`: settling times a long-enough horizon confirms.
 - :mod:`.planar_xz`: the x–z–θ plant and its cascade (θ the intermediate input).
+- :mod:`.planar_loop`: the one batch loop of both planar models (the model a parameter).
 - :mod:`.summary`: :class:`SimulationResult` of a planar run.
 - 3-D: :mod:`.rotors` (layout, allocation, motor lag), :mod:`.wholebody` (Pinocchio free
   flyer), :mod:`.contact3d` (wall, spring in series, elasto-plastic Coulomb friction),
   :mod:`.plant3d` (right-hand side with servos), :mod:`.control3d` (position -> attitude
   -> allocation), :mod:`.equilibrium3d` (static contact equilibrium by RNEA),
-  :mod:`.scenario` (:func:`run_scenario`: hover -> approach -> touch -> press -> hold ->
-  retract), :mod:`.keyframes` (the vehicle and arm drawn from the URDF).
+  :mod:`.precheck3d` (what that equilibrium rules out before a run), :mod:`.scenario`
+  (:func:`run_scenario`: hover -> approach -> touch -> press -> hold -> retract),
+  :mod:`.scenario_result` (its typed summary), :mod:`.keyframes` (the vehicle and arm
+  drawn from the URDF).
 
 - :mod:`.params`: :func:`planar_params` — M, I_yy, l_H, d_H, lever arms and limits of the
   planar model, read from the Robot at the contact configuration (tool axis horizontal

@@ -45,11 +45,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from amdesign.fullsystem.cases import check_force, check_run
-from amdesign.fullsystem.control import Gains, check_controller, force_v
+from amdesign.fullsystem.control import Gains, force_v
 from amdesign.fullsystem.integrate import rk4_step
 from amdesign.fullsystem.params import PlanarParams
-from amdesign.fullsystem.simulate import BatchRun, _contact, _initial_arrays, _Limiter, _Ops
+from amdesign.fullsystem.planar_loop import BatchRun, _Ops, run_planar
+from amdesign.fullsystem.simulate import _contact
 
 KP_Z, KD_Z = 4.0, 4.0
 """Altitude gains, s⁻² and s⁻¹ (critically damped, 2 rad/s)."""
@@ -146,96 +146,93 @@ def run_xz_batch(
     record: bool = True,
     progress: Callable[[float], None] | None = None,
 ) -> BatchRun:
-    """Integrate N closed-loop x–z–θ contact runs at once (as :func:`.simulate.run_batch`;
-    z0 = 0, ż0 = 0, the altitude reference is the touch-down height). The run's
-    ``max_altitude_error`` holds max |z − z_d| per run, m."""
-    check_controller(controller)
-    gains.check()
-    check_run(duration_s, 1)
-    p = params
-    force_d = check_force(p.desired_force_N if force_d is None else float(force_d))
-    arrays, walls = _initial_arrays(p, x0, xdot0, theta0, thetadot0, x_wall)
-    n = arrays[0].size
-    ops = _Ops(n == 1)
-    if n == 1:
-        x, xd, th, thd = (float(v[0]) for v in arrays)
-        xw = float(walls[0])
-    else:
-        x, xd, th, thd = arrays
-        xw = walls
-    z = zd = 0.0 * x
-    theta_d = p.pitch_for_force(force_d)
-    x_d = x_reference(p, xw, force_d, theta_d)
-    Tc = 1.0 / gains.control_rate_hz
-    K = max(1, int(round(duration_s / Tc)))
-    t = np.arange(K + 1) * Tc
-    lim = _Limiter(p, ops, th, Tc)
-    integral = 0.0 * x
-    rec = {k: np.empty((K + 1, n)) for k in XZ_RECORDED} if record else {}
-    max_T, min_T = -math.inf + 0.0 * x, math.inf + 0.0 * x
-    max_thd, max_dz = ops.abs(thd), 0.0 * x
-    lost = bottom = x != x
-    every = max(1, K // 50)
-    M, g = p.mass_kg, p.gravity_m_s2
-    for k in range(K + 1):
-        F, delta, s_th, c_th, _ = _forces(p, ops, x, xd, th, thd, xw)
-        if controller == "paper":
-            v_x = gains.kp_x * (x_d - x) - gains.kd_x * xd
+    """Integrate N closed-loop x–z–θ contact runs at once (as :func:`.simulate.run_batch`,
+    the same loop :func:`.planar_loop.run_planar`; z0 = 0, ż0 = 0, the altitude reference
+    is the touch-down height). The run's ``max_altitude_error`` holds max |z − z_d| per run,
+    m."""
+    return run_planar(XZModel, params, gains, controller, x0, xdot0, theta0, thetadot0,
+                      duration_s=duration_s, force_d=force_d, x_wall=x_wall, substeps=1,
+                      record=record, progress=progress)
+
+
+class XZModel:
+    """The x–z–θ plant under the cascade of the module docstring, for
+    :func:`.planar_loop.run_planar`: state (x, ẋ, z, ż, θ, θ̇), one RK4 step per period."""
+
+    RECORDED = XZ_RECORDED
+
+    def __init__(self, p: PlanarParams, gains: Gains, ops: _Ops, controller: str,
+                 force_d: float, theta_d: float, x_wall) -> None:
+        self.p, self.gains, self.ops, self.controller = p, gains, ops, controller
+        self.force_d, self.theta_d, self.xw = force_d, theta_d, x_wall
+        self.x_d = x_reference(p, x_wall, force_d, theta_d)
+
+    def start(self, x, xd, th, thd) -> tuple:
+        z = zd = 0.0 * x
+        self.max_dz = 0.0 * x
+        return (x, xd, z, zd, th, thd)
+
+    def demand(self, state, integral, lim):
+        """(T1, T2 demand, singular (none here), measured force, compression); ``lim``'s
+        applied thrusts give the accelerations the reference-rate model uses."""
+        p, gains, ops, theta_d = self.p, self.gains, self.ops, self.theta_d
+        x, xd, z, zd, th, thd = state
+        F, delta, s_th, c_th, _ = _forces(p, ops, x, xd, th, thd, self.xw)
+        if self.controller == "paper":
+            v_x = gains.kp_x * (self.x_d - x) - gains.kd_x * xd
         else:
-            v_x, _ = force_v(gains, (x, xd, th, thd), F, force_d, integral, theta_d,
+            v_x, _ = force_v(gains, (x, xd, th, thd), F, self.force_d, integral, theta_d,
                              p.stiffness_N_per_m)
         v_z = KP_Z * (0.0 - z) - KD_Z * zd
-        state = (x, xd, z, zd, th, thd)
         dF = spring_rate(p, ops, state, F)
         xdd, zdd = accelerations(p, ops, state, lim.T1 + lim.T2, F)
-        if controller == "paper":
+        if self.controller == "paper":
             dv_x = -gains.kp_x * xd - gains.kd_x * xdd
         else:
             sched = ops.minimum(ops.maximum(s_th / math.sin(theta_d), 0.0), 1.0) ** 2
             dv_x = -sched * gains.kp_f * dF / p.stiffness_N_per_m - gains.kd_f * xdd
         thd_ref = reference_rate(p, state, F, v_x, v_z, dv_x, -KP_Z * zd - KD_Z * zdd, dF)
         T1d, T2d, th_ref = xz_thrusts(p, gains, ops, state, F, v_x, v_z, thd_ref)
-        if k < K:
-            max_T = ops.maximum(max_T, ops.maximum(T1d, T2d))
-            min_T = ops.minimum(min_T, ops.minimum(T1d, T2d))
-            lim.apply(T1d, T2d)
-        lost = lost | ((F <= 0.0) & (k > 0))
-        bottom = bottom | (delta > p.travel_m)
-        max_dz = ops.maximum(max_dz, ops.abs(z))
-        if record:
-            S = lim.T1 + lim.T2
-            xdd = (S * s_th - F) / M
-            for key, val in (("x", x), ("xdot", xd), ("z", z), ("zdot", zd), ("theta", th),
-                             ("thetadot", thd), ("theta_ref", th_ref),
-                             ("force", M * g * ops.tan(th) - M * xdd), ("contact_force", F),
-                             ("T1_demand", T1d), ("T2_demand", T2d),
-                             ("T1", lim.T1), ("T2", lim.T2), ("compression", delta),
-                             ("vertical_thrust_excess", S * c_th - M * g)):
-                rec[key][k] = val
-        if k == K:
-            break
-        x, xd, z, zd, th, thd = rk4_step(_rhs(p, ops, lim.T1, lim.T2, xw), state, Tc)
-        max_thd = ops.maximum(max_thd, ops.abs(thd))
-        integral = integral + (force_d - F) * Tc
-        if progress is not None and (k % every == 0):
-            progress(k / K)
-    if progress is not None:
-        progress(1.0)
+        self._meas = (F, s_th, c_th, th_ref)
+        return T1d, T2d, 0, F, delta
 
-    def arr(v, dtype=float):
-        return np.atleast_1d(np.asarray(v, dtype=dtype))
+    def track(self, state) -> None:
+        self.max_dz = self.ops.maximum(self.max_dz, self.ops.abs(state[2]))
 
-    if record:
-        I = p.inertia_yy_kgm2
-        rec["energy"] = 0.5 * (
-            M * (rec["xdot"] ** 2 + rec["zdot"] ** 2) + I * rec["thetadot"] ** 2
-            + M * gains.kp_x * (np.broadcast_to(x_d, (n,)) - rec["x"]) ** 2
-            + M * KP_Z * rec["z"] ** 2 + I * gains.kp_theta * (theta_d - rec["theta"]) ** 2)
-    return BatchRun(
-        t=t, x_wall=walls, theta_d=theta_d, x_d=float(np.mean(x_d)), series=rec,
-        max_T_demand=arr(max_T), min_T_demand=arr(min_T), max_abs_thetadot=arr(max_thd),
-        singular_steps=arr(0 * arr(x), int), rate_limited_steps=arr(lim.count, int),
-        contact_lost=arr(lost, bool), bottomed_out=arr(bottom, bool),
-        final_state=np.stack([arr(x), arr(xd), arr(th), arr(thd)]),
-        max_altitude_error=arr(max_dz), x_desired=arr(x_d),
-    )
+    def record(self, state, T1d, T2d, lim, delta):
+        p, ops = self.p, self.ops
+        x, xd, z, zd, th, thd = state
+        F, s_th, c_th, th_ref = self._meas
+        M, g = p.mass_kg, p.gravity_m_s2
+        S = lim.T1 + lim.T2
+        xdd = (S * s_th - F) / M
+        return (("x", x), ("xdot", xd), ("z", z), ("zdot", zd), ("theta", th),
+                ("thetadot", thd), ("theta_ref", th_ref),
+                ("force", M * g * ops.tan(th) - M * xdd), ("contact_force", F),
+                ("T1_demand", T1d), ("T2_demand", T2d),
+                ("T1", lim.T1), ("T2", lim.T2), ("compression", delta),
+                ("vertical_thrust_excess", S * c_th - M * g))
+
+    def advance(self, state, lim, h: float, substeps: int):
+        """One RK4 step of the control period and |θ̇| after it."""
+        state = rk4_step(_rhs(self.p, self.ops, lim.T1, lim.T2, self.xw), state, h)
+        return state, self.ops.abs(state[5])
+
+    def finish(self, rec: dict, n: int, final) -> dict:
+        """The energy series (when recorded) and the result fields of this model."""
+        p, gains, x_d = self.p, self.gains, self.x_d
+        if rec:
+            M, I = p.mass_kg, p.inertia_yy_kgm2
+            rec["energy"] = 0.5 * (
+                M * (rec["xdot"] ** 2 + rec["zdot"] ** 2) + I * rec["thetadot"] ** 2
+                + M * gains.kp_x * (np.broadcast_to(x_d, (n,)) - rec["x"]) ** 2
+                + M * KP_Z * rec["z"] ** 2
+                + I * gains.kp_theta * (self.theta_d - rec["theta"]) ** 2)
+        return {"x_d": float(np.mean(x_d)),
+                "max_altitude_error": np.atleast_1d(np.asarray(self.max_dz, dtype=float)),
+                "x_desired": np.atleast_1d(np.asarray(x_d, dtype=float))}
+
+    @staticmethod
+    def final(state) -> tuple:
+        x, xd, _, _, th, thd = state
+        return (x, xd, th, thd)
