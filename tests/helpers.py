@@ -1,6 +1,7 @@
 """Helpers shared by several test modules (fixtures live in ``conftest.py``).
 
-- the CLI: one :class:`CliRunner`, :func:`invoke`, :func:`ok_json`, :func:`one_line_error`;
+- the CLI: one :class:`CliRunner`, :func:`invoke`, :func:`invoke_main` (through the console
+  entry point), :func:`ok_json`, :func:`one_line_error`;
 - URDF text: :func:`link_xml`, :func:`joint_xml` (lengths in m, angles in rad, masses in
   kg, inertias in kg·m²);
 - :func:`robot_fixture`: a fixture that runs a module's tests once per reference robot;
@@ -12,13 +13,15 @@
 from __future__ import annotations
 
 import json
+import signal
+import sys
 
 import numpy as np
 import pytest
 from click.testing import Result
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli import app, main
 
 runner = CliRunner()
 
@@ -26,6 +29,24 @@ runner = CliRunner()
 def invoke(*args) -> Result:
     """Run ``amdesign ARGS...`` in-process; every argument is passed as ``str``."""
     return runner.invoke(app, [str(a) for a in args])
+
+
+def invoke_main(args: list[str]) -> tuple[int, str, str]:
+    """Run ``amdesign ARGS`` through the console entry point; (exit code, stdout, stderr)."""
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
+    argv = sys.argv
+    with runner.isolation() as (out, err, _):
+        sys.argv = ["amdesign", *args]
+        try:
+            main()
+            code = 0
+        except SystemExit as exit_:
+            code = exit_.code if isinstance(exit_.code, int) else 1
+        finally:
+            sys.argv = argv
+            for s, h in handlers.items():
+                signal.signal(s, h)
+        return code, out.getvalue().decode(), err.getvalue().decode()
 
 
 def ok_json(result: Result):

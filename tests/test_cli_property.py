@@ -20,39 +20,16 @@ from __future__ import annotations
 
 import json
 import math
-import signal
-import sys
 import tomllib
 from importlib import resources
 from pathlib import Path
 
+import helpers
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
-from typer.testing import CliRunner
-
-from amdesign.cli import main
 
 DEFAULT = tomllib.loads(resources.files("amdesign.data").joinpath("default_design.toml")
                         .read_text())
-runner = CliRunner()
-
-
-def invoke_main(args: list[str]) -> tuple[int, str, str]:
-    """Run ``amdesign ARGS`` through the console entry point; (exit code, stdout, stderr)."""
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
-    argv = sys.argv
-    with runner.isolation() as (out, err, _):
-        sys.argv = ["amdesign", *args]
-        try:
-            main()
-            code = 0
-        except SystemExit as exit_:
-            code = exit_.code if isinstance(exit_.code, int) else 1
-        finally:
-            sys.argv = argv
-            for s, h in handlers.items():
-                signal.signal(s, h)
-        return code, out.getvalue().decode(), err.getvalue().decode()
 
 
 # --- strategies ---------------------------------------------------------------------------
@@ -202,7 +179,7 @@ def test_any_input_gives_a_result_or_one_line(tmp_path_factory, command, lengths
         args += ["-o", str(target / "m.urdf") if name == "urdf" else str(target)]
     before = _snapshot(target)
 
-    code, out, err = invoke_main(args)
+    code, out, err = helpers.invoke_main(args)
 
     event(f"{name}: {'exit 0' if code == 0 else 'one-line error'}")
     assert "Traceback" not in out + err, (args, err)

@@ -193,6 +193,58 @@ def test_case12_cli_numbers_are_strict(args, option):
     one_line_error(run(*args), option)
 
 
+def _number_options():
+    """(command, flag, kind) for every float/int option of every command."""
+    import inspect
+    import typing
+
+    from amdesign.cli.lazy import COMMANDS, load_command
+    from amdesign.cli.strict import _number_type
+
+    out = []
+    for name in COMMANDS:
+        command = load_command(name)
+        sig = inspect.signature(inspect.unwrap(command.callback), eval_str=True)
+        for param in command.params:
+            hint = sig.parameters[param.name].annotation if param.name in sig.parameters else None
+            base = typing.get_args(hint)[0] if typing.get_origin(hint) is typing.Annotated else hint
+            kind = _number_type(base)
+            if kind is not None:
+                out.append((name, param.opts[0], kind.__name__))
+    return out
+
+
+NUMBER_OPTIONS = _number_options()
+
+
+def test_case12_every_command_has_number_options_to_check():
+    flags = {(c, f) for c, f, _ in NUMBER_OPTIONS}
+    assert {("simulate", "--x0"), ("workspace", "--mu"), ("size", "--samples"),
+            ("optimize", "--grid"), ("statics", "--max-force")} <= flags
+    assert len(NUMBER_OPTIONS) > 40
+
+
+@pytest.mark.parametrize("command, flag, kind", NUMBER_OPTIONS)
+def test_case12_every_number_option_is_strict(command, flag, kind):
+    for text in ("1_0", "\u0663"):
+        code, out, err = helpers.invoke_main([command, flag, text])
+        assert code == 2 and "Traceback" not in err, (command, flag, text, err)
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert len(lines) == 1 and lines[0].startswith("error: "), err
+        assert flag in lines[0] and repr(text) in lines[0], lines[0]
+        assert ("is not a number" if kind == "float" else "is not a whole number") in lines[0]
+
+
+@pytest.mark.parametrize("args, value", [
+    (["simulate", "--model", "paper", "--duration", "0.05", "--x0", "0.6", "--json"], 0.05),
+    (["simulate", "--model", "paper", "--duration", "5e-2", "--x0", "0.6", "--json"], 0.05),
+])
+def test_case12_plain_numbers_still_parse(args, value):
+    res = run(*args)
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["duration_s"] == pytest.approx(value)
+
+
 # --- case 13: physics that cannot be is refused or reported ----------------------------
 
 
