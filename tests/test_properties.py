@@ -431,10 +431,9 @@ def test_dh_on_nearly_parallel_axes(load, angle):
                                    atol=tol)
 
 
-@pytest.mark.xfail(strict=True, reason="numeric IK (clipped damped least squares) stalls "
-                   "on a target at a corner of the joint box; found by test_fk_of_ik")
 def test_numeric_ik_reaches_a_corner_of_the_joint_box(load):
-    """Yaw, a pitch whose frame is pitched by 1 rad, a slide: every joint at its limit."""
+    """Yaw, a pitch whose frame is pitched by 1 rad, a slide: every joint at its limit.
+    Found by test_fk_of_ik: the clipped damped least squares stalled there."""
     chain = Chain(_MASS, (
         Joint("revolute", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), -1.0, 0.0),
         Joint("revolute", (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), (-1.0, 0.0, 0.0), -1.0, 0.0),

@@ -11,7 +11,9 @@ at q = 0 (joint origins and axes), not assumed. Each solution within the joint l
 returned with its FK residual.
 
 Numeric for any other chain (or on request): position-only damped least squares on
-Pinocchio, projected onto the joint limits, with seeded random restarts.
+Pinocchio, projected onto the joint limits, with seeded random restarts; a start that
+does not converge so (joints at their limits at the solution) is finished by scipy's
+bounded (dogbox) least squares.
 
 Unreachable targets (too far, too near, outside the joint limits) and singular ones
 (target on the yaw axis, arm fully stretched or folded) are reported in the result with
@@ -313,6 +315,33 @@ def _dls(
     return best_q, best_e
 
 
+def _bounded_polish(robot: Robot, T: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, float]:
+    """Bounded least squares from ``q`` (scipy's dogbox): (q, residual m).
+
+    The clipped DLS step stalls when the solution has joints at their limits (the full
+    step points out of the box and is cut back every iteration). dogbox is an active-set
+    trust region: it holds the joints at a limit and steps the free ones, so it lands on
+    such a solution exactly (trf's strictly interior iterates only approach it, 2e-8 m).
+    """
+    from scipy.optimize import least_squares
+
+    model, data, fid = robot.model, robot.data, robot.ee_frame_id
+    lo, hi = np.asarray(robot.q_lower, float), np.asarray(robot.q_upper, float)
+    hi = np.where(hi > lo, hi, lo + 1e-12)  # scipy needs lower < upper
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(model, data, x)
+        return data.oMf[fid].translation - T
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        return np.asarray(pin.computeFrameJacobian(model, data, x, fid, pin.LOCAL_WORLD_ALIGNED)
+                          ).reshape(6, -1)[:3]
+
+    sol = least_squares(residual, np.clip(q, lo, hi), jac=jacobian, bounds=(lo, hi),
+                        method="dogbox", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+    return sol.x, float(np.linalg.norm(residual(sol.x)))
+
+
 def numeric_ik(
     robot: Robot,
     target,
@@ -322,7 +351,8 @@ def numeric_ik(
     damping: float = 1e-2,
     q_init=None,
 ) -> IkResult:
-    """Position IK by damped least squares within the joint limits, seeded restarts.
+    """Position IK by damped least squares within the joint limits, seeded restarts (a
+    start the clipped steps do not converge from is finished by bounded least squares).
 
     Starts from ``q_init`` (default: neutral) and then ``restarts`` configurations drawn
     uniformly within the limits from ``numpy.random.default_rng(seed)``; distinct
@@ -336,6 +366,10 @@ def numeric_ik(
     best = math.inf
     for q0 in starts:
         q, e = _dls(robot, T, np.array(q0, dtype=float), iters, damping)
+        if e >= SOLUTION_TOL:
+            q_p, e_p = _bounded_polish(robot, T, q)
+            if e_p < e:
+                q, e = q_p, e_p
         best = min(best, e)
         if e < SOLUTION_TOL and not any(np.max(np.abs(q - f)) < 1e-6 for f, _ in found):
             found.append((q, e))
