@@ -50,8 +50,12 @@ def test_version():
 
 
 def test_shell_completion_script():
-    res = run("--show-completion", "bash")
-    assert res.exit_code == 0, res.output
+    """typer finds the shell from the process tree (``--show-completion`` takes no value),
+    so the entry point runs as a child of bash, as a user's would (``; exit $?`` keeps bash
+    from replacing itself with the command)."""
+    res = subprocess.run(["bash", "-c", '"$0" -c "$1" --show-completion; exit $?', sys.executable,
+                          ENTRY], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
     assert "complete" in res.stdout and "amdesign" in res.stdout.lower()
 
 
