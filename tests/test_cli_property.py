@@ -39,10 +39,9 @@ numbers = st.one_of(
     st.floats(min_value=-3.0, max_value=3.0),
     st.sampled_from([0.0, -0.0, 1e-5, 0.01, 5.0, 1e154, 1e300, 1e308]),
 )
-number_text = st.one_of(
-    numbers.map(repr),
-    st.sampled_from(["0.3_2", "٣", "1e", "", " 0.2 ", "+.5", "0x10", "--1", "nan", "１"]),
-)
+odd_number_text = st.sampled_from(["0.3_2", "٣", "1e", "", " 0.2 ", "+.5", "0x10", "--1", "nan",
+                                   "１", "1_0"])
+number_text = st.one_of(numbers.map(repr), odd_number_text)
 
 
 def csv_of(n_min: int, n_max: int):
@@ -115,7 +114,8 @@ def _toml(data: dict) -> str:
 
 plausible = st.floats(min_value=-3.0, max_value=3.0).map(lambda v: f"{v:.4g}")
 config_text = st.one_of(st.lists(plausible, min_size=3, max_size=3).map(",".join), csv_of(1, 4))
-positive = st.one_of(st.floats(0.1, 60.0).map(lambda v: f"{v:.4g}"), numbers.map(repr))
+positive = st.one_of(st.floats(0.1, 60.0).map(lambda v: f"{v:.4g}"), numbers.map(repr),
+                     odd_number_text)
 
 commands = st.one_of(
     st.tuples(st.just("dh"), st.just([])),
