@@ -115,8 +115,13 @@ def fullsystem_section(robot: Robot, params: PlanarParams, folder: Path
             f"3-D scenario hover → approach → touch → press → hold → retract "
             f"({res3d.duration_s:.1f} s simulated in {wall_s:.2f} s wall time, "
             f"{cell(speed)}× real time): {_verdict(res3d.feasible, res3d.causes)}; final "
-            f"normal force {res3d.final_normal_force_N:.2f} N of {res3d.desired_force_N:g} N; "
-            f"rotors from {res3d.rotor_source}.",
+            f"normal force {res3d.final_normal_force_N:.2f} N of {res3d.desired_force_N:g} N "
+            f"({res3d.controller} law); rotors from {res3d.rotor_source}. "
+            + (f"Before the run, the static equilibrium at {res3d.desired_force_N:g} N already "
+               f"rules out: {', '.join(res3d.static_causes)}."
+               if res3d.static_causes else
+               f"The static equilibrium at {res3d.desired_force_N:g} N is within the rotor "
+               "and servo limits."),
         ],
         tables=[models, steady],
         figures=[Figure("fig-scenario3d", "figures/scenario3d.png",
