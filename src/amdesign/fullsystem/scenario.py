@@ -58,7 +58,12 @@ STEP_S = 0.002
 
 @dataclass(frozen=True)
 class Scenario:
-    """Phase durations (s), approach, forces; ``controller`` 'force' or 'paper'."""
+    """Phase durations (s), approach, forces; ``controller`` 'force' (default: the force
+    loop, which holds the task force within 2 % after the 4 s hold) or 'paper' (the paper's
+    law, force through pitch and position: lightly damped in sticking contact, ζ = 0.06
+    at 4.7 rad/s, it swings ±0.4 N about 8.5 N after 4 s and is within 2 % after ~7 s of
+    hold on the default design with servos that hold the force). The CLI's ``--model 3d``
+    uses this default."""
 
     hover_s: float = 1.0
     approach_timeout_s: float = 3.0
