@@ -88,3 +88,11 @@ def test_examples_name_their_static_limits_before_the_run(example, force, expect
         assert Cause.DIVERGED not in res.causes and res.final_normal_force_N > 0.0
     eq = doc["static_equilibrium"]
     assert len(eq["rotor_thrusts_N"]) == res.rotor_count
+    held = doc["static_holdable_force_N"]
+    limited = expected & {"thrust_below_zero", "thrust_above_limit", "servo_torque"}
+    assert (held is not None) == bool(limited)
+    if held is not None:  # the largest force the rotors hold: below the task's, and held
+        assert 0.0 < held < res.desired_force_N
+        again = run_scenario(robot, Scenario(hover_s=0.0, gap_m=0.02, press_s=0.0,
+                                             hold_s=0.0, retract_s=0.0, desired_force_N=held))
+        assert not limited & set(again.static_causes)

@@ -304,7 +304,9 @@ def _run_3d(robot, q, scenario: Scenario, json_output: bool, out) -> None:
         return
     console.print(_table(f"3-D scenario — {robot.name} ({res.rotor_source})", {
         "verdict": _verdict(res.feasible, res.causes),
-        "ruled out by the statics": ", ".join(res.static_causes) or "nothing",
+        "ruled out by the statics": (", ".join(res.static_causes) or "nothing") + (
+            f" (holds {res.static_holdable_force_N:.2f} N)"
+            if res.static_holdable_force_N is not None else ""),
         "rotor thrust max / min / limit [N]":
             f"{res.rotor_thrust_max_N:.3f} / {res.rotor_thrust_min_N:.3f} / "
             f"{res.rotor_thrust_limit_N:.3f}",

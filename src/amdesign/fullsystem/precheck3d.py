@@ -31,11 +31,16 @@ from amdesign.results import dataclass_dict
 
 @dataclass(frozen=True)
 class StaticCheck:
-    """The static verdict at the desired force: causes (JSON codes) and the equilibrium."""
+    """The static verdict at the desired force: causes (JSON codes), the equilibrium, and
+    — when the rotors or servos rule the force out — the largest normal force they hold
+    at that pose at rest (N, to 1 % by bisection, which takes the limits to be crossed once
+    between 0 and the desired force; no friction load at rest, unlike sizing's worst case
+    μ F in any direction; None when the desired force is held or not even 1 % of it)."""
 
     causes: list
     equilibrium: Equilibrium3D
     in_application_space: bool
+    holdable_force_N: float | None = None
 
     def to_dict(self) -> dict:
         return dataclass_dict(self)
@@ -45,16 +50,26 @@ def static_check(wb: WholeBody, rotors: RotorSet, q_contact, force_N: float,
                  servo_stiffness, servo_limit_Nm, preload_N: float,
                  in_application_space: bool, normal=(1.0, 0.0, 0.0)) -> StaticCheck:
     """The causes above for pressing ``force_N`` (N) at ``q_contact`` (rad)."""
-    eq, _ = deflected_equilibrium(wb, rotors, q_contact, force_N, servo_stiffness, normal)
-    T = np.asarray(eq.rotor_thrusts_N, dtype=float)
-    tau = np.abs(np.asarray(eq.servo_torques_Nm, dtype=float))
     limit = np.asarray(servo_limit_Nm, dtype=float)
-    flags = {
-        Cause.WALL_UNREACHABLE: not in_application_space,
-        Cause.FORCE_BELOW_PRELOAD: force_N < preload_N,
-        Cause.THRUST_BELOW_ZERO: bool(np.any(T < 0.0)),
-        Cause.THRUST_ABOVE_LIMIT: bool(np.any(T > rotors.thrust_limit_N)),
-        Cause.SERVO_TORQUE: bool(tau.size and np.any(tau > limit)),
-    }
+
+    def limits(F: float):
+        eq, _ = deflected_equilibrium(wb, rotors, q_contact, F, servo_stiffness, normal)
+        T = np.asarray(eq.rotor_thrusts_N, dtype=float)
+        tau = np.abs(np.asarray(eq.servo_torques_Nm, dtype=float))
+        return eq, {Cause.THRUST_BELOW_ZERO: bool(np.any(T < 0.0)),
+                    Cause.THRUST_ABOVE_LIMIT: bool(np.any(T > rotors.thrust_limit_N)),
+                    Cause.SERVO_TORQUE: bool(tau.size and np.any(tau > limit))}
+
+    eq, flags = limits(force_N)
+    holdable = None
+    if any(flags.values()):
+        lo, hi = 0.0, force_N  # bisection: the largest held force, to 1 % of force_N
+        while hi - lo > 0.01 * force_N:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if not any(limits(mid)[1].values()) else (lo, mid)
+        holdable = lo if lo > 0.0 else None
+    flags[Cause.WALL_UNREACHABLE] = not in_application_space
+    flags[Cause.FORCE_BELOW_PRELOAD] = force_N < preload_N
     return StaticCheck(causes=[str(c) for c in Cause if flags.get(c, False)], equilibrium=eq,
-                       in_application_space=bool(in_application_space))
+                       in_application_space=bool(in_application_space),
+                       holdable_force_N=holdable)

@@ -42,6 +42,9 @@ class Scenario3DResult(WithSeries):
     """Causes the static equilibrium at the desired force shows before the run
     (:mod:`.precheck3d`; also in ``causes``)."""
     static_equilibrium: dict | None
+    static_holdable_force_N: float | None
+    """The largest force the rotors and servos hold at rest at the contact pose when the
+    desired one is ruled out (N, to 1 %; :class:`.precheck3d.StaticCheck`), else None."""
     touch_time_s: float | None
     max_position_error_m: float
     max_attitude_error_rad: float
@@ -113,6 +116,7 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
         slip=flags[Cause.SLIP], slip_distance_m=run.slip_distance,
         static_causes=list(static.causes) if static is not None else [],
         static_equilibrium=static.equilibrium.to_dict() if static is not None else None,
+        static_holdable_force_N=static.holdable_force_N if static is not None else None,
         touch_time_s=touch,
         max_position_error_m=float(s["position_error"].max()),
         max_attitude_error_rad=float(s["attitude_error"].max()),

@@ -118,7 +118,9 @@ def fullsystem_section(robot: Robot, params: PlanarParams, folder: Path
             f"normal force {res3d.final_normal_force_N:.2f} N of {res3d.desired_force_N:g} N "
             f"({res3d.controller} law); rotors from {res3d.rotor_source}. "
             + (f"Before the run, the static equilibrium at {res3d.desired_force_N:g} N already "
-               f"rules out: {', '.join(res3d.static_causes)}."
+               f"rules out: {', '.join(res3d.static_causes)}"
+               + (f" (at rest the rotors and servos hold {res3d.static_holdable_force_N:.2f} N "
+                  "at that pose)." if res3d.static_holdable_force_N is not None else ".")
                if res3d.static_causes else
                f"The static equilibrium at {res3d.desired_force_N:g} N is within the rotor "
                "and servo limits."),
