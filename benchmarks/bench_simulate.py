@@ -5,7 +5,7 @@ Run: PYTHONPATH=src python benchmarks/bench_simulate.py [--naive-sample N]
 
 Target (issue 11): the 10 s 3-D scenario on the default design at least 5x faster than
 real time; the plain-Pinocchio reference in the same run is the bare aba loop (four aba
-calls per 2 ms RK4 step, nothing else) — the floor any Python RK4 on pin.aba has.
+calls per RK4 step of the run's step, nothing else) — the floor any Python RK4 on pin.aba has.
 
 Targets (issue 5): one 3 s simulation < 0.2 s; a 50 x 50 map < 10 s on 2 cores. The naive
 baseline integrates the same grid state by state (the scalar fast path of the same
@@ -25,7 +25,7 @@ import pinocchio as pin
 from amdesign.design import default_design, design_from_dict
 from amdesign.fullsystem.control import Gains
 from amdesign.fullsystem.params import planar_params
-from amdesign.fullsystem.scenario import STEP_S, run_scenario
+from amdesign.fullsystem.scenario import run_scenario
 from amdesign.fullsystem.simulate import CASE_A, run_batch, simulate
 from amdesign.fullsystem.sweep import DEFAULT_RANGES, run_sweep
 from amdesign.fullsystem.wholebody import whole_body
@@ -53,14 +53,15 @@ def main() -> None:
     res3 = run_scenario(robot)
     el3, cpu3 = time.perf_counter() - t0, time.process_time() - c0
     print(f"3-D scenario, {res3.duration_s:.2f} s simulated: {el3:.2f} s wall "
-          f"({res3.duration_s / el3:.1f}x real time; target >= 5x), {cpu3:.2f} s CPU "
+          f"({res3.duration_s / el3:.1f}x real time; target >= 5x; RK4 step "
+          f"{res3.step_s * 1e3:g} ms), {cpu3:.2f} s CPU "
           f"({res3.duration_s / cpu3:.1f}x; the wall figure suffers when other processes "
           f"share the cores); causes {res3.causes}")
     wb = whole_body(robot)
     q = pin.neutral(wb.model)
     v = np.zeros(wb.nv)
     tau = np.zeros(wb.nv)
-    steps = int(round(res3.duration_s / STEP_S))
+    steps = int(round(res3.duration_s / res3.step_s))
     t0 = time.perf_counter()
     for _ in range(4 * steps):
         pin.aba(wb.model, wb.data, q, v, tau)

@@ -96,3 +96,28 @@ def test_examples_name_their_static_limits_before_the_run(example, force, expect
         again = run_scenario(robot, Scenario(hover_s=0.0, gap_m=0.02, press_s=0.0,
                                              hold_s=0.0, retract_s=0.0, desired_force_N=held))
         assert not limited & set(again.static_causes)
+
+
+def test_the_step_follows_the_plant_and_does_not_change_the_result(strong, monkeypatch):
+    """The scenario integrates at 4 ms when the plant's fast modes allow it (the default
+    design's servos, the tool pad) and at 2 ms for borinot's light links (an overdamped
+    servo pole near 1000 /s); on the default design both steps give the same run within
+    the integrator's error."""
+    from pathlib import Path
+
+    from amdesign.design import load_design
+    from amdesign.fullsystem import plant3d
+
+    short = Scenario(hover_s=0.1, gap_m=0.02, press_s=1.0, hold_s=1.0, retract_s=0.0)
+    res4 = run_scenario(strong, short)
+    assert res4.step_s == 0.004
+    borinot = robot_from_design(load_design(
+        Path(__file__).resolve().parents[1] / "examples" / "borinot.toml"))
+    assert run_scenario(borinot, Scenario(hover_s=0.05, approach_timeout_s=0.01, press_s=0.0,
+                                          hold_s=0.0, retract_s=0.0)).step_s == 0.002
+    monkeypatch.setattr(plant3d.Plant3D, "stable_step", lambda self, steps=None: 0.002)
+    res2 = run_scenario(strong, short)
+    assert res2.step_s == 0.002
+    assert res4.final_normal_force_N == pytest.approx(res2.final_normal_force_N, rel=2e-3)
+    assert res4.steady_pitch_rad == pytest.approx(res2.steady_pitch_rad, rel=2e-3)
+    assert res4.rotor_thrust_max_N == pytest.approx(res2.rotor_thrust_max_N, rel=2e-3)

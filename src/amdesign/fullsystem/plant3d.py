@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from amdesign.fullsystem.contact3d import Wall
+from amdesign.fullsystem.plant import STOP_STIFFNESS_FACTOR
 from amdesign.fullsystem.rotors import RotorSet
 from amdesign.fullsystem.wholebody import WholeBody, quat_derivative
 
@@ -39,6 +40,16 @@ SERVO_MAX_BANDWIDTH_RAD_S = 200.0
 vehicle and the other joints free): the 2 ms RK4 step resolves it (ω h = 0.4); light
 links (borinot's, 0.1 g·m²) with a 2.5 N·m rating would otherwise ask for ~800 rad/s,
 beyond any hobby servo and beyond the step's stability."""
+
+STEPS_S = (0.004, 0.002)
+"""Integration steps the 3-D scenario chooses from, s (:meth:`Plant3D.stable_step`): the
+controller's period (250 Hz) when the plant's modes allow it, else half of it."""
+
+RK4_ACCURATE_OMEGA_H = 1.2
+"""Largest ω h of an oscillatory mode for an accurate RK4 step."""
+
+RK4_STABLE_LAMBDA_H = 2.5
+"""Largest λ h of a real (overdamped) mode, inside RK4's stability bound 2.785."""
 
 SERVO_BANDWIDTH_RAD_S = 30.0
 """Servo bandwidth ω_s for joints without a torque rating (bare URDF without effort
@@ -65,6 +76,7 @@ class Plant3D:
             Meff = 1.0 / np.diag(np.linalg.inv(Mfull))[6:]
         else:
             Mdiag = Meff = np.zeros(0)
+        self._Meff = Meff
         w = servo_bandwidth_rad_s
         finite = np.isfinite(self.servo_limit)
         rated = np.where(finite, self.servo_limit, 0.0)
@@ -87,6 +99,38 @@ class Plant3D:
         self.i_v = n
         self.i_T = n + wb.nv
         self.i_A = self.i_T + self.nr
+
+    def stable_step(self, steps=STEPS_S) -> float:
+        """The largest of ``steps`` (s) at which RK4 resolves the plant's fast modes at the
+        reference pose, else the last: every servo loop (with its end stop engaged) and the
+        tool pad on the wall oscillating at ω h ≤ :data:`RK4_ACCURATE_OMEGA_H` (a few
+        per cent phase error per step), every overdamped servo pole at λ h ≤
+        :data:`RK4_STABLE_LAMBDA_H` (RK4's real-axis bound is 2.785), the spring's end
+        stop stable (ω h ≤ RK4_STABLE_LAMBDA_H; it only acts in a failing run). Rates from
+        the joints' free inertias and the tool tip's free mass (J M⁻¹ Jᵀ), rad/s."""
+        wb = self.wb
+        q0 = wb.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], self.q_ref)
+        Minv = np.linalg.inv(pin.crba(wb.model, wb.data, q0))
+        Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        J = pin.computeFrameJacobian(wb.model, wb.data, q0, wb.ee_frame_id,
+                                     pin.LOCAL_WORLD_ALIGNED)[:3]
+        inv_m_tip = float(np.max(np.linalg.eigvalsh(J @ Minv @ J.T)))  # 1 / lightest, 1/kg
+        osc, real, stop = [0.0], [0.0], [0.0]
+        if self.na:
+            m, c, k = self._Meff, self.kd, self.kp + self.k_stop
+            half = c / (2.0 * m)
+            osc.append(float(np.max(np.sqrt(k / m))))
+            real.append(float(np.max(half + np.sqrt(np.maximum(half * half - k / m, 0.0)))))
+        if self.wall is not None:
+            w = self.wall
+            osc.append(math.sqrt(w.pad_stiffness_N_per_m * inv_m_tip))
+            real.append(w.pad_damping_N_s_per_m * inv_m_tip)
+            stop.append(math.sqrt(STOP_STIFFNESS_FACTOR * w.stiffness_N_per_m * inv_m_tip))
+        for h in steps:
+            if (max(osc) * h <= RK4_ACCURATE_OMEGA_H and max(real) * h <= RK4_STABLE_LAMBDA_H
+                    and max(stop) * h <= RK4_STABLE_LAMBDA_H):
+                return float(h)
+        return float(steps[-1])
 
     def state(self, q, v, T) -> np.ndarray:
         """The flat state from q, v and rotor thrusts, the friction anchor at the tool tip."""

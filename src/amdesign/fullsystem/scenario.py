@@ -13,7 +13,8 @@ the tool ``gap_m`` short of the wall (plane x = const, normal +x into it). Phase
 - retract (``retract_s``): position control moving away from the wall at the approach
   speed (losing the wall here is the plan, not a failure).
 
-Fixed step 2 ms RK4 (:mod:`.wholebody`) with the controller at 250 Hz (zero-order hold).
+Fixed-step RK4 (:mod:`.wholebody`) at 4 ms or 2 ms, whichever the plant's fast modes allow
+(:meth:`.plant3d.Plant3D.stable_step`), with the controller at 250 Hz (zero-order hold).
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from amdesign.fullsystem.control3d import Controller3D, Gains3D
 from amdesign.fullsystem.equilibrium3d import Equilibrium3D, deflected_equilibrium
 from amdesign.fullsystem.integrate import rk4_step_array
 from amdesign.fullsystem.params import contact_config
-from amdesign.fullsystem.plant3d import Plant3D
+from amdesign.fullsystem.plant3d import STEPS_S, Plant3D
 from amdesign.fullsystem.precheck3d import static_check
 from amdesign.fullsystem.rotors import induced_power_W, robot_rotors
 from amdesign.fullsystem.scenario_result import (  # noqa: F401 (re-exported)
@@ -52,8 +53,10 @@ INTEGRAL_SHARE = 0.2
 DIVERGED_SPEED = 30.0
 """The last resort: a body speed (m/s) or rate (rad/s) above this stops the run as
 ``diverged`` (no multirotor in contact gets near it; the causes found first say why)."""
-STEP_S = 0.002
-"""Integration step, s (the controller runs every ``round(1 / (rate · STEP_S))`` steps)."""
+STEP_S = STEPS_S[-1]
+"""The smallest integration step, s; a run takes the largest of :data:`.plant3d.STEPS_S`
+its plant resolves (:meth:`.plant3d.Plant3D.stable_step`; the controller runs every
+``round(1 / (rate · step))`` steps)."""
 
 
 @dataclass(frozen=True)
@@ -169,6 +172,7 @@ class _Run:
         self.slip_distance = 0.0
         self.force_integral = 0.0  # ∫(F_ref − F̂_n) dt over the contact phases, N·s
         self.static = None  # the StaticCheck of the run (precheck3d)
+        self.step = STEP_S  # the integration step of the run, s
 
     def advance_phase(self, t: float, F_n: float, p: np.ndarray, p_tip: np.ndarray) -> bool:
         """Move to the next phase when its condition holds; False when the run ends."""
@@ -271,7 +275,7 @@ class _Run:
             if F_n > 0.0 and last["slipping"]:
                 self.flags[Cause.SLIP] = True
                 u = last["anchor_rate"]
-                self.slip_distance += math.sqrt(float(u @ u)) * STEP_S
+                self.slip_distance += math.sqrt(float(u @ u)) * self.step
             self.flags[Cause.SPRING_BOTTOMED] |= bool(last["bottomed"])
         self.pitch_rate_max = max(self.pitch_rate_max, abs(float(omega[1])))
 
@@ -284,11 +288,12 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=Non
           static=None) -> Scenario3DResult:
     """The fixed-step loop: controller at its rate, RK4 in between; then the summary.
     ``start`` = (phase, tip touch point, touch force) starts in contact."""
-    every = max(1, int(round(1.0 / (ctrl.g.control_rate_hz * STEP_S))))
-    Tc = every * STEP_S
+    step_s = plant.stable_step()
+    every = max(1, int(round(1.0 / (ctrl.g.control_rate_hz * step_s))))
+    Tc = every * step_s
     run = _Run(sc, wb, plant, ctrl, wall, F_d, float(robot.design.task.trigger_force_N),
                plat.propeller_radius_m)
-    run.static = static
+    run.static, run.step = static, step_s
     if start is not None:
         run.phase, run.tip_touch, run.F_touch = start[0], start[1].copy(), start[2]
         run.touch = 0.0
@@ -305,10 +310,10 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=Non
             plant.T_cmd = T_cmd
             run.record(t, q, T, T_cmd, last, e_att)
         run.watch(t, last, v[3:6])
-        y = rk4_step_array(plant.rhs, y, STEP_S, k1)
+        y = rk4_step_array(plant.rhs, y, step_s, k1)
         qx, qy, qz, qw = y[3:7].tolist()
         norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
-        t += STEP_S
+        t += step_s
         step += 1
         R = last["R"]
         # a NaN fails every comparison: `not norm > 0` and `not speed <= limit` catch it

@@ -56,6 +56,8 @@ class Scenario3DResult(WithSeries):
     steady_servo_torques_Nm: list | None
     energy_J: float
     duration_s: float
+    step_s: float
+    """The RK4 step the run took, s (:meth:`.plant3d.Plant3D.stable_step`)."""
     feasible: bool
     causes: list
     contact_config_rad: list
@@ -127,6 +129,7 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
         steady_servo_torques_Nm=([float(v) for v in tau[steady].mean(axis=0)]
                                  if steady.any() and plant.na else None),
         energy_J=float(np.sum(s["power_W"] * dt)), duration_s=float(s["t"][-1]),
+        step_s=float(run.step),
         feasible=not causes, causes=causes, contact_config_rad=[float(v) for v in q_c],
         wall_x_m=float(wall.point_m[0]), controller=sc.controller, series=s,
     )

@@ -11,7 +11,8 @@ Integrator: fixed-step classical RK4 (:func:`.integrate.rk4_step_array`) on the 
 y = [p, quaternion, q_arm, v, rotor thrusts] with ṗ = R v_lin, q̇uat = ½ quat ⊗ (ω, 0)
 and the quaternion normalised after each step (a projection that keeps the order). Why RK4:
 it is fourth order (energy and momentum errors fall 16× per halved step, which a test
-checks), stable for the servo and friction time scales at a 2 ms step, and costs four
+checks), stable for the servo and friction time scales at a 2–4 ms step (the plant picks
+it from its modes, :meth:`.plant3d.Plant3D.stable_step`), and costs four
 ``aba`` calls per step — fewer than semi-implicit Euler at the ≥ 4× smaller step it needs for
 the same accuracy, and ``solve_ivp`` adds per-call overhead and cannot hold the controller's
 zero-order hold without restarts.
