@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import inspect
 
+import numpy as np
 import pytest
 
 from amdesign.cli.simulate_cmd import simulate_command
@@ -27,23 +28,30 @@ def strong():
 
 
 def test_force_loop_reaches_and_holds_the_task_force(strong):
-    """Touch at the trigger, press, hold 4 s: the force loop ends within 2 % of 8.5 N with
-    the tool sticking through the hold, within the rotor and servo limits."""
+    """Touch, press, hold 4 s at the task's 8.5 N and μ = 3.5/6: the force loop ends within
+    2 % of 8.5 N, the tool does not slide in the press or the hold (it slid 22 mm at
+    2.5–4 N in the press before the contact law ran from the first touch), the friction
+    stays below μ F_n with a margin, and the run is feasible."""
     res = run_scenario(strong, Scenario(controller="force", **SHORT))
     assert res.desired_force_N == pytest.approx(8.5)
+    assert strong.design.task.friction_coefficient == pytest.approx(3.5 / 6)
     assert res.final_normal_force_N == pytest.approx(8.5, rel=FORCE_TOLERANCE)
-    hold = res.series["phase"] == 3
-    assert hold.any() and not res.series["slipping"][hold].any()
-    assert Cause.FORCE_NOT_REACHED not in res.causes
-    for c in (Cause.THRUST_ABOVE_LIMIT, Cause.SERVO_TORQUE, Cause.CONTACT_LOST,
-              Cause.DIVERGED):
-        assert c not in res.causes
+    s = res.series
+    pressing = (s["phase"] == 2) | (s["phase"] == 3)
+    assert pressing.any() and not s["slipping"][pressing].any()
+    assert not res.slip and res.slip_distance_m == 0.0
+    ratio = s["tangential_force"][pressing] / (3.5 / 6 * s["normal_force"][pressing])
+    assert float(np.max(ratio)) < 0.95
+    assert res.touch_slip_distance_m < 5e-3  # the pad's skid while the touch force builds
+    assert res.feasible and res.causes == []
 
 
 def test_paper_law_is_named_when_it_falls_short(strong):
-    """The paper's law (a 1 rad/s position loop on the tool) settles too slowly for the
-    hold: the summary says so instead of passing a short force."""
-    res = run_scenario(strong, Scenario(controller="paper", **SHORT))
+    """The paper's law (a 1 rad/s position loop on the tool) needs seconds to settle: after
+    a 0.5 s press and a 0.3 s hold it is short, and the summary says so instead of passing
+    a short force."""
+    res = run_scenario(strong, Scenario(controller="paper", hover_s=0.1, gap_m=0.02,
+                                        press_s=0.5, hold_s=0.3, retract_s=0.0))
     short = abs(res.final_normal_force_N - 8.5) > FORCE_TOLERANCE * 8.5
     assert short == (Cause.FORCE_NOT_REACHED in res.causes)
     assert short
@@ -120,4 +128,6 @@ def test_the_step_follows_the_plant_and_does_not_change_the_result(strong, monke
     assert res2.step_s == 0.002
     assert res4.final_normal_force_N == pytest.approx(res2.final_normal_force_N, rel=2e-3)
     assert res4.steady_pitch_rad == pytest.approx(res2.steady_pitch_rad, rel=2e-3)
-    assert res4.rotor_thrust_max_N == pytest.approx(res2.rotor_thrust_max_N, rel=2e-3)
+    # the peak demand is at the first touch, whose instant falls at a different point of
+    # the 4 ms control period with each step (1 ms: 10.00 N, 2 ms: 10.12 N, 4 ms: 9.99 N)
+    assert res4.rotor_thrust_max_N == pytest.approx(res2.rotor_thrust_max_N, rel=0.02)

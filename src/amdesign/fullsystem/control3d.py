@@ -34,8 +34,9 @@
   ω_a (J_ii/J_c,ii)^¼ (7.4 rad/s in pitch) while the tool sticks, and still stable
   (overdamped, ζ (J_c/J)^¼) about the CoM when it slides — one set of gains for both,
   since the controller cannot know which holds. With them the mode is stable but lightly
-  damped (ζ = 0.063 paper's law, 0.037 force loop; sliding, μ = 0: least damped 0.077 at
-  77 rad/s). They blend in over the press (smoothstep) from the free-flight gains.
+  damped (ζ = 0.063 paper's law; force loop 0.037 with the earlier kd_f = 6, 0.19 now, see
+  :class:`Gains3D`; sliding, μ = 0: least damped 0.077 at 77 rad/s). They blend in from the
+  free-flight gains over 0.8 s from the first touch (:data:`.scenario.CONTACT_BLEND_S`).
 - **Allocation**: T = A_r⁺ [F_z, τ] about the CoM (:class:`.rotors.Allocator`); the
   demand before saturation is what decides feasibility, the plant gets it clipped to
   [0, T_max] through the motor lag.
@@ -56,19 +57,26 @@ from amdesign.results import dataclass_dict
 @dataclass(frozen=True)
 class Gains3D:
     """Bandwidths (rad/s) of the cascade and the contact-law gains: ``kp_x``, ``kd_x`` the
-    planar paper law's (s⁻², s⁻¹); ``kp_f``, ``kd_f`` the force loop's, critically damped at
-    3 rad/s (s⁻², s⁻¹; the planar 4, 4 leave the 3-D force 6 % short after a 4 s hold), and
-    ``ki_f`` its integral (s⁻³; zero at 1 rad/s, kd_f kp_f > ki_f for stability): a thrust
-    direction off by an attitude error e biases a proportional force loop by
-    M g e k / (M kp_f) (0.5 N on borinot at e = 0.013 rad); the integral removes it."""
+    planar paper law's (s⁻², s⁻¹); ``kp_f``, ``kd_f`` the force loop's (s⁻², s⁻¹), and
+    ``ki_f`` its integral (s⁻³; kd_f kp_f > ki_f for stability): a thrust direction off by
+    an attitude error e biases a proportional force loop by M g e k / (M kp_f) (0.5 N on
+    borinot at e = 0.013 rad); the integral removes it.
+
+    Why kd_f = 2 and not a critically damped 6: the loop damps the body's normal velocity,
+    and while the tool sticks that velocity carries the pitch rate about the tip (−r_z θ̇),
+    so the damping term feeds the pitch rate into the pitch reference with the wrong sign.
+    Linearised about the 8.5 N hold (strong servos; one control period of the closed loop
+    by central differences), the least damped mode — the pitch about the tool at ~5 rad/s
+    — has ζ = 0.04 with kd_f = 6, ki_f = 9 and ζ = 0.19 with kd_f = 2, ki_f = 4 (0.12 at
+    kd_f = 3; 0.22 at kd_f = 1, which lets the vehicle bounce off the wall at the touch)."""
 
     position_rad_s: float = 2.0
     attitude_rad_s: float = 14.0
     yaw_rad_s: float = 4.0
     damping_ratio: float = 1.0
     kp_f: float = 9.0
-    ki_f: float = 9.0
-    kd_f: float = 6.0
+    ki_f: float = 4.0
+    kd_f: float = 2.0
     kp_x: float = 1.0
     kd_x: float = 2.0
     control_rate_hz: float = 250.0

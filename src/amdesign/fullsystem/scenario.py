@@ -5,13 +5,24 @@ the tool ``gap_m`` short of the wall (plane x = const, normal +x into it). Phase
 
 - hover (``hover_s``): hold the start;
 - approach: the position reference moves towards the wall at ``approach_speed_m_s`` until
-  the measured normal force reaches the trigger (touch) — or ``approach_timeout_s``;
-- press (``press_s``): the contact law of :mod:`.control3d` with a force reference that
-  rises smoothly from the trigger to the desired force (smoothstep); height and lateral
-  position held at their touch values;
+  the tool first reads a force (the spring leaves its preload stop: F_n ≥ preload); from
+  that first touch the contact law of :mod:`.control3d` runs with the trigger force as its
+  reference, the tool tip holding the first-touch point in the wall plane, until the
+  measured force reaches the trigger (touch) — or ``approach_timeout_s``;
+- press (``press_s``): the contact law with a force reference that rises smoothly from the
+  trigger to the desired force (smoothstep); height and lateral position of the tip held;
 - hold (``hold_s``): the desired force;
 - retract (``retract_s``): position control moving away from the wall at the approach
   speed (losing the wall here is the plan, not a failure).
+
+Why the contact law from the first touch (and not from the trigger): the preload is a step
+of 2 N at the first touch, and the force balance needs the vehicle pitched in by
+atan(F / M g) at once. Under the free-flight position loop the vehicle pitches about its
+CoM, which drags the sticking tool down the wall (the tip is 0.44 m ahead of the CoM); with
+the contact law and the tip-pivot gains it pitches about the tool. On the strong-servo
+fixture (tests) at the task's 8.5 N, μ = 3.5/6 the tool slid 22 mm at 2.5–4 N during the
+press before (the pitch-about-tip mode at 5.6 rad/s with ζ = 0.04, excited at the touch);
+now it does not slide, the largest |f_t| / μ F_n in the press being 0.81.
 
 Fixed-step RK4 (:mod:`.wholebody`) at 4 ms or 2 ms, whichever the plant's fast modes allow
 (:meth:`.plant3d.Plant3D.stable_step`), with the controller at 250 Hz (zero-order hold).
@@ -47,6 +58,13 @@ from amdesign.robot import Robot
 from amdesign.sizing.rating import rated_torques
 
 PHASES = ("hover", "approach", "press", "hold", "retract")
+CONTACT_BLEND_S = 0.8
+"""Time over which the contact attitude gains (:meth:`.control3d.Controller3D.contact_gains`)
+blend in from the first touch, s: the tool pivots the vehicle from the instant it touches;
+an abrupt switch (×3.6 stiffness, ×6.8 damping in pitch) puts a thrust spike above the
+rotor limit, and blending over the whole press (the earlier rule) left the lightly damped
+free-flight attitude about the tip (ζ 0.28 at 3.9 rad/s) through the low-force part of the
+press, where the tool slid."""
 INTEGRAL_SHARE = 0.2
 """Anti-windup: the force loop's integral term is held within ±20 % of the desired force
 (it removes a bias, it does not push the press; an arm that gives way cannot wind it up)."""
@@ -169,10 +187,18 @@ class _Run:
         self.arrays: dict[str, list] = {"T": [], "T_demand": [], "tau": [], "tau_demand": [],
                                         "q": []}
         self.pitch_rate_max = 0.0
-        self.slip_distance = 0.0
+        self.slip_distance = 0.0  # slid in the press and the hold, m
+        self.touch_slip_distance = 0.0  # slid from the first touch to the trigger, m
         self.force_integral = 0.0  # ∫(F_ref − F̂_n) dt over the contact phases, N·s
         self.static = None  # the StaticCheck of the run (precheck3d)
         self.step = STEP_S  # the integration step of the run, s
+        self.first_touch: float | None = None  # the first instant with F_n > 0, s
+
+    @property
+    def in_contact(self) -> bool:
+        """Under the contact law: from the first touch (the tool reads a force) through
+        the hold."""
+        return self.phase in (2, 3) or (self.phase == 1 and self.first_touch is not None)
 
     def advance_phase(self, t: float, F_n: float, p: np.ndarray, p_tip: np.ndarray) -> bool:
         """Move to the next phase when its condition holds; False when the run ends."""
@@ -181,7 +207,11 @@ class _Run:
             self.phase, self.t_phase = 1, t
         elif ph == 1 and F_n >= self.trigger:
             self.phase, self.t_phase, self.touch = 2, t, t
-            self.tip_touch, self.F_touch = p_tip.copy(), F_n
+            if self.first_touch is None:
+                self.first_touch, self.tip_touch = t, p_tip.copy()
+            self.F_touch = F_n
+        elif ph == 1 and F_n > 0.0 and self.first_touch is None:
+            self.first_touch, self.tip_touch = t, p_tip.copy()
         elif ph == 1 and dt > sc.approach_timeout_s:
             self.flags[Cause.NO_TOUCH] = True
             return False
@@ -195,15 +225,26 @@ class _Run:
         return True
 
     def force_reference(self, t: float) -> float:
-        """Smoothstep from the touch force to the desired force over the press, N."""
+        """The trigger force from the first touch to the trigger, then a smoothstep from
+        the touch force to the desired force over the press, N."""
+        if self.phase == 1:
+            return self.trigger
         return self.F_touch + (self.F_d - self.F_touch) * self.press_progress(t)
 
     def press_progress(self, t: float) -> float:
         """Smoothstep of the press, 0 at the touch to 1 at its end (and in the hold)."""
         if self.phase == 3 or self.sc.press_s <= 0.0:
             return 1.0
+        if self.phase == 1:
+            return 0.0
         s = min(1.0, (t - self.t_phase) / self.sc.press_s)
         return s * s * (3.0 - 2.0 * s)
+
+    def contact_blend(self, t: float) -> float:
+        """How far the contact attitude gains are blended in, 0 to 1: linearly over
+        :data:`CONTACT_BLEND_S` from the first touch, at least the press's smoothstep."""
+        since = t - (t if self.first_touch is None else self.first_touch)
+        return max(self.press_progress(t), min(1.0, since / CONTACT_BLEND_S))
 
     def control(self, t: float, Tc: float, q, v, last) -> tuple[np.ndarray, float]:
         """Rotor thrust demand (N) and the attitude error (rad) at a control instant."""
@@ -216,7 +257,7 @@ class _Run:
         # delay and destabilise yaw and roll
         f_wall = -last["normal_force"] * wall.normal
         v_ref = np.zeros(3)
-        if self.phase in (2, 3):  # tool-point control: the tip holds its touch point
+        if self.in_contact:  # tool-point control: the tip holds its first-touch point
             F_ref = self.force_reference(t)
             if self.sc.controller == "paper":
                 # the paper's law has no force feedback: the force it means to press goes
@@ -235,7 +276,7 @@ class _Run:
             contact = (self.sc.controller, wall.normal, F_ref, last["normal_force"],
                        wall.stiffness_N_per_m, x_tip, v_world, self.force_integral)
             f_d = ctrl.thrust_vector(p_tip, v_tip, self.tip_touch, v_ref, f_wall, contact)
-            ctrl.contact_gains(R.T @ (p_tip - p) - ctrl.c, self.press_progress(t))
+            ctrl.contact_gains(R.T @ (p_tip - p) - ctrl.c, self.contact_blend(t))
         else:
             ctrl.free_flight_gains()
             if self.phase in (1, 4):
@@ -252,8 +293,8 @@ class _Run:
         R = last["R"]
         rpy = pin.rpy.matrixToRpy(R)
         F_n = last["normal_force"]
-        ref = self.tip_touch if self.phase in (2, 3) else self.p_ref
-        pos = last["p_tip"] if self.phase in (2, 3) else q[:3]
+        ref = self.tip_touch if self.in_contact else self.p_ref
+        pos = last["p_tip"] if self.in_contact else q[:3]
         err = (ref - pos) - float((ref - pos) @ self.wall.normal) * self.wall.normal
         height = float(pos[2] - ref[2])
         values = (t, self.phase, q[0], q[1], q[2], height, rpy[0], rpy[1], rpy[2], F_n,
@@ -272,11 +313,15 @@ class _Run:
         F_n = last["normal_force"]
         if self.phase in (2, 3):
             self.flags[Cause.CONTACT_LOST] |= F_n <= 0.0 and t - (self.touch or 0.0) > 0.05
-            if F_n > 0.0 and last["slipping"]:
-                self.flags[Cause.SLIP] = True
-                u = last["anchor_rate"]
-                self.slip_distance += math.sqrt(float(u @ u)) * self.step
             self.flags[Cause.SPRING_BOTTOMED] |= bool(last["bottomed"])
+        if self.in_contact and F_n > 0.0 and last["slipping"]:
+            u = last["anchor_rate"]
+            slid = math.sqrt(float(u @ u)) * self.step
+            if self.phase == 1:  # the pad skids while the touch force builds up
+                self.touch_slip_distance += slid
+            else:
+                self.flags[Cause.SLIP] = True
+                self.slip_distance += slid
         self.pitch_rate_max = max(self.pitch_rate_max, abs(float(omega[1])))
 
 
@@ -296,7 +341,7 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=Non
     run.static, run.step = static, step_s
     if start is not None:
         run.phase, run.tip_touch, run.F_touch = start[0], start[1].copy(), start[2]
-        run.touch = 0.0
+        run.touch = run.first_touch = 0.0
     end_total = sc.hover_s + sc.approach_timeout_s + sc.press_s + sc.hold_s + sc.retract_s
     t, step, diverged = 0.0, 0, False
     while t < end_total + 1e-12:

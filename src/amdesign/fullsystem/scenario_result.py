@@ -38,6 +38,10 @@ class Scenario3DResult(WithSeries):
     servo_torque_limit_Nm: list
     slip: bool
     slip_distance_m: float
+    touch_slip_distance_m: float
+    """How far the tool slid from its first touch to the trigger, m (the pad skids while
+    the vehicle pitches in against the preload step; reported, not a cause: the ``slip``
+    cause is sliding in the press or the hold)."""
     static_causes: list
     """Causes the static equilibrium at the desired force shows before the run
     (:mod:`.precheck3d`; also in ``causes``)."""
@@ -116,6 +120,7 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
         servo_torque_max_Nm=[float(v) for v in np.abs(tau_d).max(axis=0)] if plant.na else [],
         servo_torque_limit_Nm=[float(v) for v in plant.servo_limit],
         slip=flags[Cause.SLIP], slip_distance_m=run.slip_distance,
+        touch_slip_distance_m=run.touch_slip_distance,
         static_causes=list(static.causes) if static is not None else [],
         static_equilibrium=static.equilibrium.to_dict() if static is not None else None,
         static_holdable_force_N=static.holdable_force_N if static is not None else None,
