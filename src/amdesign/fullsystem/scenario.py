@@ -167,9 +167,10 @@ def _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat, 
 
 
 def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=None,
-          static=None) -> Scenario3DResult:
+          static=None, touchdown=None) -> Scenario3DResult:
     """The fixed-step loop: controller at its rate, RK4 in between; then the summary.
-    ``start`` = (phase, tip touch point, touch force) starts in contact."""
+    ``start`` = (phase, tip touch point, touch force) starts in contact; ``touchdown`` =
+    (InitialState, wall x) marks a touch-down run (:mod:`.touchdown3d`)."""
     step_s = plant.stable_step()
     every = max(1, int(round(1.0 / (ctrl.g.control_rate_hz * step_s))))
     Tc = every * step_s
@@ -179,6 +180,10 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=Non
     if start is not None:
         run.phase, run.tip_touch, run.F_touch = start[0], start[1].copy(), start[2]
         run.touch = run.first_touch = 0.0
+        run.start = "equilibrium"
+    if touchdown is not None:
+        run.start, run.judge_force = "touchdown", False
+        run.initial_state = touchdown[0].to_dict()
     end_total = sc.hover_s + sc.approach_timeout_s + sc.press_s + sc.hold_s + sc.retract_s
     t, step, diverged = 0.0, 0, False
     while t < end_total + 1e-12:

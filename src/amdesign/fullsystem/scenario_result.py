@@ -53,6 +53,9 @@ class Scenario3DResult(WithSeries):
     max_position_error_m: float
     max_attitude_error_rad: float
     max_altitude_error_m: float
+    max_com_height_change_m: float
+    """Largest |z_CoM − z_CoM(first contact sample)| over the contact phases, m (the planar
+    x–z–θ model's altitude error; pitching about a held tool moves the CoM by design)."""
     altitude_error_max_m: float
     max_pitch_rate_rad_per_s: float
     steady_pitch_rad: float | None
@@ -67,6 +70,10 @@ class Scenario3DResult(WithSeries):
     contact_config_rad: list
     wall_x_m: float
     controller: str
+    start: str
+    """'scenario' (from hover), 'equilibrium' (at rest in contact) or 'touchdown'."""
+    initial_state: dict | None
+    """The touch-down state of a 'touchdown' run (x0, xdot0, theta0, thetadot0; SI)."""
     series: dict = field(repr=False)
 
 
@@ -102,7 +109,7 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
     flags[Cause.DIVERGED] = diverged
     hold = s["phase"] == 3
     final_force = float(s["normal_force"][hold][-1]) if hold.any() else 0.0
-    flags[Cause.FORCE_NOT_REACHED] = (sc.hold_s > 0.0
+    flags[Cause.FORCE_NOT_REACHED] = (run.judge_force and sc.hold_s > 0.0
                                       and abs(final_force - F_d) > FORCE_TOLERANCE * F_d)
     steady = hold & (s["t"] >= (s["t"][hold][-1] - STEADY_WINDOW_S)) if hold.any() else hold
     static = run.static
@@ -127,7 +134,8 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
         touch_time_s=touch,
         max_position_error_m=float(s["position_error"].max()),
         max_attitude_error_rad=float(s["attitude_error"].max()),
-        max_altitude_error_m=alt, altitude_error_max_m=float(plat.altitude_tolerance_m),
+        max_altitude_error_m=alt, max_com_height_change_m=_com_height_change(s),
+        altitude_error_max_m=float(plat.altitude_tolerance_m),
         max_pitch_rate_rad_per_s=pitch_rate_max,
         steady_pitch_rad=float(np.mean(s["pitch"][steady])) if steady.any() else None,
         steady_rotor_thrusts_N=[float(v) for v in T[steady].mean(axis=0)] if steady.any() else None,
@@ -136,5 +144,15 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
         energy_J=float(np.sum(s["power_W"] * dt)), duration_s=float(s["t"][-1]),
         step_s=float(run.step),
         feasible=not causes, causes=causes, contact_config_rad=[float(v) for v in q_c],
-        wall_x_m=float(wall.point_m[0]), controller=sc.controller, series=s,
+        wall_x_m=float(wall.point_m[0]), controller=sc.controller, start=run.start,
+        initial_state=run.initial_state, series=s,
     )
+
+
+def _com_height_change(s: dict) -> float:
+    """Largest |z_CoM − z_CoM at the first contact sample| over the press and hold, m."""
+    contact = (s["phase"] == 2) | (s["phase"] == 3)
+    if not contact.any():
+        return 0.0
+    z = s["com_z"][contact]
+    return float(np.max(np.abs(z - z[0])))

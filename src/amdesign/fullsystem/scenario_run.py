@@ -62,6 +62,9 @@ class _Run:
         self.static = None  # the StaticCheck of the run (precheck3d)
         self.step = STEP_S  # the integration step of the run, s
         self.first_touch: float | None = None  # the first instant with F_n > 0, s
+        self.start = "scenario"  # or "equilibrium" (at rest in contact), "touchdown"
+        self.judge_force = True  # the final force counts for the verdict
+        self.initial_state: dict | None = None  # a touch-down run's InitialState
 
     @property
     def in_contact(self) -> bool:
@@ -113,7 +116,10 @@ class _Run:
         """How far the contact attitude gains are blended in, 0 to 1: linearly over
         :data:`CONTACT_BLEND_S` from the first touch, at least the press's smoothstep."""
         since = t - (t if self.first_touch is None else self.first_touch)
-        return max(self.press_progress(t), min(1.0, since / CONTACT_BLEND_S))
+        ramp = min(1.0, since / CONTACT_BLEND_S)
+        if self.start == "touchdown":  # the first touch is t = 0; the hold from there
+            return ramp
+        return max(self.press_progress(t), ramp)
 
     def control(self, t: float, Tc: float, q, v, last) -> tuple[np.ndarray, float]:
         """Rotor thrust demand (N) and the attitude error (rad) at a control instant."""
@@ -170,6 +176,8 @@ class _Run:
                   float(np.linalg.norm(last["f_world"] + F_n * self.wall.normal)),
                   float(last["slipping"]), float(np.linalg.norm(err)),
                   e_att, float(np.sum(induced_power_W(T, self.radius))))
+        com = q[:3] + R @ self.ctrl.c
+        values = (*values, com[0], com[2])
         for key, val in zip(RECORDED, values, strict=True):
             self.rec[key].append(float(val))
         dem = last["servo_demand"]
@@ -195,4 +203,7 @@ class _Run:
 
 
 RECORDED = ("t", "phase", "x", "y", "z", "height_error", "roll", "pitch", "yaw", "normal_force",
-            "tangential_force", "slipping", "position_error", "attitude_error", "power_W")
+            "tangential_force", "slipping", "position_error", "attitude_error", "power_W",
+            "com_x", "com_z")
+"""Series of a run; ``com_x``, ``com_z``: the whole-vehicle CoM (at the arm's reference
+pose, carried by the body), world, m."""
