@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 from importlib import resources
 
@@ -137,3 +138,46 @@ def test_bad_input_exits_nonzero_with_one_line(args, message):
     assert "Traceback" not in r.output
     err = r.stderr.strip()
     assert message in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize("args,names", [
+    (["--model", "3d", "--theta0", "0.04"], "--theta0"),  # touch-down option, scenario start
+    (["--model", "3d", "--start", "touchdown", "--hold", "1"], "--hold"),
+    (["--model", "3d", "--sweep", "x0,theta0", "--noise", "0.1"], "--sweep, --noise"),
+    (["--hover", "1"], "--hover"),  # a 3-D option on the planar default model
+    (["--model", "paper", "--start", "touchdown"], "--start"),
+])
+def test_simulate_refuses_options_that_do_not_apply(args, names):
+    """An option the chosen model and start would ignore is refused in one line."""
+    r = runner.invoke(app, ["simulate", *args])
+    assert r.exit_code != 0
+    line = r.output.strip()
+    assert "\n" not in line and line.startswith(f"error: {names}:")
+    assert "Traceback" not in r.output
+
+
+@pytest.fixture(scope="module")
+def strong_design_file(tmp_path_factory):
+    """The default design with servos whose rated torques hold the task's 8.5 N."""
+    text = resources.files("amdesign.data").joinpath("default_design.toml").read_text()
+    text = re.sub(r"(?m)^servos = .*$", 'servos = ["Dynamixel XM540-W270", '
+                  '"Dynamixel XM540-W270", "Dynamixel MX-64AT"]', text)
+    path = tmp_path_factory.mktemp("design") / "strong.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_simulate_3d_touchdown_json(strong_design_file):
+    """--start touchdown runs the 3-D model from the given state: the summary keys of the
+    scenario, the state, and the planar models' per-case verdict."""
+    r = runner.invoke(app, ["simulate", "--design", strong_design_file, "--model", "3d",
+                            "--start", "touchdown", "--theta0", "2.3", "--degrees",
+                            "--duration", "0.3", "--json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["mode"] == "touchdown-3d" and doc["start"] == "touchdown"
+    assert doc["initial_state"]["theta0"] == pytest.approx(math.radians(2.3), rel=1e-12)
+    for key in ("rotor_thrust_max_N", "rotor_thrust_min_N", "final_normal_force_N",
+                "servo_torque_max_Nm", "slip", "feasible", "causes", "max_altitude_error_m"):
+        assert key in doc
+    assert doc["feasible"] == (not doc["causes"])

@@ -51,6 +51,7 @@ from amdesign.fullsystem.scenario import Scenario, run_scenario
 from amdesign.fullsystem.settling import settling_text
 from amdesign.fullsystem.simulate import check_model, simulate
 from amdesign.fullsystem.sweep import parse_ranges, parse_variables, run_sweep
+from amdesign.fullsystem.touchdown3d import run_touchdown
 from amdesign.fullsystem.transition import simulate_transition
 from amdesign.io import write_files
 from amdesign.verdict import contact_servos, findings
@@ -80,8 +81,10 @@ def simulate_command(
     degrees: Annotated[bool, typer.Option(
         "--degrees", help="--config, --theta0 and --thetadot0 in degrees (default: radians).")
     ] = False,
-    x0: Annotated[float, typer.Option("--x0", help="Initial x [m].")] = CASE_A.x0,
-    xdot0: Annotated[float, typer.Option("--xdot0", help="Initial ẋ [m/s].")] = CASE_A.xdot0,
+    x0: Annotated[float | None, typer.Option(
+        "--x0", help=f"Initial x [m] (default {CASE_A.x0:g}).")] = None,
+    xdot0: Annotated[float | None, typer.Option(
+        "--xdot0", help=f"Initial ẋ [m/s] (default {CASE_A.xdot0:g}).")] = None,
     theta0: Annotated[float | None, typer.Option(
         "--theta0", help=f"Initial pitch [rad] ([deg] with --degrees; default "
         f"{CASE_A.theta0:g} rad).")] = None,
@@ -99,22 +102,32 @@ def simulate_command(
     from_free_flight: Annotated[
         bool, typer.Option("--from-free-flight", help="Approach, detect contact, switch.")
     ] = False,
-    noise: Annotated[float, typer.Option("--noise", help="Force sensor noise σ [N].")] = 0.3,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the sensor noise.")] = 0,
+    noise: Annotated[float | None, typer.Option(
+        "--noise", help="Force sensor noise σ [N] (default 0.3).")] = None,
+    seed: Annotated[int | None, typer.Option(
+        "--seed", help="Seed of the sensor noise (default 0).")] = None,
     sweep: Annotated[
         str | None, typer.Option("--sweep", help="Two of x0,xdot0,theta0,thetadot0.")
     ] = None,
-    grid: Annotated[int, typer.Option("--grid", help="Sweep grid points per axis.")] = 50,
+    grid: Annotated[int | None, typer.Option(
+        "--grid", help="Sweep grid points per axis (default 50).")] = None,
     ranges: Annotated[
         str | None, typer.Option("--ranges", help="Sweep ranges lo:hi,lo:hi (SI).")
     ] = None,
     model: Annotated[
         str, typer.Option("--model", help="xz (vertical balance, default), paper (x-θ) or 3d.")
     ] = "xz",
-    hover: Annotated[float, typer.Option("--hover", help="3d: hover time [s].")] = 1.0,
-    press: Annotated[float, typer.Option("--press", help="3d: force ramp time [s].")] = 2.0,
-    hold: Annotated[float, typer.Option("--hold", help="3d: hold time [s].")] = 4.0,
-    retract: Annotated[float, typer.Option("--retract", help="3d: retract time [s].")] = 2.0,
+    start: Annotated[str | None, typer.Option(
+        "--start", help="3d: scenario (hover, approach, press, hold, retract; default) or "
+        "touchdown (from --x0/--xdot0/--theta0/--thetadot0, as the planar models).")] = None,
+    hover: Annotated[float | None, typer.Option(
+        "--hover", help="3d scenario: hover time [s] (1).")] = None,
+    press: Annotated[float | None, typer.Option(
+        "--press", help="3d scenario: force ramp time [s] (2).")] = None,
+    hold: Annotated[float | None, typer.Option(
+        "--hold", help="3d scenario: hold time [s] (4).")] = None,
+    retract: Annotated[float | None, typer.Option(
+        "--retract", help="3d scenario: retract time [s] (2).")] = None,
     json_output: JsonOpt = False,
     out: OutOpt = None,
     mu: MuOpt = None,
@@ -126,24 +139,39 @@ def simulate_command(
 ) -> None:
     """Simulate the contact controller from a touch-down state (default: paper case A)."""
     check_model(model)
+    given = {"--x0": x0, "--xdot0": xdot0, "--theta0": theta0, "--thetadot0": thetadot0,
+             "--duration": duration, "--hover": hover, "--press": press, "--hold": hold,
+             "--retract": retract, "--start": start, "--from-free-flight": from_free_flight
+             or None, "--sweep": sweep, "--grid": grid, "--ranges": ranges, "--noise": noise,
+             "--seed": seed}
+    start = _check_applies(model, start, {k for k, v in given.items() if v is not None})
     task = TaskArgs(force, mu, wall_normal, tool_axis, orientation_tolerance, clearance)
+    scale = math.pi / 180.0 if degrees else 1.0  # deg, deg/s -> rad, rad/s once, here
+    x0 = CASE_A.x0 if x0 is None else x0
+    xdot0 = CASE_A.xdot0 if xdot0 is None else xdot0
+    theta0 = CASE_A.theta0 if theta0 is None else theta0 * scale
+    thetadot0 = CASE_A.thetadot0 if thetadot0 is None else thetadot0 * scale
     if model == "3d":
         robot = build_robot(design, lengths, urdf, ee_frame, task)
         q = parse_config(config, robot, degrees) if config is not None else None
         # the 3-D default is the library's (Scenario.controller): the force loop, since
         # the paper's law settles too slowly in 3-D to reach the force in the hold
         law = Scenario.controller if controller is None else controller
-        _run_3d(robot, q, Scenario(hover_s=hover, press_s=press, hold_s=hold, retract_s=retract,
-                                   controller=law, desired_force_N=force).check(),
-                json_output, out)
+        check_controller(law)
+        if start == "touchdown":
+            _run_3d(robot, q, None, json_output, out, touchdown=(
+                InitialState(x0, xdot0, theta0, thetadot0), 3.0 if duration is None
+                else duration, law, force))
+            return
+        sc = Scenario(hover_s=_or(hover, 1.0), press_s=_or(press, 2.0), hold_s=_or(hold, 4.0),
+                      retract_s=_or(retract, 2.0), controller=law, desired_force_N=force)
+        _run_3d(robot, q, sc.check(), json_output, out)
         return
     controller = "paper" if controller is None else controller
+    noise, seed, grid = _or(noise, 0.3), _or(seed, 0), _or(grid, 50)
     check_controller(controller)
     if from_free_flight and sweep is not None:
         raise AmdesignError("--from-free-flight and --sweep cannot be combined; choose one")
-    scale = math.pi / 180.0 if degrees else 1.0  # deg, deg/s -> rad, rad/s once, here
-    theta0 = CASE_A.theta0 if theta0 is None else theta0 * scale
-    thetadot0 = CASE_A.thetadot0 if thetadot0 is None else thetadot0 * scale
     for name, v in (("--x0", x0), ("--xdot0", xdot0), ("--theta0", theta0),
                     ("--thetadot0", thetadot0)):
         if not math.isfinite(v):
@@ -206,6 +234,41 @@ def simulate_command(
         console.print(f"wrote {escape(path)}", highlight=False, soft_wrap=True)
     print_findings(items)
     finish(items, strict)
+
+
+SCENARIO_OPTIONS = ("--hover", "--press", "--hold", "--retract")
+TOUCHDOWN_OPTIONS = ("--x0", "--xdot0", "--theta0", "--thetadot0", "--duration")
+PLANAR_OPTIONS = ("--from-free-flight", "--sweep", "--grid", "--ranges", "--noise", "--seed")
+STARTS = ("scenario", "touchdown")
+
+
+def _or(value, default):
+    return default if value is None else value
+
+
+def _check_applies(model: str, start: str | None, given: set[str]) -> str:
+    """The 3-D start ('scenario' unless given), after refusing in one line every given
+    option that does not apply to the model and start (an ignored option is a silent
+    wrong answer)."""
+    def refuse(names, why: str) -> None:
+        bad = [n for n in names if n in given]
+        if bad:
+            raise AmdesignError(f"{', '.join(bad)}: {why}")
+
+    if model != "3d":
+        refuse(("--start", *SCENARIO_OPTIONS), f"only with --model 3d (the planar {model} "
+               "model starts from the touch-down state)")
+        return "touchdown"
+    if start is not None and start not in STARTS:
+        raise AmdesignError(f"--start '{start}': unknown; choose scenario or touchdown")
+    start = start or "scenario"
+    refuse(PLANAR_OPTIONS, "only with the planar models (--model xz or paper)")
+    if start == "scenario":
+        refuse(TOUCHDOWN_OPTIONS, "touch-down options: add --start touchdown to run the 3-D "
+               "model from that state (the scenario starts in hover)")
+    else:
+        refuse(SCENARIO_OPTIONS, "scenario phases, not used by --start touchdown")
+    return start
 
 
 def _verdict(feasible: bool, causes: list) -> str:
@@ -286,12 +349,20 @@ def _contact_output(res, folder: Path | None, written: list[str]):
     return {"mode": "contact", **res.to_dict()}, "Contact simulation", rows
 
 
-def _run_3d(robot, q, scenario: Scenario, json_output: bool, out) -> None:
-    """`--model 3d`: the whole-body scenario; JSON summary, CSV and figure."""
-    res = run_scenario(robot, scenario, q)
-    doc = {"robot": robot.name, "task": robot.design.task.to_dict(), "mode": "scenario-3d",
-           "scenario": scenario.__dict__,
-           **res.to_dict()}
+def _run_3d(robot, q, scenario: Scenario | None, json_output: bool, out,
+            touchdown=None) -> None:
+    """`--model 3d`: the whole-body scenario, or with ``touchdown`` = (InitialState,
+    duration, law, force) the touch-down run; JSON summary, CSV and figures."""
+    if touchdown is not None:
+        state, dur, law, force = touchdown
+        res = run_touchdown(robot, state, dur, law, force, q)
+        head = {"mode": "touchdown-3d", "duration_s": dur}
+        title = f"3-D touch-down (θ0 {state.theta0:.3g} rad, θ̇0 {state.thetadot0:.3g} rad/s)"
+    else:
+        res = run_scenario(robot, scenario, q)
+        head = {"mode": "scenario-3d", "scenario": scenario.__dict__}
+        title = "3-D scenario"
+    doc = {"robot": robot.name, "task": robot.design.task.to_dict(), **head, **res.to_dict()}
     written: list[str] = []
     if out is not None:
         folder = Path(out)
@@ -302,7 +373,7 @@ def _run_3d(robot, q, scenario: Scenario, json_output: bool, out) -> None:
     if json_output:
         print_json(doc)
         return
-    console.print(_table(f"3-D scenario — {robot.name} ({res.rotor_source})", {
+    console.print(_table(f"{title} — {robot.name} ({res.rotor_source})", {
         "verdict": _verdict(res.feasible, res.causes),
         "ruled out by the statics": (", ".join(res.static_causes) or "nothing") + (
             f" (holds {res.static_holdable_force_N:.2f} N)"
@@ -315,6 +386,7 @@ def _run_3d(robot, q, scenario: Scenario, json_output: bool, out) -> None:
         "servo torque max [N·m]": ", ".join(f"{v:.3f}" for v in res.servo_torque_max_Nm),
         "servo rating [N·m]": ", ".join(f"{v:.3f}" for v in res.servo_torque_limit_Nm),
         "slip / distance [m]": f"{res.slip} / {res.slip_distance_m:.4f}",
+        "skid at the touch [m]": res.touch_slip_distance_m,
         "max altitude error [m]": res.max_altitude_error_m,
         "energy [J]": res.energy_J,
     }))
