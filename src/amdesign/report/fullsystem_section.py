@@ -1,9 +1,11 @@
 """The report's full-system section: the three models side by side, the 3-D scenario.
 
-- the paper's cases A and B under the paper's x–θ model and the x–z–θ model with vertical
-  balance (peak and minimum thrust demand, height error, verdict with its causes), and the
-  3-D whole-body scenario (which starts from hover: its touch-down state is the one its
-  own approach reaches);
+- the paper's cases A and B under the three models: the paper's x–θ model, the x–z–θ model
+  with vertical balance (both under the paper's law; thrust demand per side) and the 3-D
+  whole body from the same touch-down state (:mod:`amdesign.fullsystem.touchdown3d`, its
+  default force law; thrust demand per rotor, two rotors a side), with peak and minimum
+  thrust demand, height error and the verdict with its causes; and the 3-D scenario from
+  hover (its touch-down state is the one its own approach reaches);
 - the 3-D scenario's time series (thrust per rotor with its limit, tool forces, servo
   torques with their ratings) and key frames drawn from the URDF;
 - the 3-D steady state in contact against the static equilibrium (RNEA), and the speed
@@ -23,6 +25,7 @@ from amdesign.fullsystem.keyframes import keyframes_figure
 from amdesign.fullsystem.params import PlanarParams
 from amdesign.fullsystem.scenario import Scenario, rest_equilibrium, run_scenario
 from amdesign.fullsystem.simulate import simulate
+from amdesign.fullsystem.touchdown3d import run_touchdown
 from amdesign.io import atomic_write_bytes
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Finding, Section, Table, cell
@@ -44,7 +47,25 @@ def implied_height_error_m(params: PlanarParams, series: dict) -> float:
     return float(np.max(np.abs(z)))
 
 
-def _models_table(params: PlanarParams, res3d) -> tuple[Table, dict]:
+def _touchdown_row(robot: Robot, case_name: str, case) -> tuple[list, dict]:
+    """The 3-D touch-down of a case: table row and data (thrusts per rotor; height: the
+    tool tip's, which the verdict judges, and the CoM's, the planar models' quantity)."""
+    r = run_touchdown(robot, case)
+    data = {"max_thrust_demand_N": r.rotor_thrust_max_N,
+            "min_thrust_demand_N": r.rotor_thrust_min_N, "thrust_per": "rotor",
+            "max_altitude_error_m": r.max_altitude_error_m,
+            "max_com_height_change_m": r.max_com_height_change_m,
+            "final_normal_force_N": r.final_normal_force_N,
+            "slip_distance_m": r.slip_distance_m, "controller": r.controller,
+            "feasible": r.feasible, "causes": r.causes}
+    row = [f"case {case_name}", f"3d ({r.controller} law)", cell(r.rotor_thrust_max_N),
+           cell(r.rotor_thrust_min_N), f"{cell(r.rotor_thrust_limit_N)} per rotor",
+           f"{cell(r.max_altitude_error_m)} (tip; CoM {cell(r.max_com_height_change_m)})",
+           _verdict(r.feasible, r.causes)]
+    return row, data
+
+
+def _models_table(robot: Robot, params: PlanarParams, res3d) -> tuple[Table, dict]:
     rows, data = [], {}
     for case_name, case in (("A", CASE_A), ("B", CASE_B)):
         for model in ("paper", "xz"):
@@ -61,6 +82,8 @@ def _models_table(params: PlanarParams, res3d) -> tuple[Table, dict]:
             rows.append([f"case {case_name}", model, cell(r.max_thrust_demand_N),
                          cell(r.min_thrust_demand_N), f"{cell(r.thrust_limit_N)} per side",
                          height, _verdict(r.feasible, r.causes)])
+        row, data[f"case_{case_name.lower()}_3d"] = _touchdown_row(robot, case_name, case)
+        rows.append(row)
     rows.append(["3-D scenario", "3d", cell(res3d.rotor_thrust_max_N),
                  cell(res3d.rotor_thrust_min_N), f"{cell(res3d.rotor_thrust_limit_N)} per rotor",
                  cell(res3d.max_altitude_error_m), _verdict(res3d.feasible, res3d.causes)])
@@ -100,7 +123,7 @@ def fullsystem_section(robot: Robot, params: PlanarParams, folder: Path
     wall_s = time.perf_counter() - t0
     atomic_write_bytes(figs / "scenario3d.png", scenario_figure(res3d))
     atomic_write_bytes(figs / "keyframes3d.png", keyframes_figure(robot, res3d))
-    models, models_data = _models_table(params, res3d)
+    models, models_data = _models_table(robot, params, res3d)
     steady, steady_data = _steady_table(robot, float(robot.design.task.force_N))
     speed = res3d.duration_s / wall_s if wall_s > 0 else None
     summary = {k: v for k, v in res3d.to_dict().items() if k != "series"}
