@@ -16,7 +16,9 @@ Modules (one concept each):
   -> allocation), :mod:`.equilibrium3d` (static contact equilibrium by RNEA),
   :mod:`.precheck3d` (what that equilibrium rules out before a run), :mod:`.scenario`
   (:func:`run_scenario`: hover -> approach -> touch -> press -> hold -> retract),
-  :mod:`.scenario_result` (its typed summary), :mod:`.keyframes` (the vehicle and arm
+  :mod:`.scenario_run` (one run's phase logic, contact references and record),
+  :mod:`.touchdown3d` (:func:`run_touchdown`: the 3-D body from a case's touch-down state),
+  :mod:`.scenario_result` (their typed summary), :mod:`.keyframes` (the vehicle and arm
   drawn from the URDF).
 
 - :mod:`.params`: :func:`planar_params` — M, I_yy, l_H, d_H, lever arms and limits of the
@@ -50,6 +52,7 @@ from amdesign.fullsystem.scenario import Scenario, Scenario3DResult, run_scenari
 from amdesign.fullsystem.simulate import CASE_A, CASE_B, InitialState, SimulationResult, simulate
 from amdesign.fullsystem.statics import StaticsResult, solve_statics
 from amdesign.fullsystem.sweep import SweepResult, run_sweep
+from amdesign.fullsystem.touchdown3d import run_touchdown
 from amdesign.fullsystem.transition import TransitionResult, simulate_transition
 
 __all__ = [
@@ -59,6 +62,7 @@ __all__ = [
     "Scenario",
     "Scenario3DResult",
     "run_scenario",
+    "run_touchdown",
     "Gains",
     "InitialState",
     "PlanarParams",
