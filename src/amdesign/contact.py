@@ -69,11 +69,13 @@ def in_application_space(robot: Robot, q) -> bool:
         np.asarray(M.rotation).reshape(1, 3, 3))[0])
 
 
-def _margins(robot: Robot, configs: np.ndarray) -> tuple[np.ndarray, bool]:
+def _margins(robot: Robot, configs: np.ndarray, total: np.ndarray | None = None
+             ) -> tuple[np.ndarray, bool]:
     from amdesign.sizing.loads import make_load_case, torques
     from amdesign.sizing.rating import rated_torques
 
-    total = torques(robot, configs, make_load_case(robot)).total
+    if total is None:
+        total = torques(robot, configs, make_load_case(robot)).total
     rated = np.asarray(rated_torques(robot).torque_Nm, dtype=float)
     if np.all(np.isfinite(rated)) and np.all(rated > 0):
         with np.errstate(divide="ignore"):
@@ -99,14 +101,36 @@ def contact_pose(robot: Robot, config=None, samples: int = CONTACT_SAMPLES,
 
 def _chosen(robot: Robot, samples: int, seed: int) -> ContactPose:
     from amdesign.workspace.appspace import application_configs
+
+    return pose_among(robot, application_configs(robot, samples, seed))
+
+
+def pose_among(robot: Robot, app: np.ndarray, total_Nm: np.ndarray | None = None,
+               remember: bool = False, yaw_planar: bool | None = None) -> ContactPose:
+    """The rule's pose among ``app`` (M, nq) rad, the application space of
+    ``application_configs(robot, CONTACT_SAMPLES, 0)`` (task tolerance and clearance), with
+    ``total_Nm`` (M, nq) their worst-case torques at the task's load case when the caller
+    has them. ``remember``: cache it as :func:`contact_pose`'s answer for ``robot`` (only
+    for exactly that set). ``yaw_planar``: the arm's structure is yaw+planar (None: detect)."""
     from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
 
-    app = application_configs(robot, samples, seed)
-    if app.shape[0] and detect_structure(robot).kind == YAW_PLANAR:
-        in_plane = app[np.abs(app[:, 0]) <= 1e-12]
-        app = in_plane if in_plane.shape[0] else app
+    if yaw_planar is None:
+        yaw_planar = detect_structure(robot).kind == YAW_PLANAR
+    pose = _pose_among(robot, app, total_Nm, yaw_planar)
+    if remember:
+        robot.__dict__.setdefault("_contact_pose_cache", {})[(CONTACT_SAMPLES, 0)] = pose
+    return pose
+
+
+def _pose_among(robot: Robot, app: np.ndarray, total: np.ndarray | None, yaw_planar: bool
+                ) -> ContactPose:
+    if app.shape[0] and yaw_planar:
+        keep = np.abs(app[:, 0]) <= 1e-12
+        if keep.any():
+            app = app[keep]
+            total = None if total is None else total[keep]
     if app.shape[0]:
-        m, rated = _margins(robot, app)
+        m, rated = _margins(robot, app, total)
         k = int(np.argmax(m))
         return ContactPose([float(v) for v in app[k]], "largest minimum servo margin",
                            RULE, float(m[k]) if rated else None, True, int(app.shape[0]))

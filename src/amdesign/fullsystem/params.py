@@ -173,11 +173,14 @@ def contact_config(robot: Robot, config: np.ndarray | None = None) -> np.ndarray
     return np.asarray(contact_pose(robot, config).config_rad, dtype=float)
 
 
-def planar_params(robot: Robot, q=None) -> PlanarParams:
+def planar_params(robot: Robot, q=None, in_application_space: bool | None = None
+                  ) -> PlanarParams:
     """Planar contact-model parameters of ``robot`` at contact configuration ``q`` (rad).
 
-    ``q=None`` picks :func:`contact_config`. Raises AmdesignError when the model is
-    degenerate (zero mass or inertia, CoM outside the rotor pair).
+    ``q=None`` picks :func:`contact_config`. ``in_application_space``: whether that
+    configuration is in the application space, when the caller knows (None: checked).
+    Raises AmdesignError when the model is degenerate (zero mass or inertia, CoM outside
+    the rotor pair).
     """
     q = contact_config(robot, None if q is None else np.asarray(q, dtype=float))
     design = robot.design
@@ -220,7 +223,9 @@ def planar_params(robot: Robot, q=None) -> PlanarParams:
                          design.robot is not None else
                          f"design '{design.name}' ({plat.name}): the URDF carries no platform "
                          "limits, spring or contact task"),
-        contact_in_application_space=_in_application_space(robot, q),
+        contact_in_application_space=(_in_application_space(robot, q)
+                                      if in_application_space is None
+                                      else bool(in_application_space)),
         altitude_tolerance_m=float(plat.altitude_tolerance_m),
     )
 

@@ -18,6 +18,7 @@ import shapely
 from amdesign.design import Design, design_from_dict
 from amdesign.errors import AmdesignError
 from amdesign.optimize.feasibility import Figures, Requirements, check_feasibility
+from amdesign.optimize.shared import AppSpace, Statics, application_space, contact_pose_of
 from amdesign.optimize.space import HEIGHT_STEP_M, OBJECTIVES, OptimizeOptions
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot, robot_from_design
@@ -72,98 +73,6 @@ def band_coverage(section, band: tuple[float, float], step: float = HEIGHT_STEP_
     return bool(np.all(hit)), [float(h) for h in heights[~hit]]
 
 
-@dataclass(frozen=True)
-class AppSpace:
-    """The application space of a robot's kinematics: the seeded joint samples Q (N, nq)
-    rad, the configuration set of ``size`` (sampled + region grid, (M, nq) rad) and the
-    X-Z application region (shapely, m)."""
-
-    Q: np.ndarray
-    configs: np.ndarray
-    section: object
-
-
-def application_space(robot: Robot, opts: OptimizeOptions) -> AppSpace:
-    """:func:`~amdesign.workspace.appspace.application_configs` (the set ``size`` uses) and
-    the region ``workspace`` reports, from one set of samples and one region grid."""
-    from amdesign.kinematics.batch import BatchKinematics
-    from amdesign.sampling import joint_samples
-    from amdesign.workspace.appspace import Constraints, application_region
-    from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
-
-    cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m)
-    engine = BatchKinematics(robot, threads=1)
-    Q = joint_samples(robot.q_lower, robot.q_upper, opts.samples, opts.seed, "uniform")
-    res = engine.compute(Q, jacobian=False)
-    sampled = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
-    region = application_region(robot, engine, cons, detect_structure(robot).kind == YAW_PLANAR)
-    configs = np.vstack([sampled, region.configs]) if region.configs.size else sampled
-    return AppSpace(Q, configs, region.section)
-
-
-def cog_shift(robot: Robot, Q: np.ndarray) -> float:
-    """``workspace``'s ``cog_shift_max_m`` over the samples ``Q``: the largest horizontal
-    CoM shift, refined by SLSQP (:func:`~amdesign.workspace.cog.cog_stats`), m."""
-    from amdesign.kinematics.batch import BatchKinematics
-    from amdesign.workspace.cog import cog_stats
-
-    com = BatchKinematics(robot, threads=1).compute(Q, jacobian=False, com=True).com_body
-    return float(cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m)
-
-
-@dataclass(frozen=True)
-class _Sizing:
-    servos: list[str]
-    selected: bool
-    selection_ok: bool
-    joint_torque_Nm: list[float]
-    force_capacity_min_N: float
-    built: Robot
-
-
-def _size(robot: Robot, app: AppSpace, load, opts: OptimizeOptions
-          ) -> tuple[_Sizing, AppSpace, object]:
-    """``size --select`` on the application space, then the as-built design's torques and
-    capacity over *its* application space and load case (its mass sets the contact pitch):
-    (figures, the as-built application space, the as-built load case)."""
-    from amdesign.servos import load_catalogue
-    from amdesign.sizing.capacity import capacity_closed_form
-    from amdesign.sizing.loads import (
-        BatchStatics,
-        contact_levers,
-        gravity_vector,
-        make_load_case,
-        wall_normals,
-    )
-    from amdesign.sizing.rating import rated_torques
-    from amdesign.sizing.rating import worst_case as worst
-    from amdesign.sizing.selection import selection_model, solve_selection, with_servos
-
-    engine = BatchStatics(robot)
-    model = selection_model(robot, app.configs, load, engine=engine)
-    catalogue = load_catalogue()
-    choice, _, _ = solve_selection(model, catalogue)
-    built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
-    if built is not robot:
-        load = make_load_case(built, opts.normal_force_N)
-        app = application_space(built, opts)
-        if app.configs.shape[0] == 0:
-            raise AmdesignError("empty application space of the as-built design")
-    configs = app.configs
-    eng_b = engine if built is robot else BatchStatics(built)
-    rating = rated_torques(built)
-    w = worst(built, configs, load, rating.torque_Nm, eng_b)
-    ok = choice is not None and bool(np.all(rating.torque_Nm >= model.safety_factor * w.total
-                                            - 1e-9))
-    tau = np.where(np.isfinite(rating.torque_Nm), rating.torque_Nm, np.inf)
-    mu = load.mu if math.isfinite(load.mu) else 0.0
-    bs = eng_b.compute(configs, gravity=gravity_vector(eng_b, load))
-    a, t = contact_levers(bs.J, wall_normals(bs, load))
-    fs, _ = capacity_closed_form(a, t, mu, tau, bs.gravity)
-    return _Sizing(list(built.design.arm.servos), choice is not None, ok,
-                   [float(v) for v in w.total], float(np.min(fs)), built), app, load
-
-
 def requirements(design: Design, opts: OptimizeOptions) -> Requirements:
     """The task's requirements for every candidate of ``design``."""
     fn = design.task.force_N if opts.normal_force_N is None else opts.normal_force_N
@@ -171,6 +80,77 @@ def requirements(design: Design, opts: OptimizeOptions) -> Requirements:
                         payload_limit_kg=float(design.platform.payload_limit_kg),
                         min_application_area_m2=float(opts.min_application_area_m2 or 0.0),
                         options=opts)
+
+
+def empty_space_error(robot: Robot, opts: OptimizeOptions) -> AmdesignError:
+    """The error of a design with no application-space configuration."""
+    tol = math.degrees(robot.design.task.orientation_tolerance_rad
+                       if opts.orientation_tolerance_rad is None
+                       else opts.orientation_tolerance_rad)
+    return AmdesignError(f"empty application space ({opts.samples} samples, tool "
+                         f"within {tol:g}° of the wall normal)")
+
+
+@dataclass(frozen=True)
+class Sized:
+    """The selection and the as-built design's figures over its application space:
+    servos, whether selected and verified, worst-case torques (N·m, per joint), smallest
+    force capacity (N) and its limiting joint, the as-built robot, load case, application
+    space and statics."""
+
+    servos: list[str]
+    selected: bool
+    selection_ok: bool
+    worst: object
+    rating: object
+    force_capacity_min_N: float
+    capacity_joint: str | None
+    built: Robot
+    load: object
+    app: AppSpace
+    statics: Statics
+
+    @property
+    def joint_torque_Nm(self) -> list[float]:
+        return [float(v) for v in self.worst.total]
+
+
+def size_design(robot: Robot, app: AppSpace, load, opts: OptimizeOptions) -> Sized:
+    """``size --select`` on the application space, then the as-built design's torques and
+    capacity over *its* application space and load case (its mass sets the contact pitch)."""
+    from amdesign.servos import load_catalogue
+    from amdesign.sizing.loads import make_load_case
+    from amdesign.sizing.rating import rated_torques, worst_of
+    from amdesign.sizing.selection import selection_model, solve_selection, with_servos
+
+    st = Statics(robot, app.configs, load)
+    model = selection_model(robot, app.configs, load, engine=st.engine, batch=st.batch)
+    catalogue = load_catalogue()
+    choice, _, _ = solve_selection(model, catalogue)
+    built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
+    if built is not robot:
+        load = make_load_case(built, opts.normal_force_N)
+        app = application_space(built, opts, app.Q)
+        if app.configs.shape[0] == 0:
+            raise AmdesignError("empty application space of the as-built design")
+        st = Statics(built, app.configs, load)
+    rating = rated_torques(built)
+    w = worst_of(st.torques, rating.torque_Nm)
+    ok = choice is not None and bool(np.all(rating.torque_Nm >= model.safety_factor * w.total
+                                            - 1e-9))
+    fs, idx = st.capacity(rating.torque_Nm)
+    k = int(np.argmin(fs))
+    joint = built.joint_names[int(idx[k])] if idx[k] >= 0 else None
+    return Sized(list(built.design.arm.servos), choice is not None, ok, w, rating,
+                 float(fs[k]), joint, built, load, app, st)
+
+
+def cog_shift(robot: Robot, app: AppSpace) -> float:
+    """``workspace``'s ``cog_shift_max_m`` over the samples: the largest horizontal CoM
+    shift, refined by SLSQP (:func:`~amdesign.workspace.cog.cog_stats`), m."""
+    from amdesign.workspace.cog import cog_stats
+
+    return float(cog_stats(robot, app.Q, app.com, refine=True, shift_only=True).shift_max_m)
 
 
 def evaluate_design(design: Design, lengths, opts: OptimizeOptions) -> Evaluation:
@@ -184,35 +164,37 @@ def evaluate_design(design: Design, lengths, opts: OptimizeOptions) -> Evaluatio
     robot = robot_from_design(design.with_lengths(L))
     load = make_load_case(robot, opts.normal_force_N)
     req = requirements(design, opts)
-    fig, size, app, zr, error = Figures(), None, None, None, None
+    fig, size, app, error, fails = Figures(), None, None, None, None
     try:
         app = application_space(robot, opts)
         if app.configs.shape[0] == 0:
-            tol = math.degrees(robot.design.task.orientation_tolerance_rad
-                               if opts.orientation_tolerance_rad is None
-                               else opts.orientation_tolerance_rad)
-            raise AmdesignError(f"empty application space ({opts.samples} samples, tool "
-                                f"within {tol:g}° of the wall normal)")
-        size, app, load = _size(robot, app, load, opts)
-        built = size.built
+            raise empty_space_error(robot, opts)
+        size = size_design(robot, app, load, opts)
+        built, app = size.built, size.app
         section = app.section
-        zr = None if section.is_empty else [float(section.bounds[1]), float(section.bounds[3])]
         fig = Figures(servo_selection_ok=size.selection_ok, arm_mass_kg=float(built.arm_mass_kg),
                       force_capacity_min_N=size.force_capacity_min_N,
-                      cog_shift_max_m=cog_shift(built, app.Q),
+                      cog_shift_max_m=cog_shift(built, app),
                       application_area_m2=float(section.area),
                       height_band_missed=tuple(band_coverage(section, opts.height_band_m)[1]))
-        params = planar_params(built)
+        pose = contact_pose_of(built, app, size.statics, opts)
+        params = planar_params(built, in_application_space=pose.in_application_space)
         st = solve_statics(params, opts.max_force_N)
         fig = replace(fig, max_static_force_N=st.max_static_force_N, statics_limiting=st.limiting)
-        sim = simulate(params, CASE_A)
         if opts.simulate:
+            sim = simulate(params, CASE_A)
             fig = replace(fig, simulate_feasible=bool(sim.feasible),
                           simulate_max_thrust_demand_N=float(sim.max_thrust_demand_N))
-        fails = _verdict_fails(built, load, app, opts, st, sim, params)
+        fails = verdict_fails(size, pose, st)
     except AmdesignError as err:
         error = str(err)
-        fails = None
+    return assemble(L, size, fig, app, error, fails, req)
+
+
+def assemble(L: list[float], size: Sized | None, fig: Figures, app, error: str | None,
+             fails: list[str] | None, req: Requirements) -> Evaluation:
+    """The :class:`Evaluation` from an evaluation's pieces (``None`` where a step did not
+    run; ``fails``: the verdict's FAIL messages, a constraint too)."""
     cons, why = check_feasibility(fig, req)
     if fails is not None:  # the verdict the report states is the constraint too
         cons["verdict"] = not fails
@@ -220,13 +202,17 @@ def evaluate_design(design: Design, lengths, opts: OptimizeOptions) -> Evaluatio
     if error is not None:
         cons["analysis"] = False
         why.append(error)
+    section = None if app is None else app.section
+    zr = None if section is None or section.is_empty else [float(section.bounds[1]),
+                                                          float(section.bounds[3])]
     return Evaluation(
         lengths=L, servos=size.servos if size else None,
         servos_selected=bool(size and size.selected),
         max_torque_Nm=max(size.joint_torque_Nm) if size else None,
         joint_torque_Nm=size.joint_torque_Nm if size else None,
         arm_mass_kg=fig.arm_mass_kg, cog_shift_max_m=fig.cog_shift_max_m,
-        application_area_m2=fig.application_area_m2, application_z_range_m=zr,
+        application_area_m2=fig.application_area_m2,
+        application_z_range_m=zr if size else None,
         force_capacity_min_N=fig.force_capacity_min_N,
         max_static_force_N=fig.max_static_force_N, statics_limiting=fig.statics_limiting,
         simulate_feasible=fig.simulate_feasible,
@@ -237,29 +223,35 @@ def evaluate_design(design: Design, lengths, opts: OptimizeOptions) -> Evaluatio
     )
 
 
-def _verdict_fails(built: Robot, load, app: AppSpace, opts: OptimizeOptions, statics, sim,
-                   params) -> list[str]:
-    """The FAIL findings of :func:`amdesign.verdict.findings` for the as-built design,
-    from the same analyses the report runs (sizing over the application space and at the
-    contact pose, application space, contact pose, statics, case A under both
-    controllers)."""
-    from amdesign.contact import contact_pose
-    from amdesign.fullsystem import CASE_A, simulate
-    from amdesign.sizing.analysis import ConfigSets, size_robot
+def verdict_fails(size: Sized, pose, statics) -> list[str]:
+    """The FAIL findings of :func:`amdesign.verdict.findings` for the as-built design, as
+    the report states them (sizing over the application space and at the contact pose,
+    application space, contact pose, statics), from the pieces already computed. The
+    sizing's whole-workspace check and the touch-down simulations only ever WARN, so they
+    are not run for this."""
+    from amdesign.sizing.analysis import mass_budget
+    from amdesign.sizing.loads import torque_set
+    from amdesign.sizing.rating import check_joints
     from amdesign.verdict import FAIL, findings
-    from amdesign.workspace.appspace import Constraints
 
-    cons = Constraints.of(built, opts.orientation_tolerance_rad, opts.clearance_m)
-    sets = ConfigSets(workspace=app.Q, application=app.configs, samples=opts.samples,
-                      seed=opts.seed, tool_tol_rad=cons.orientation_tolerance_rad,
-                      source="optimize", body_pitch_rad=cons.pitch_rad)
-    sizing = size_robot(built, load, None, sets, False)
+    built, rating, w, st = size.built, size.rating, size.worst, size.statics
+    q = np.asarray(pose.config_rad, dtype=float)
+    at = torque_set(st.engine.compute(q[None, :], gravity=st.gravity), size.load)
+    rows = np.repeat(q[None, :], built.nq, axis=0)
+    sizing = {
+        "safety_factor": rating.safety_factor, "mode": "worst_case",
+        "application_space": {"size": int(st.configs.shape[0])},
+        "joints": check_joints(built, rating, w.q, w.contact, w.gravity, w.total),
+        "contact_joints": check_joints(built, rating, rows, at.contact[0], at.gravity[0],
+                                       at.total[0]),
+        "capacity": {"min_over_set_N": size.force_capacity_min_N,
+                     "min_limiting_joint": size.capacity_joint},
+        "load": {"normal_force_N": size.load.normal_force_N},
+        "mass_budget": mass_budget(built),
+    }
     items = findings(
-        sizing=sizing, workspace={"application_space": {"area_m2": float(app.section.area)}},
-        statics=statics, contact=contact_pose(built),
-        simulations={"case_a_paper": sim.to_dict(),
-                     "case_a_force": simulate(params, CASE_A, "force").to_dict()},
-        force_N=built.design.task.force_N)
+        sizing=sizing, workspace={"application_space": {"area_m2": float(size.app.section.area)}},
+        statics=statics, contact=pose, force_N=built.design.task.force_N)
     return [f.message for f in items if f.level == FAIL]
 
 

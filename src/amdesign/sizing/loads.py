@@ -325,7 +325,12 @@ def torques(robot: Robot, configs, load: LoadCase, engine: BatchStatics | None =
             ) -> TorqueSet:
     """Contact, gravity and total torque per joint at every configuration (N, nq), N·m."""
     engine = engine or BatchStatics(robot)
-    b = engine.compute(configs, gravity=gravity_vector(engine, load))
+    return torque_set(engine.compute(configs, gravity=gravity_vector(engine, load)), load)
+
+
+def torque_set(b: StaticsBatch, load: LoadCase) -> TorqueSet:
+    """:func:`torques` from a batch already computed at the load's gravity (body axes at
+    its attitude, :func:`gravity_vector`): one batch serves several uses, N·m."""
     n = wall_normals(b, load)
     tau_c = contact_torques(b.J, n, load.normal_force_N, load.friction_force_N)
     total = worst_torques(b.J, n, load.normal_force_N, load.friction_force_N, b.gravity)

@@ -18,6 +18,7 @@ from amdesign.servos import get_servo
 from amdesign.sizing.loads import (
     BatchStatics,
     LoadCase,
+    TorqueSet,
     torques,
 )
 
@@ -131,14 +132,19 @@ def worst_case(robot: Robot, configs, load: LoadCase, rated_Nm=None,
             f"worst case needs a non-empty (N, {robot.nq}) configuration array, got "
             f"shape {configs.shape}"
         )
-    ts = torques(robot, configs, load, engine)
+    return worst_of(torques(robot, configs, load, engine), rated_Nm)
+
+
+def worst_of(ts: TorqueSet, rated_Nm=None) -> WorstCase:
+    """:func:`worst_case` from torques already computed (a non-empty set)."""
     total = ts.total
+    nq = total.shape[1]
     idx = np.argmax(total, axis=0)
-    cols = np.arange(robot.nq)
+    cols = np.arange(nq)
     if rated_Nm is not None and np.all(np.isfinite(rated_Nm)) and np.all(np.asarray(rated_Nm) > 0):
         util = np.max(total / np.asarray(rated_Nm)[None, :], axis=1)
     else:
         util = np.max(total, axis=1)
     return WorstCase(index=idx, q=ts.q[idx], contact=ts.contact[idx, cols],
                      gravity=ts.gravity[idx, cols], total=total[idx, cols],
-                     binding_index=int(np.argmax(util)), count=int(configs.shape[0]))
+                     binding_index=int(np.argmax(util)), count=int(total.shape[0]))

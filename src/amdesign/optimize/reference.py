@@ -1,0 +1,207 @@
+"""The reference path of one design evaluation: the analyses' entry points one after the
+other, as the single-design commands run them (``size --select``, ``workspace``,
+``statics``, the verdict of ``report``), each computing what it needs itself.
+
+:func:`amdesign.optimize.evaluation.evaluate_design` computes the same figures with every
+piece computed once (:mod:`amdesign.optimize.shared`); a test holds the two equal. This
+path is slower (the application space, the statics batch and the contact pose's search are
+computed several times) and is not used by the optimiser.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from amdesign.design import Design
+from amdesign.errors import AmdesignError
+from amdesign.optimize.evaluation import Evaluation, band_coverage, requirements
+from amdesign.optimize.feasibility import Figures, check_feasibility
+from amdesign.optimize.space import OptimizeOptions
+from amdesign.robot import Robot, robot_from_design
+
+
+@dataclass(frozen=True)
+class AppSpace:
+    """The application space of a robot's kinematics: the seeded joint samples Q (N, nq)
+    rad, the configuration set of ``size`` (sampled + region grid, (M, nq) rad) and the
+    X-Z application region (shapely, m)."""
+
+    Q: np.ndarray
+    configs: np.ndarray
+    section: object
+
+
+def application_space(robot: Robot, opts: OptimizeOptions) -> AppSpace:
+    """:func:`~amdesign.workspace.appspace.application_configs` (the set ``size`` uses) and
+    the region ``workspace`` reports, from one set of samples and one region grid."""
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.sampling import joint_samples
+    from amdesign.workspace.appspace import Constraints, application_region
+    from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
+
+    cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m)
+    engine = BatchKinematics(robot, threads=1)
+    Q = joint_samples(robot.q_lower, robot.q_upper, opts.samples, opts.seed, "uniform")
+    res = engine.compute(Q, jacobian=False)
+    sampled = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
+    region = application_region(robot, engine, cons, detect_structure(robot).kind == YAW_PLANAR)
+    configs = np.vstack([sampled, region.configs]) if region.configs.size else sampled
+    return AppSpace(Q, configs, region.section)
+
+
+def cog_shift(robot: Robot, Q: np.ndarray) -> float:
+    """``workspace``'s ``cog_shift_max_m`` over the samples ``Q``: the largest horizontal
+    CoM shift, refined by SLSQP (:func:`~amdesign.workspace.cog.cog_stats`), m."""
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.workspace.cog import cog_stats
+
+    com = BatchKinematics(robot, threads=1).compute(Q, jacobian=False, com=True).com_body
+    return float(cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m)
+
+
+@dataclass(frozen=True)
+class _Sizing:
+    servos: list[str]
+    selected: bool
+    selection_ok: bool
+    joint_torque_Nm: list[float]
+    force_capacity_min_N: float
+    built: Robot
+
+
+def _size(robot: Robot, app: AppSpace, load, opts: OptimizeOptions
+          ) -> tuple[_Sizing, AppSpace, object]:
+    """``size --select`` on the application space, then the as-built design's torques and
+    capacity over *its* application space and load case (its mass sets the contact pitch):
+    (figures, the as-built application space, the as-built load case)."""
+    from amdesign.servos import load_catalogue
+    from amdesign.sizing.capacity import capacity_closed_form
+    from amdesign.sizing.loads import (
+        BatchStatics,
+        contact_levers,
+        gravity_vector,
+        make_load_case,
+        wall_normals,
+    )
+    from amdesign.sizing.rating import rated_torques
+    from amdesign.sizing.rating import worst_case as worst
+    from amdesign.sizing.selection import selection_model, solve_selection, with_servos
+
+    engine = BatchStatics(robot)
+    model = selection_model(robot, app.configs, load, engine=engine)
+    catalogue = load_catalogue()
+    choice, _, _ = solve_selection(model, catalogue)
+    built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
+    if built is not robot:
+        load = make_load_case(built, opts.normal_force_N)
+        app = application_space(built, opts)
+        if app.configs.shape[0] == 0:
+            raise AmdesignError("empty application space of the as-built design")
+    configs = app.configs
+    eng_b = engine if built is robot else BatchStatics(built)
+    rating = rated_torques(built)
+    w = worst(built, configs, load, rating.torque_Nm, eng_b)
+    ok = choice is not None and bool(np.all(rating.torque_Nm >= model.safety_factor * w.total
+                                            - 1e-9))
+    tau = np.where(np.isfinite(rating.torque_Nm), rating.torque_Nm, np.inf)
+    mu = load.mu if math.isfinite(load.mu) else 0.0
+    bs = eng_b.compute(configs, gravity=gravity_vector(eng_b, load))
+    a, t = contact_levers(bs.J, wall_normals(bs, load))
+    fs, _ = capacity_closed_form(a, t, mu, tau, bs.gravity)
+    return _Sizing(list(built.design.arm.servos), choice is not None, ok,
+                   [float(v) for v in w.total], float(np.min(fs)), built), app, load
+
+
+def evaluate_design_reference(design: Design, lengths, opts: OptimizeOptions) -> Evaluation:
+    """Evaluate the design with ``lengths`` [l1, l2, l3] (m): selection, as-built figures,
+    constraints. Analysis failures (no contact configuration, no horizontal contact pose,
+    CoM outside the rotor pair) make the design infeasible with the reason in ``error``."""
+    from amdesign.fullsystem import CASE_A, planar_params, simulate, solve_statics
+    from amdesign.sizing.loads import make_load_case
+
+    L = [float(v) for v in lengths]
+    robot = robot_from_design(design.with_lengths(L))
+    load = make_load_case(robot, opts.normal_force_N)
+    req = requirements(design, opts)
+    fig, size, app, zr, error = Figures(), None, None, None, None
+    try:
+        app = application_space(robot, opts)
+        if app.configs.shape[0] == 0:
+            tol = math.degrees(robot.design.task.orientation_tolerance_rad
+                               if opts.orientation_tolerance_rad is None
+                               else opts.orientation_tolerance_rad)
+            raise AmdesignError(f"empty application space ({opts.samples} samples, tool "
+                                f"within {tol:g}° of the wall normal)")
+        size, app, load = _size(robot, app, load, opts)
+        built = size.built
+        section = app.section
+        zr = None if section.is_empty else [float(section.bounds[1]), float(section.bounds[3])]
+        fig = Figures(servo_selection_ok=size.selection_ok, arm_mass_kg=float(built.arm_mass_kg),
+                      force_capacity_min_N=size.force_capacity_min_N,
+                      cog_shift_max_m=cog_shift(built, app.Q),
+                      application_area_m2=float(section.area),
+                      height_band_missed=tuple(band_coverage(section, opts.height_band_m)[1]))
+        params = planar_params(built)
+        st = solve_statics(params, opts.max_force_N)
+        fig = replace(fig, max_static_force_N=st.max_static_force_N, statics_limiting=st.limiting)
+        sim = simulate(params, CASE_A)
+        if opts.simulate:
+            fig = replace(fig, simulate_feasible=bool(sim.feasible),
+                          simulate_max_thrust_demand_N=float(sim.max_thrust_demand_N))
+        fails = _verdict_fails(built, load, app, opts, st, sim, params)
+    except AmdesignError as err:
+        error = str(err)
+        fails = None
+    cons, why = check_feasibility(fig, req)
+    if fails is not None:  # the verdict the report states is the constraint too
+        cons["verdict"] = not fails
+        why += fails
+    if error is not None:
+        cons["analysis"] = False
+        why.append(error)
+    return Evaluation(
+        lengths=L, servos=size.servos if size else None,
+        servos_selected=bool(size and size.selected),
+        max_torque_Nm=max(size.joint_torque_Nm) if size else None,
+        joint_torque_Nm=size.joint_torque_Nm if size else None,
+        arm_mass_kg=fig.arm_mass_kg, cog_shift_max_m=fig.cog_shift_max_m,
+        application_area_m2=fig.application_area_m2, application_z_range_m=zr,
+        force_capacity_min_N=fig.force_capacity_min_N,
+        max_static_force_N=fig.max_static_force_N, statics_limiting=fig.statics_limiting,
+        simulate_feasible=fig.simulate_feasible,
+        simulate_max_thrust_demand_N=fig.simulate_max_thrust_demand_N,
+        size_configurations=int(app.configs.shape[0]) if app is not None else 0,
+        constraints=cons, violations=why, feasible=bool(cons) and all(cons.values()),
+        error=error,
+    )
+
+
+def _verdict_fails(built: Robot, load, app: AppSpace, opts: OptimizeOptions, statics, sim,
+                   params) -> list[str]:
+    """The FAIL findings of :func:`amdesign.verdict.findings` for the as-built design,
+    from the same analyses the report runs (sizing over the application space and at the
+    contact pose, application space, contact pose, statics, case A under both
+    controllers)."""
+    from amdesign.contact import contact_pose
+    from amdesign.fullsystem import CASE_A, simulate
+    from amdesign.sizing.analysis import ConfigSets, size_robot
+    from amdesign.verdict import FAIL, findings
+    from amdesign.workspace.appspace import Constraints
+
+    cons = Constraints.of(built, opts.orientation_tolerance_rad, opts.clearance_m)
+    sets = ConfigSets(workspace=app.Q, application=app.configs, samples=opts.samples,
+                      seed=opts.seed, tool_tol_rad=cons.orientation_tolerance_rad,
+                      source="optimize", body_pitch_rad=cons.pitch_rad)
+    sizing = size_robot(built, load, None, sets, False)
+    items = findings(
+        sizing=sizing, workspace={"application_space": {"area_m2": float(app.section.area)}},
+        statics=statics, contact=contact_pose(built),
+        simulations={"case_a_paper": sim.to_dict(),
+                     "case_a_force": simulate(params, CASE_A, "force").to_dict()},
+        force_N=built.design.task.force_N)
+    return [f.message for f in items if f.level == FAIL]
+
+

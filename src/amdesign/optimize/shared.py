@@ -1,0 +1,146 @@
+"""The pieces of one design evaluation, each computed once per robot and shared.
+
+One evaluation asks many analyses about the same robot: the application space (joint
+samples, the region grid), the CoG shift over the same samples, the servo selection, the
+torques, the force capacity and the contact pose over the application space, the
+verdict. Called one by one, each builds its own batched engine (a compiled plan per
+engine) and computes the same batch again. Here, per robot:
+
+- one :class:`~amdesign.kinematics.batch.BatchKinematics` plan (positions, rotations and
+  whole-vehicle CoM) serves the samples, the region grid and the thrust test; the CoM of
+  every sample comes out of the same pass and is the CoG shift's input;
+- one :class:`~amdesign.sizing.loads.BatchStatics` batch (Jacobian, gravity, joint
+  origins and axes at the load's attitude) over the application space serves the
+  selection model, the worst case, the capacity and the contact pose's margins.
+
+The functions called are the analyses' own (:class:`~amdesign.workspace.appspace.
+Constraints`, :func:`~amdesign.workspace.appspace.application_region`,
+:func:`~amdesign.sizing.loads.torque_set`, :func:`~amdesign.contact.pose_among`, ...), so
+the figures are theirs; :mod:`amdesign.optimize.reference` runs the same evaluation
+through the analyses' entry points and a test holds the two equal. SI units, rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from functools import cached_property
+
+import numpy as np
+
+from amdesign.optimize.space import OptimizeOptions
+from amdesign.robot import Robot
+
+
+class _FkCom:
+    """A :class:`BatchKinematics` seen through one plan: every request computes positions,
+    rotations and CoM (the application-space code asks for FK alone, the thrust test for
+    the CoM; one compiled plan answers both, with the same numbers)."""
+
+    def __init__(self, kin) -> None:
+        self.kin = kin
+
+    def compute(self, Q, jacobian: bool = False, com: bool = False, statics: bool = False):
+        if jacobian or statics:
+            return self.kin.compute(Q, jacobian=jacobian, com=com, statics=statics)
+        return self.kin.compute(Q, jacobian=False, com=True)
+
+    def com(self, Q) -> np.ndarray:
+        return self.compute(Q).com_body
+
+
+@dataclass(frozen=True)
+class AppSpace:
+    """The application space of a robot: the seeded joint samples Q (N, nq) rad and the
+    whole-vehicle CoM there (N, 3) m, the configuration set ``size`` uses (sampled +
+    region grid, (M, nq) rad; the sampled ones first, ``n_sampled`` of them), the X-Z
+    application region (shapely, m) and the constraints it was computed with."""
+
+    Q: np.ndarray
+    com: np.ndarray
+    configs: np.ndarray
+    n_sampled: int
+    section: object
+    constraints: object
+    yaw_planar: bool
+
+
+def application_space(robot: Robot, opts: OptimizeOptions, Q: np.ndarray | None = None
+                      ) -> AppSpace:
+    """``workspace``'s application space of ``robot`` for the options (samples ``Q`` if
+    the caller drew them: they depend on the joint limits and the seed only)."""
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.sampling import joint_samples
+    from amdesign.workspace.appspace import Constraints, application_region
+    from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
+
+    engine = _FkCom(BatchKinematics(robot, threads=1))
+    cons = replace(Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m),
+                   _kin=engine)
+    if Q is None:
+        Q = joint_samples(robot.q_lower, robot.q_upper, opts.samples, opts.seed, "uniform")
+    res = engine.compute(Q)
+    sampled = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
+    yaw_planar = detect_structure(robot).kind == YAW_PLANAR
+    region = application_region(robot, engine, cons, yaw_planar)
+    configs = np.vstack([sampled, region.configs]) if region.configs.size else sampled
+    return AppSpace(Q, res.com_body, configs, int(sampled.shape[0]), region.section, cons,
+                    yaw_planar)
+
+
+class Statics:
+    """One robot's torques over its application-space configurations at a load case:
+    the batch is computed once (:attr:`batch`) and every figure reads it."""
+
+    def __init__(self, robot: Robot, configs: np.ndarray, load) -> None:
+        from amdesign.sizing.loads import BatchStatics
+
+        self.robot, self.configs, self.load = robot, configs, load
+        self.engine = BatchStatics(robot)
+
+    @cached_property
+    def gravity(self) -> np.ndarray:
+        """Gravity in body axes at the load's attitude, m/s²."""
+        from amdesign.sizing.loads import gravity_vector
+
+        return gravity_vector(self.engine, self.load)
+
+    @cached_property
+    def batch(self):
+        return self.engine.compute(self.configs, gravity=self.gravity)
+
+    @cached_property
+    def torques(self):
+        from amdesign.sizing.loads import torque_set
+
+        return torque_set(self.batch, self.load)
+
+    def capacity(self, tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Force capacity per configuration (N) and its limiting joint index, servos rated
+        ``tau_max`` (N·m; non-finite: no limit) — ``size``'s ``capacity`` over the set."""
+        from amdesign.sizing.capacity import capacity_closed_form
+        from amdesign.sizing.loads import contact_levers, wall_normals
+
+        tau = np.where(np.isfinite(tau_max), tau_max, np.inf)
+        mu = self.load.mu if math.isfinite(self.load.mu) else 0.0
+        a, t = contact_levers(self.batch.J, wall_normals(self.batch, self.load))
+        return capacity_closed_form(a, t, mu, tau, self.batch.gravity)
+
+
+def contact_pose_of(robot: Robot, app: AppSpace, statics: Statics, opts: OptimizeOptions):
+    """:func:`amdesign.contact.contact_pose` of ``robot``, cached on it for the analyses
+    that follow. From ``app`` when it is the set the rule searches (its samples, seed,
+    tolerance and clearance; ``statics``' torques when its load is the task's), else by
+    the rule's own search."""
+    from amdesign.contact import CONTACT_SAMPLES, contact_pose, pose_among
+    from amdesign.sizing.loads import make_load_case
+
+    task = robot.design.task
+    cons = app.constraints
+    same_set = (opts.samples == CONTACT_SAMPLES and opts.seed == 0
+                and cons.orientation_tolerance_rad == float(task.orientation_tolerance_rad)
+                and cons.clearance_m == float(task.clearance_m))
+    if not same_set:
+        return contact_pose(robot)
+    total = statics.torques.total if statics.load == make_load_case(robot) else None
+    return pose_among(robot, app.configs, total, remember=True, yaw_planar=app.yaw_planar)
