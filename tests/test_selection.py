@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -12,7 +14,9 @@ from amdesign.sizing.loads import (
     torques,
 )
 from amdesign.sizing.selection import (
+    _milp,
     brute_force_selection,
+    required_lower_bound,
     select_servos,
     selection_model,
     solve_selection,
@@ -116,3 +120,29 @@ def test_select_on_a_urdf_adds_the_servo_masses_at_the_joints():
     sel = select_servos(robot, np.array([q, -q]), make_load_case(robot))
     assert sel.feasible, sel.message
     assert sel.model_error_Nm < 1e-9 and "URDF link masses kept" in sel.message
+
+
+@pytest.mark.parametrize("force", [1.5, 8.5])
+def test_required_lower_bound_holds_for_every_combination(robot, app_set, force):
+    """The bound that skips the MILP is below what every catalogue combination needs."""
+    cat = list(load_catalogue())[:8]
+    mass = np.array([s.mass_kg for s in cat])
+    model = selection_model(robot, app_set, make_load_case(robot, normal_force_N=force))
+    bound = required_lower_bound(model, (float(mass.min()), float(mass.max())))
+    need = np.array([model.required(mass[list(c)]) for c in
+                     itertools.product(range(len(cat)), repeat=3)])
+    assert np.all(need >= bound[None, :] - 1e-12)
+    assert np.all(need.min(axis=0) <= bound * 1.5)  # and not vacuous
+
+
+def test_skipped_milp_is_infeasible(robot, app_set):
+    """At the default task the bound proves no catalogue servo holds it; the MILP itself
+    (every configuration a row) agrees."""
+    cat = list(load_catalogue())
+    model = selection_model(robot, app_set, make_load_case(robot))
+    mass = np.array([s.mass_kg for s in cat])
+    bound = required_lower_bound(model, (float(mass.min()), float(mass.max())))
+    assert np.any(bound > max(s.rated_torque_Nm for s in cat))
+    assert solve_selection(model, cat) == (None, 0, 0)
+    every = [set(range(model.configs.shape[0]))] * 3
+    assert _milp(model, cat, every) is None

@@ -204,12 +204,38 @@ class Selection:
         return dataclass_dict(self)
 
 
+_PROOF_MARGIN_NM = 1e-6
+"""How far (N·m) the torque bound must exceed the strongest servo to call the MILP
+infeasible without solving it (well above HiGHS's feasibility tolerance)."""
+
+
+def required_lower_bound(model: SelectionModel, mass_range: tuple[float, float]
+                         ) -> np.ndarray:
+    """A lower bound on the torque each joint must be rated for, whatever servos (masses in
+    ``mass_range``, kg) are chosen: SF × max over the set of f_i + min over the mass box
+    of |g_i(m) + n_i| (g is affine in m, so its range over the box is exact), N·m (nq,)."""
+    lo_m, hi_m = mass_range
+    d_lo, d_hi = lo_m - model.m0, hi_m - model.m0  # (nq,) the mass changes' ends
+    A = model.A  # (N, nq, nq)
+    base = model.gravity0 + model.normal
+    low = base + np.sum(np.minimum(A * d_lo, A * d_hi), axis=2)
+    high = base + np.sum(np.maximum(A * d_lo, A * d_hi), axis=2)
+    gap = np.maximum(np.maximum(low, -high), 0.0)  # distance of [low, high] from 0
+    return model.safety_factor * np.max(model.friction + gap, axis=0)
+
+
 def solve_selection(model: SelectionModel, catalogue: list[Servo], max_iter: int = 50
                     ) -> tuple[np.ndarray | None, int, int]:
-    """Constraint generation on the MILP: (servo index per joint or None, rounds, cuts)."""
+    """Constraint generation on the MILP: (servo index per joint or None, rounds, cuts).
+
+    When even the strongest servo is short of :func:`required_lower_bound` at some joint
+    the MILP has no solution, and it is not solved (0 rounds, 0 cuts)."""
     nq = model.m0.size
     tau = np.array([s.rated_torque_Nm for s in catalogue])
     mass = np.array([s.mass_kg for s in catalogue])
+    need = required_lower_bound(model, (float(mass.min()), float(mass.max())))
+    if np.any(need > tau.max() + _PROOF_MARGIN_NM):
+        return None, 0, 0
     start = np.argmax(model.load(model.m0), axis=0)
     cuts = [{int(start[i])} for i in range(nq)]
     for it in range(1, max_iter + 1):

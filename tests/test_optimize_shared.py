@@ -1,0 +1,63 @@
+"""The optimiser's evaluation (every piece computed once, :mod:`amdesign.optimize.shared`)
+against the reference path (the analyses' entry points one after the other,
+:mod:`amdesign.optimize.reference`): the same evaluation, figure for figure."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from amdesign.contact import contact_pose
+from amdesign.design import default_design
+from amdesign.optimize.evaluation import evaluate_design
+from amdesign.optimize.reference import evaluate_design_reference
+from amdesign.optimize.shared import Statics, application_space, contact_pose_of
+from amdesign.optimize.space import OptimizeOptions
+from amdesign.robot import robot_from_design
+from amdesign.sizing.loads import make_load_case
+
+LIGHT_TASK = {"force_N": 3.0, "friction_coefficient": 0.2, "clearance_m": 0.0}
+
+
+def _diff(a, b, path="$"):
+    """Paths where two evaluation documents differ (floats to 1e-12 relative)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return [d for k in sorted(set(a) | set(b)) for d in _diff(a.get(k), b.get(k),
+                                                                  f"{path}.{k}")]
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        return [d for i, (x, y) in enumerate(zip(a, b, strict=True))
+                for d in _diff(x, y, f"{path}[{i}]")]
+    if isinstance(a, float) and isinstance(b, float):
+        return [] if math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-15) else [path]
+    return [] if a == b else [path]
+
+
+@pytest.mark.parametrize("task, samples, seed, lengths", [
+    # the default task: no catalogue servo holds it, the selection fails (one robot)
+    (None, 20_000, 0, [0.06, 0.30, 0.21]),
+    # a light task: servos are selected, the as-built robot has its own space and pose
+    (LIGHT_TASK, 20_000, 0, [0.06, 0.25, 0.25]),
+    # other samples and seed: the contact pose comes from its own search
+    (LIGHT_TASK, 1500, 3, [0.06, 0.35, 0.15]),
+    # no application space at all: the error is the same
+    (None, 1500, 0, [0.06, 0.10, 0.11]),
+])
+def test_evaluation_equals_the_reference_path(task, samples, seed, lengths):
+    design = default_design() if task is None else default_design().with_task(**task)
+    opts = OptimizeOptions(samples=samples, seed=seed)
+    fast = evaluate_design(design, lengths, opts).to_dict()
+    ref = evaluate_design_reference(design, lengths, opts).to_dict()
+    assert _diff(ref, fast) == []
+    assert fast["violations"] == ref["violations"]
+
+
+def test_contact_pose_from_the_shared_space_is_the_rule_s():
+    robot = robot_from_design(default_design().with_task(**LIGHT_TASK))
+    opts = OptimizeOptions(samples=20_000, seed=0)
+    app = application_space(robot, opts)
+    load = make_load_case(robot)
+    shared = contact_pose_of(robot, app, Statics(robot, app.configs, load), opts)
+    fresh = robot_from_design(robot.design)  # no cached pose
+    assert shared == contact_pose(fresh)
+    assert contact_pose(robot) is shared  # cached for the analyses that follow
