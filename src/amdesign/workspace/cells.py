@@ -35,19 +35,24 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None):
     C = np.stack(corners, axis=-2)  # (*cells, corners, 2)
     if not ok.any():
         return shapely.Polygon()
+    # geometries only for the valid cells (the others are dropped anyway)
+    valid_cells = ok.reshape(-1)
+    Cv = C.reshape(-1, C.shape[-2], 2)[valid_cells]
     if k == 2:
-        polys = shapely.polygons(C.reshape(-1, 4, 2))
+        polys = shapely.polygons(Cv)
         bad = ~shapely.is_valid(polys)
         polys[bad] = shapely.make_valid(polys[bad])
     else:
-        polys = shapely.convex_hull(shapely.multipoints(C.reshape(-1, C.shape[-2], 2)))
+        polys = shapely.convex_hull(shapely.multipoints(Cv))
     areas = shapely.area(polys)
-    keep = ok.reshape(-1) & (areas > 0.0)
+    keep = areas > 0.0
     if k == 2 and not bad.any():
-        fast = _coverage_union(C.reshape(-1, 4, 2), polys, areas, keep)
+        fast = _coverage_union(Cv, polys, areas, keep)
         if fast is not None:
             return fast
-    polys = np.where(keep, polys, None).reshape(ok.shape[0], -1)
+    every = np.full(valid_cells.size, None, dtype=object)
+    every[valid_cells] = np.where(keep, polys, None)
+    polys = every.reshape(ok.shape[0], -1)
     # rows first, then the rows together: a cascaded union of neighbours is much faster
     rows = [shapely.union_all(row[row != None]) for row in polys]  # noqa: E711
     return shapely.make_valid(shapely.union_all(rows))
