@@ -12,7 +12,7 @@ from amdesign.contact import contact_pose
 from amdesign.design import default_design
 from amdesign.optimize.evaluation import evaluate_design
 from amdesign.optimize.reference import evaluate_design_reference
-from amdesign.optimize.shared import Statics, application_space, contact_pose_of
+from amdesign.optimize.shared import StaticsEngine, application_space, contact_pose_of
 from amdesign.optimize.space import OptimizeOptions
 from amdesign.robot import robot_from_design
 from amdesign.sizing.loads import make_load_case
@@ -55,9 +55,33 @@ def test_evaluation_equals_the_reference_path(task, samples, seed, lengths):
 def test_contact_pose_from_the_shared_space_is_the_rule_s():
     robot = robot_from_design(default_design().with_task(**LIGHT_TASK))
     opts = OptimizeOptions(samples=20_000, seed=0)
-    app = application_space(robot, opts)
-    load = make_load_case(robot)
-    shared = contact_pose_of(robot, app, Statics(robot, app.configs, load), opts)
+    engine = StaticsEngine(robot, make_load_case(robot))
+    app = application_space(robot, opts, engine)
+    shared = contact_pose_of(robot, app, engine.at(app.configs), opts)
     fresh = robot_from_design(robot.design)  # no cached pose
     assert shared == contact_pose(fresh)
     assert contact_pose(robot) is shared  # cached for the analyses that follow
+
+
+def test_capsule_pretest_never_clears_a_collision():
+    """The pre-test is conservative: over seeded configurations of the whole joint box
+    (many of them hitting the vehicle) no configuration it clears collides in coal, and
+    the masks with and without it agree."""
+    import numpy as np
+
+    from amdesign.optimize.clearance import PretestedConstraints
+    from amdesign.workspace.appspace import Constraints
+
+    robot = robot_from_design(default_design().with_lengths([0.06, 0.12, 0.14]))
+    engine = StaticsEngine(robot, make_load_case(robot))
+    cons = Constraints.of(robot, clearance_m=0.0, orientation_tolerance_rad=math.pi)
+    pre = PretestedConstraints.wrap(cons, engine.positions)
+    assert isinstance(pre, PretestedConstraints)
+    Q = np.random.default_rng(5).uniform(robot.q_lower, robot.q_upper, (3000, robot.nq))
+    joint_pos, ee_pos = engine.positions(Q)
+    clear = pre.capsules.clear(joint_pos, ee_pos)
+    hits = np.array([cons.checker.collides(q) for q in Q])
+    assert hits.sum() > 100 and clear.sum() > 100  # both kinds are there
+    assert not np.any(clear & hits)
+    b = engine.compute(Q)
+    assert np.array_equal(pre.mask(Q, b.ee_pos, b.ee_rot), cons.mask(Q, b.ee_pos, b.ee_rot))

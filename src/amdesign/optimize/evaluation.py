@@ -18,7 +18,13 @@ import shapely
 from amdesign.design import Design, design_from_dict
 from amdesign.errors import AmdesignError
 from amdesign.optimize.feasibility import Figures, Requirements, check_feasibility
-from amdesign.optimize.shared import AppSpace, Statics, application_space, contact_pose_of
+from amdesign.optimize.shared import (
+    AppSpace,
+    Statics,
+    StaticsEngine,
+    application_space,
+    contact_pose_of,
+)
 from amdesign.optimize.space import HEIGHT_STEP_M, OBJECTIVES, OptimizeOptions
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot, robot_from_design
@@ -115,25 +121,29 @@ class Sized:
         return [float(v) for v in self.worst.total]
 
 
-def size_design(robot: Robot, app: AppSpace, load, opts: OptimizeOptions) -> Sized:
-    """``size --select`` on the application space, then the as-built design's torques and
-    capacity over *its* application space and load case (its mass sets the contact pitch)."""
+def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
+                opts: OptimizeOptions) -> Sized:
+    """``size --select`` on the application space (``app_engine``: the robot's statics at
+    its load case), then the as-built design's torques and capacity over *its* application
+    space and load case (its mass sets the contact pitch)."""
     from amdesign.servos import load_catalogue
     from amdesign.sizing.loads import make_load_case
     from amdesign.sizing.rating import rated_torques, worst_of
     from amdesign.sizing.selection import selection_model, solve_selection, with_servos
 
-    st = Statics(robot, app.configs, load)
+    st = app_engine.at(app.configs)
+    load = app_engine.load
     model = selection_model(robot, app.configs, load, engine=st.engine, batch=st.batch)
     catalogue = load_catalogue()
     choice, _, _ = solve_selection(model, catalogue)
     built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
     if built is not robot:
         load = make_load_case(built, opts.normal_force_N)
-        app = application_space(built, opts, app.Q)
+        engine = StaticsEngine(built, load)
+        app = application_space(built, opts, engine, app.Q)
         if app.configs.shape[0] == 0:
             raise AmdesignError("empty application space of the as-built design")
-        st = Statics(built, app.configs, load)
+        st = engine.at(app.configs)
     rating = rated_torques(built)
     w = worst_of(st.torques, rating.torque_Nm)
     ok = choice is not None and bool(np.all(rating.torque_Nm >= model.safety_factor * w.total
@@ -166,10 +176,11 @@ def evaluate_design(design: Design, lengths, opts: OptimizeOptions) -> Evaluatio
     req = requirements(design, opts)
     fig, size, app, error, fails = Figures(), None, None, None, None
     try:
-        app = application_space(robot, opts)
+        engine = StaticsEngine(robot, load)
+        app = application_space(robot, opts, engine)
         if app.configs.shape[0] == 0:
             raise empty_space_error(robot, opts)
-        size = size_design(robot, app, load, opts)
+        size = size_design(robot, app, engine, opts)
         built, app = size.built, size.app
         section = app.section
         fig = Figures(servo_selection_ok=size.selection_ok, arm_mass_kg=float(built.arm_mass_kg),

@@ -65,49 +65,69 @@ class AppSpace:
     yaw_planar: bool
 
 
-def application_space(robot: Robot, opts: OptimizeOptions, Q: np.ndarray | None = None
-                      ) -> AppSpace:
+def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
+                      Q: np.ndarray | None = None) -> AppSpace:
     """``workspace``'s application space of ``robot`` for the options (samples ``Q`` if
-    the caller drew them: they depend on the joint limits and the seed only)."""
+    the caller drew them: they depend on the joint limits and the seed only); ``engine``
+    gives the joint origins for the collision pre-test (:mod:`.clearance`)."""
     from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.optimize.clearance import PretestedConstraints
     from amdesign.sampling import joint_samples
     from amdesign.workspace.appspace import Constraints, application_region
     from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
 
-    engine = _FkCom(BatchKinematics(robot, threads=1))
+    kin = _FkCom(BatchKinematics(robot, threads=1))
     cons = replace(Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m),
-                   _kin=engine)
+                   _kin=kin)
+    cons = PretestedConstraints.wrap(cons, engine.positions)
     if Q is None:
         Q = joint_samples(robot.q_lower, robot.q_upper, opts.samples, opts.seed, "uniform")
-    res = engine.compute(Q)
+    res = kin.compute(Q)
     sampled = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
     yaw_planar = detect_structure(robot).kind == YAW_PLANAR
-    region = application_region(robot, engine, cons, yaw_planar)
+    region = application_region(robot, kin, cons, yaw_planar)
     configs = np.vstack([sampled, region.configs]) if region.configs.size else sampled
     return AppSpace(Q, res.com_body, configs, int(sampled.shape[0]), region.section, cons,
                     yaw_planar)
+
+
+class StaticsEngine:
+    """One robot's batched statics at a load case's attitude (one compiled plan): the
+    joint origins of any batch, and :class:`Statics` over a configuration set."""
+
+    def __init__(self, robot: Robot, load) -> None:
+        from amdesign.sizing.loads import BatchStatics, gravity_vector
+
+        self.robot, self.load = robot, load
+        self.engine = BatchStatics(robot)
+        self.gravity = gravity_vector(self.engine, load)
+        """Gravity in body axes at the load's attitude, m/s²."""
+
+    def compute(self, Q: np.ndarray):
+        """:meth:`BatchStatics.compute` at the load's gravity."""
+        return self.engine.compute(Q, gravity=self.gravity)
+
+    def positions(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Joint origins (N, nj, 3) by joint id and end-effector origins (N, 3), m."""
+        b = self.compute(Q)
+        return b.joint_pos, b.ee_pos
+
+    def at(self, configs: np.ndarray) -> Statics:
+        return Statics(self, configs)
 
 
 class Statics:
     """One robot's torques over its application-space configurations at a load case:
     the batch is computed once (:attr:`batch`) and every figure reads it."""
 
-    def __init__(self, robot: Robot, configs: np.ndarray, load) -> None:
-        from amdesign.sizing.loads import BatchStatics
-
-        self.robot, self.configs, self.load = robot, configs, load
-        self.engine = BatchStatics(robot)
-
-    @cached_property
-    def gravity(self) -> np.ndarray:
-        """Gravity in body axes at the load's attitude, m/s²."""
-        from amdesign.sizing.loads import gravity_vector
-
-        return gravity_vector(self.engine, self.load)
+    def __init__(self, engine: StaticsEngine, configs: np.ndarray) -> None:
+        self.robot, self.load, self.configs = engine.robot, engine.load, configs
+        self.engine, self.gravity = engine.engine, engine.gravity
+        self._source = engine
 
     @cached_property
     def batch(self):
-        return self.engine.compute(self.configs, gravity=self.gravity)
+        return self._source.compute(self.configs)
 
     @cached_property
     def torques(self):

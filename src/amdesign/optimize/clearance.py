@@ -1,0 +1,139 @@
+"""A conservative, vectorised pre-test for the application space's collision check.
+
+:class:`~amdesign.workspace.appspace.Constraints` checks every candidate configuration
+with Pinocchio's geometry model (coal), one configuration at a time (~3 µs each). Most
+candidates of an application space hold the arm far from the vehicle; this pre-test
+proves that in one pass over the batch, and only the configurations it cannot clear go
+to coal. The answers are the same by construction:
+
+- each arm link's collision geometry lies inside a *capsule*: the segment from the link's
+  joint origin to its child joint's origin (the end-effector frame's origin for the last
+  link), with the radius of the farthest corner of the geometries' bounding boxes from
+  that segment (a rigid distance, computed once at the neutral configuration);
+- each vehicle (root-link) geometry lies inside its axis-aligned box in the body frame
+  (:func:`~amdesign.workspace.appspace.root_collision_corners`);
+- a capsule and a box are disjoint when, along one body axis, the capsule's extent
+  (endpoints ± radius) ends before the box starts, with a margin of
+  :data:`MARGIN_M` — then the geometries inside them cannot touch.
+
+Lengths in m, body frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from amdesign.robot import Robot
+from amdesign.workspace.appspace import Constraints, root_collision_corners
+
+MARGIN_M = 1e-6
+"""Gap (m) a capsule and a box must keep along an axis to count as apart."""
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Distance of point ``p`` from the segment ``a``-``b`` (m)."""
+    ab = b - a
+    L2 = float(ab @ ab)
+    t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, float((p - a) @ ab) / L2))
+    return float(np.linalg.norm(p - (a + t * ab)))
+
+
+@dataclass(frozen=True)
+class Capsules:
+    """The arm links' capsules (Pinocchio joint ids of the two segment ends, -1 = the
+    end-effector origin; radii m) and the vehicle geometries' boxes (lo, hi (K, 3) m)."""
+
+    start: tuple[int, ...]
+    end: tuple[int, ...]
+    radius: np.ndarray
+    box_lo: np.ndarray
+    box_hi: np.ndarray
+
+    @classmethod
+    def of(cls, robot: Robot, checker) -> Capsules | None:
+        """The capsules of the arm geometries ``checker`` (a CollisionChecker) pairs with
+        the vehicle; None when a link's child is not unique (no segment to use)."""
+        model = robot.model
+        objs = list(checker.geometry_model.geometryObjects)
+        arm_joints = sorted({objs[p.second].parentJoint
+                             for p in checker.geometry_model.collisionPairs})
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, pin.neutral(model))
+        ee = model.frames[robot.ee_frame_id]
+        start, end, radius = [], [], []
+        for j in arm_joints:
+            children = [c for c in range(1, model.njoints) if model.parents[c] == j]
+            if len(children) > 1 or (not children and ee.parentJoint != j):
+                return None
+            a = np.array(data.oMi[j].translation)
+            b = np.array(data.oMi[children[0]].translation if children
+                         else data.oMf[robot.ee_frame_id].translation)
+            rho = 0.0
+            for g in objs:
+                if g.parentJoint != j:
+                    continue
+                g.geometry.computeLocalAABB()
+                lo = np.asarray(g.geometry.aabb_local.min_)
+                hi = np.asarray(g.geometry.aabb_local.max_)
+                M = data.oMi[j] * g.placement
+                for c in np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                   for z in (lo[2], hi[2])]):
+                    rho = max(rho, _segment_distance(M.act(c), a, b))
+            start.append(j)
+            end.append(children[0] if children else -1)
+            radius.append(rho)
+        boxes = [c for _, c in root_collision_corners(robot)]
+        if not boxes or not start:
+            return None
+        return cls(tuple(start), tuple(end), np.array(radius),
+                   np.array([c.min(axis=0) for c in boxes]),
+                   np.array([c.max(axis=0) for c in boxes]))
+
+    def clear(self, joint_pos: np.ndarray, ee_pos: np.ndarray) -> np.ndarray:
+        """(N,) True where every capsule is apart from every box: joint origins
+        ``joint_pos`` (N, nj, 3) by Pinocchio joint id, end-effector origins (N, 3), m."""
+        ok = np.ones(joint_pos.shape[0], dtype=bool)
+        for s, e, rho in zip(self.start, self.end, self.radius, strict=True):
+            a = joint_pos[:, s]
+            b = ee_pos if e < 0 else joint_pos[:, e]
+            lo = np.minimum(a, b) - (rho + MARGIN_M)  # (N, 3)
+            hi = np.maximum(a, b) + (rho + MARGIN_M)
+            apart = (lo[:, None, :] > self.box_hi[None]) | (hi[:, None, :] < self.box_lo[None])
+            ok &= np.all(np.any(apart, axis=2), axis=1)  # every box, along some axis
+        return ok
+
+
+@dataclass
+class PretestedConstraints(Constraints):
+    """:class:`Constraints` whose collision test first runs the capsule pre-test on the
+    batch (``positions(Q) -> (joint_pos, ee_pos)`` gives the joint origins), then coal on
+    the configurations the pre-test could not clear. Same answers as the base class."""
+
+    capsules: Capsules | None = None
+    positions: object = None
+
+    @classmethod
+    def wrap(cls, cons: Constraints, positions) -> Constraints:
+        caps = Capsules.of(cons.robot, cons.checker) if cons.checker.pairs else None
+        if caps is None:
+            return cons
+        fields = {k: getattr(cons, k) for k in cons.__dataclass_fields__}
+        return cls(**fields, capsules=caps, positions=positions)
+
+    def mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray) -> np.ndarray:
+        """Every constraint, in the base class's order; coal only where the pre-test
+        cannot clear a configuration."""
+        ok = self.cheap_mask(Q, P, R)
+        idx = np.flatnonzero(ok)
+        if idx.size:
+            ok[idx] = self.thrust_mask(Q[idx], P[idx])
+        idx = np.flatnonzero(ok)
+        if idx.size:
+            joint_pos, ee_pos = self.positions(Q[idx])
+            for i in idx[~self.capsules.clear(joint_pos, ee_pos)]:
+                if self.checker.collides(Q[i]):
+                    ok[i] = False
+        return ok
