@@ -144,3 +144,17 @@ def test_sampling_is_seeded_and_within_limits():
 
 def test_empty_geometry_is_handled():
     assert revolve_section(shapely.Polygon(), (0.0, 0.0), -1.0, 1.0).is_empty
+
+
+def test_bulk_quadrilaterals_equal_geos_s():
+    """cells._quads: the same polygons as shapely.polygons, and the same invalid (folded)
+    ones as GEOS's is_valid, on seeded random quadrilaterals (about half of them folded)."""
+    import shapely
+
+    from amdesign.workspace.cells import _quads
+
+    Q = np.random.default_rng(1).uniform(0.0, 1.0, (5000, 4, 2))
+    polys, bad = _quads(Q)
+    ref = shapely.polygons(Q)
+    assert np.all(shapely.equals_exact(polys, ref, 0.0))
+    assert np.array_equal(bad, ~shapely.is_valid(ref)) and 1000 < bad.sum() < 4000

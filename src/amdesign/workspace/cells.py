@@ -39,8 +39,7 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None):
     valid_cells = ok.reshape(-1)
     Cv = C.reshape(-1, C.shape[-2], 2)[valid_cells]
     if k == 2:
-        polys = shapely.polygons(Cv)
-        bad = ~shapely.is_valid(polys)
+        polys, bad = _quads(Cv)
         polys[bad] = shapely.make_valid(polys[bad])
     else:
         polys = shapely.convex_hull(shapely.multipoints(Cv))
@@ -56,6 +55,25 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None):
     # rows first, then the rows together: a cascaded union of neighbours is much faster
     rows = [shapely.union_all(row[row != None]) for row in polys]  # noqa: E711
     return shapely.make_valid(shapely.union_all(rows))
+
+
+def _quads(quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Polygons of quadrilaterals (N, 4, 2) (built in bulk from one coordinate array) and
+    which are invalid (folded). A quadrilateral whose four corners all turn the same way
+    strictly is convex, hence valid; GEOS decides the others."""
+    n = quads.shape[0]
+    ring = np.concatenate([quads, quads[:, :1]], axis=1).reshape(-1, 2)
+    polys = shapely.from_ragged_array(shapely.GeometryType.POLYGON, ring,
+                                      (np.arange(0, 5 * n + 1, 5), np.arange(n + 1)))
+    e = np.roll(quads, -1, axis=1) - quads  # edges
+    f = np.roll(e, -1, axis=1)  # the next edge
+    turn = e[:, :, 0] * f[:, :, 1] - e[:, :, 1] * f[:, :, 0]
+    convex = np.all(turn > 0.0, axis=1) | np.all(turn < 0.0, axis=1)
+    bad = np.zeros(n, dtype=bool)
+    unsure = np.flatnonzero(~convex)
+    if unsure.size:
+        bad[unsure] = ~shapely.is_valid(polys[unsure])
+    return polys, bad
 
 
 def _coverage_union(quads: np.ndarray, polys: np.ndarray, areas: np.ndarray,
