@@ -140,7 +140,7 @@ def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
     if built is not robot:
         load = make_load_case(built, opts.normal_force_N)
         engine = StaticsEngine(built, load)
-        app = application_space(built, opts, engine, app.Q)
+        app = application_space(built, opts, engine, like=app)
         if app.configs.shape[0] == 0:
             raise AmdesignError("empty application space of the as-built design")
         st = engine.at(app.configs)

@@ -66,10 +66,11 @@ class AppSpace:
 
 
 def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
-                      Q: np.ndarray | None = None) -> AppSpace:
-    """``workspace``'s application space of ``robot`` for the options (samples ``Q`` if
-    the caller drew them: they depend on the joint limits and the seed only); ``engine``
-    gives the joint origins for the collision pre-test (:mod:`.clearance`)."""
+                      like: AppSpace | None = None) -> AppSpace:
+    """``workspace``'s application space of ``robot`` for the options; ``engine`` gives
+    the joint origins for the collision pre-test (:mod:`.clearance`). ``like``: the space
+    of a robot with the same joints and limits (the design before its servos changed):
+    its samples and structure are this robot's too."""
     from amdesign.kinematics.batch import BatchKinematics
     from amdesign.optimize.clearance import PretestedConstraints
     from amdesign.sampling import joint_samples
@@ -80,11 +81,13 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
     cons = replace(Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m),
                    _kin=kin)
     cons = PretestedConstraints.wrap(cons, engine.positions)
-    if Q is None:
+    if like is None:
         Q = joint_samples(robot.q_lower, robot.q_upper, opts.samples, opts.seed, "uniform")
+        yaw_planar = detect_structure(robot).kind == YAW_PLANAR
+    else:
+        Q, yaw_planar = like.Q, like.yaw_planar
     res = kin.compute(Q)
     sampled = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
-    yaw_planar = detect_structure(robot).kind == YAW_PLANAR
     region = application_region(robot, kin, cons, yaw_planar)
     configs = np.vstack([sampled, region.configs]) if region.configs.size else sampled
     return AppSpace(Q, res.com_body, configs, int(sampled.shape[0]), region.section, cons,
@@ -153,7 +156,6 @@ def contact_pose_of(robot: Robot, app: AppSpace, statics: Statics, opts: Optimiz
     tolerance and clearance; ``statics``' torques when its load is the task's), else by
     the rule's own search."""
     from amdesign.contact import CONTACT_SAMPLES, contact_pose, pose_among
-    from amdesign.sizing.loads import make_load_case
 
     task = robot.design.task
     cons = app.constraints
@@ -162,5 +164,7 @@ def contact_pose_of(robot: Robot, app: AppSpace, statics: Statics, opts: Optimiz
                 and cons.clearance_m == float(task.clearance_m))
     if not same_set:
         return contact_pose(robot)
-    total = statics.torques.total if statics.load == make_load_case(robot) else None
+    # the load case is the task's (make_load_case(robot)) when no other force was asked
+    task_load = opts.normal_force_N is None or opts.normal_force_N == task.force_N
+    total = statics.torques.total if task_load else None
     return pose_among(robot, app.configs, total, remember=True, yaw_planar=app.yaw_planar)
