@@ -21,7 +21,8 @@ LIGHT_TASK = {"force_N": 3.0, "friction_coefficient": 0.2, "clearance_m": 0.0}
 
 
 def _diff(a, b, path="$"):
-    """Paths where two evaluation documents differ (floats to 1e-12 relative)."""
+    """Paths where two evaluation documents differ (floats to 1e-9 relative, as the golden
+    documents: the CoG refinement solves its starts stacked, ~1e-11 from one by one)."""
     if isinstance(a, dict) and isinstance(b, dict):
         return [d for k in sorted(set(a) | set(b)) for d in _diff(a.get(k), b.get(k),
                                                                   f"{path}.{k}")]
@@ -29,7 +30,7 @@ def _diff(a, b, path="$"):
         return [d for i, (x, y) in enumerate(zip(a, b, strict=True))
                 for d in _diff(x, y, f"{path}[{i}]")]
     if isinstance(a, float) and isinstance(b, float):
-        return [] if math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-15) else [path]
+        return [] if math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15) else [path]
     return [] if a == b else [path]
 
 
@@ -85,3 +86,23 @@ def test_capsule_pretest_never_clears_a_collision():
     assert not np.any(clear & hits)
     b = engine.compute(Q)
     assert np.array_equal(pre.mask(Q, b.ee_pos, b.ee_rot), cons.mask(Q, b.ee_pos, b.ee_rot))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_stacked_cog_refinement_equals_the_analysis(seed):
+    """cog_shift_max (the starts solved as one problem) against cog_stats (one by one) on
+    seeded random link lengths."""
+    import numpy as np
+
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.optimize.shared import cog_shift_max
+    from amdesign.workspace.cog import cog_stats
+
+    rng = np.random.default_rng(seed)
+    lengths = [0.06, float(rng.uniform(0.15, 0.45)), float(rng.uniform(0.11, 0.30))]
+    robot = robot_from_design(default_design().with_lengths(lengths))
+    Q = rng.uniform(robot.q_lower, robot.q_upper, (4000, robot.nq))
+    com = BatchKinematics(robot, threads=1).compute(Q, jacobian=False, com=True).com_body
+    ref = cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m
+    assert cog_shift_max(robot, Q, com) == pytest.approx(ref, rel=1e-9)
+    assert ref > float(np.max(np.hypot(*(com[:, :2] - robot.platform_com_m[:2]).T)))

@@ -23,6 +23,7 @@ from amdesign.optimize.shared import (
     Statics,
     StaticsEngine,
     application_space,
+    cog_shift_max,
     contact_pose_of,
 )
 from amdesign.optimize.space import HEIGHT_STEP_M, OBJECTIVES, OptimizeOptions
@@ -156,11 +157,9 @@ def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
 
 
 def cog_shift(robot: Robot, app: AppSpace) -> float:
-    """``workspace``'s ``cog_shift_max_m`` over the samples: the largest horizontal CoM
-    shift, refined by SLSQP (:func:`~amdesign.workspace.cog.cog_stats`), m."""
-    from amdesign.workspace.cog import cog_stats
-
-    return float(cog_stats(robot, app.Q, app.com, refine=True, shift_only=True).shift_max_m)
+    """``workspace``'s ``cog_shift_max_m`` over the samples (their CoMs from the
+    application-space pass), refined (:func:`~amdesign.optimize.shared.cog_shift_max`), m."""
+    return cog_shift_max(robot, app.Q, app.com)
 
 
 def evaluate_design(design: Design, lengths, opts: OptimizeOptions) -> Evaluation:

@@ -168,3 +168,48 @@ def contact_pose_of(robot: Robot, app: AppSpace, statics: Statics, opts: Optimiz
     task_load = opts.normal_force_N is None or opts.normal_force_N == task.force_N
     total = statics.torques.total if task_load else None
     return pose_among(robot, app.configs, total, remember=True, yaw_planar=app.yaw_planar)
+
+
+def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3) -> float:
+    """``workspace``'s ``cog_shift_max_m`` (:func:`~amdesign.workspace.cog.cog_stats`):
+    the largest horizontal CoM shift over the samples ``Q`` (CoMs ``com`` (N, 3) m),
+    refined by SLSQP within the joint limits from the ``starts`` best samples, never below
+    the best sample, m. The starts are independent, so they are solved as one stacked
+    problem (their sum; its optimum is each start's own): one solver call instead of
+    ``starts``. Agrees with ``cog_stats`` to ~1e-11 relative (a test holds 1e-9)."""
+    from scipy.optimize import minimize
+
+    from amdesign.workspace.cog import com_and_jacobian, horizontal_shift
+    from amdesign.workspace.geometry import SLSQP_MAX_JOINTS, one_blas_thread, smallest
+
+    if Q.shape[0] == 0:
+        return math.nan
+    c0 = robot.platform_com_m[:2]
+    s = horizontal_shift(com, robot.platform_com_m)
+    best = float(s[int(np.argmax(s))])
+    S = Q[smallest(-s, starts)]
+    k, n = S.shape
+    if k * n > 3 * SLSQP_MAX_JOINTS:  # long chains: the analysis's own refinement
+        from amdesign.workspace.cog import cog_stats
+
+        return float(cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m)
+
+    def neg_shift_sq(x):
+        v, g = 0.0, np.empty_like(x)
+        for j in range(k):
+            c, Jc = com_and_jacobian(robot, x[j * n:(j + 1) * n])
+            d = c[:2] - c0
+            v -= float(d @ d)
+            g[j * n:(j + 1) * n] = -2.0 * (d @ Jc[:2])
+        return v, g
+
+    lo, hi = np.tile(robot.q_lower, k), np.tile(robot.q_upper, k)
+    with one_blas_thread():
+        res = minimize(neg_shift_sq, S.ravel(), jac=True, method="SLSQP",
+                       bounds=list(zip(lo, hi, strict=True)),
+                       options={"maxiter": 200, "ftol": 1e-16})
+    x = np.clip(res.x, lo, hi)
+    for j in range(k):
+        c, _ = com_and_jacobian(robot, x[j * n:(j + 1) * n])
+        best = max(best, float(np.hypot(*(c[:2] - c0))))
+    return best

@@ -136,7 +136,7 @@ def smallest(values: np.ndarray, k: int) -> np.ndarray:
 _BLAS = []
 
 
-def _one_blas_thread():
+def one_blas_thread():
     """``threadpool_limits(limits=1, user_api="blas")`` from a controller made once (its
     scan of the loaded libraries cost 0.4 ms per call, more than a refinement's solve)."""
     if not _BLAS:
@@ -157,7 +157,7 @@ def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float
         {"maxiter": 200, "ftol": 1e-15, "gtol": 1e-12}
     # one BLAS thread: the optimisers' small dense algebra only waits on a second thread
     # (3x slower on a 50-joint chain on two shared cores), and the result is the same
-    with _one_blas_thread():
+    with one_blas_thread():
         for q0 in q_starts:
             res = minimize(fun_grad, q0, jac=True, method=method, bounds=bounds, options=opts)
             q = np.clip(res.x, lower, upper)
