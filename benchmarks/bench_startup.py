@@ -9,8 +9,12 @@ falls on both sides alike), median of ``--repeat`` runs each:
   default design against ``python -c "import pinocchio"`` (target: ratio <= 2).
 
 Also lists which heavy libraries each command imported (trimesh, yourdfpy, shapely,
-matplotlib, cvxpy, dask, jinja2, scipy). Run by hand:
-``PYTHONPATH=src python benchmarks/bench_startup.py [--repeat 7]``
+matplotlib, cvxpy, dask, jinja2, scipy). The children run with Python's bytecode cache
+(``__pycache__``, as an installed package has it: the warm-up run writes it), also when
+this shell sets ``PYTHONDONTWRITEBYTECODE``; ``--no-bytecode`` measures with that variable
+set (every module compiled from source on every run, as in a sandbox that forbids the
+cache). Run by hand:
+``PYTHONPATH=src python benchmarks/bench_startup.py [--repeat 7] [--no-bytecode]``
 """
 
 from __future__ import annotations
@@ -57,26 +61,37 @@ def _children_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
+ENV = dict(os.environ)
+"""The children's environment (see the module docstring for the bytecode cache)."""
+
+
 def wall(cmd: list[str]) -> tuple[float, float]:
     """Wall and CPU (user + system) time of one process run, s (output discarded; it must
     exit 0). On a shared machine the CPU time is the fair measure: the wall time of the
     longer run takes more of the other sessions' load."""
     t, c = time.perf_counter(), _children_cpu()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   env=ENV)
     return time.perf_counter() - t, _children_cpu() - c
 
 
 def heavy_imports(args: list[str]) -> str:
     """The heavy libraries an amdesign command imports."""
     r = subprocess.run([sys.executable, "-c", PROBE.format(heavy=HEAVY), *args],
-                       capture_output=True, text=True, check=True)
+                       capture_output=True, text=True, check=True, env=ENV)
     return r.stderr.strip().splitlines()[-1] if r.stderr.strip() else "(none)"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--no-bytecode", action="store_true",
+                    help="run the children with PYTHONDONTWRITEBYTECODE=1")
     args = ap.parse_args()
+    if args.no_bytecode:
+        ENV["PYTHONDONTWRITEBYTECODE"] = "1"
+    else:
+        ENV.pop("PYTHONDONTWRITEBYTECODE", None)
     py = sys.executable
     with tempfile.TemporaryDirectory() as tmp:
         typer_app = Path(tmp) / "two_commands.py"
@@ -98,8 +113,9 @@ def main() -> None:
     med = {k: statistics.median(w for w, _ in v) for k, v in times.items()}
     cpu = {k: statistics.median(c for _, c in v) for k, v in times.items()}
     load = os.getloadavg()[0]
+    cache = "off (PYTHONDONTWRITEBYTECODE=1)" if args.no_bytecode else "on"
     print(f"start-up, median of {args.repeat} interleaved runs (load average {load:.1f}, "
-          f"{os.cpu_count()} cores): wall s, CPU s")
+          f"{os.cpu_count()} cores, bytecode cache {cache}): wall s, CPU s")
     for name in cases:
         print(f"  {name:28s} {med[name]:6.3f} {cpu[name]:6.3f}")
     print("ratios, wall and CPU (target <= 2):")

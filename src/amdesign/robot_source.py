@@ -25,7 +25,6 @@ comes from the URDF's root link when not given. Lengths in m, masses in kg.
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Annotated
 
@@ -93,6 +92,8 @@ def resolve_urdf(text: str, base_dir: Path, source: str) -> Path:
 
 def urdf_root_mass_kg(path: Path, source: str) -> float:
     """Mass (kg) of the URDF's root link (the link no joint has as child)."""
+    import xml.etree.ElementTree as ET  # here: only a design around a URDF reads one
+
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as err:

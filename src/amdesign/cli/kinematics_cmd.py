@@ -23,9 +23,7 @@ from amdesign.cli.options import (
 )
 from amdesign.cli.tables import table
 from amdesign.formatting import fixed, number
-from amdesign.kinematics.dh import dh_table
 from amdesign.kinematics.fk import fk, jacobian
-from amdesign.kinematics.ik import solve_ik
 from amdesign.results import jsonable
 
 
@@ -47,6 +45,8 @@ def dh_command(
     json_output: JsonOpt = False,
 ) -> None:
     """Standard DH table (theta = q + offset) with the base and tool transforms."""
+    from amdesign.kinematics.dh import dh_table  # here: `fk` does not need it (start-up)
+
     robot = build_robot(design, lengths, urdf, ee_frame)
     table_ = dh_table(robot)
     if json_output:
@@ -138,6 +138,8 @@ def ik_command(
     """Every joint configuration that puts the tool tip on --target (within the limits)."""
     robot = build_robot(design, lengths, urdf, ee_frame)
     xyz = parse_xyz(target, "--target", "metres, e.g. 0.4,0,0.2")
+    from amdesign.kinematics.ik import solve_ik  # here: `fk` does not need it (start-up)
+
     result = solve_ik(robot, xyz, seed=seed, method=method)
     doc = {**result.to_dict(), "joints": robot.joint_names}
     if not result.reachable:

@@ -12,11 +12,10 @@ import typer
 from rich.markup import escape
 
 from amdesign.cli.app import note_on_success
-from amdesign.design import Design, load_design, parse_lengths
+from amdesign.design import Design, Task, load_design, parse_lengths
 from amdesign.errors import AmdesignError, ConfigurationError
 from amdesign.numbers import parse_number
 from amdesign.robot import Robot, load_robot, robot_from_design
-from amdesign.workspace.appspace import DEFAULT_TOLERANCE_RAD
 
 DesignOpt = Annotated[
     Path | None,
@@ -190,8 +189,10 @@ ClearanceOpt = Annotated[
     typer.Option("--clearance", help="Task: rotor tips to wall [m] (default: the design's "
                  "task.clearance_m)."),
 ]
-DEFAULT_ORIENTATION_TOLERANCE_DEG = round(math.degrees(DEFAULT_TOLERANCE_RAD), 9)
-"""The application space's default orientation tolerance, degrees (the library's)."""
+DEFAULT_ORIENTATION_TOLERANCE_DEG = round(
+    math.degrees(Task.model_fields["orientation_tolerance_rad"].default), 9)
+"""The task's default orientation tolerance, degrees (the library's; read from the task
+model, so that the options do not import the workspace package)."""
 
 
 def tolerance_rad(degrees: float) -> float:
