@@ -74,6 +74,28 @@ def _table(title: str, rows: list[tuple[str, Evaluation]]):
     return Group(t, servos)
 
 
+def _nearest_text(e: Evaluation) -> str:
+    """The nearest-to-feasible design in words: its lengths and servos, then each failing
+    constraint (largest shortfall first) with its value and limit."""
+    short = sorted(((k, v) for k, v in e.shortfalls.items() if v["shortfall"] > 0.0),
+                   key=lambda kv: -kv[1]["shortfall"])
+
+    def amount(v: dict) -> str:
+        unit = v["unit"]
+        scale, unit = (1e4, "cm²") if unit == "m^2" else (1000.0, "mm") if unit == "m" \
+            else (1.0, unit)
+        return (f"{number(v['value'] * scale)} vs {number(v['limit'] * scale)} {unit}"
+                f" ({v['shortfall'] * 100:.0f} % short)")
+
+    parts = [f"{k} {amount(v)}" for k, v in short]
+    head = (f"nearest to feasible: {'/'.join(number(v * 1000) for v in e.lengths)} mm"
+            + (f" ({' / '.join(e.servos)})" if e.servos else ""))
+    if not parts:
+        return head + "; " + "; ".join(e.violations)
+    also = f"; also short: {', '.join(parts[1:])}" if parts[1:] else ""
+    return f"{head}; binding: {parts[0]}{also}"
+
+
 @app.command("optimize")
 @handle_errors
 def optimize_command(
@@ -165,8 +187,11 @@ def optimize_command(
     console.print(_table("Recommended design vs the design's own lengths", pick))
     console.print(escape(f"rule: {RULE}"), highlight=False)
     if result.best is None:
-        console.print("[bold red]no feasible design[/]: widen the ranges or relax the "
-                      "constraints (see evaluations.csv with -o)")
+        console.print("[bold red]no feasible design[/]: nothing is recommended; widen the "
+                      "ranges or relax the constraints (see evaluations.csv with -o)")
+        near = result.nearest
+        if near is not None:
+            console.print(escape(_nearest_text(near)), highlight=False)
     if result.reference is not None and result.reference.violations:
         console.print(escape("design's lengths: " + "; ".join(result.reference.violations)),
                       highlight=False)

@@ -10,14 +10,14 @@ as-built robot, the statics. Feasibility is one call, :func:`check_feasibility`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
 
 from amdesign.design import Design, design_from_dict
 from amdesign.errors import AmdesignError
-from amdesign.optimize.feasibility import Figures, Requirements, check_feasibility
+from amdesign.optimize.feasibility import Figures, Requirements, check_feasibility, shortfalls
 from amdesign.optimize.shared import (
     AppSpace,
     Statics,
@@ -34,7 +34,9 @@ from amdesign.robot import Robot, robot_from_design
 @dataclass(frozen=True)
 class Evaluation:
     """One design's figures (SI units). ``None`` where a step could not run (see
-    ``error``). ``constraints`` maps each constraint to whether it holds."""
+    ``error``). ``constraints`` maps each constraint to whether it holds, ``shortfalls``
+    each measured one to its value, limit and relative shortfall
+    (:func:`~amdesign.optimize.feasibility.shortfalls`)."""
 
     lengths: list[float]
     servos: list[str] | None
@@ -55,6 +57,7 @@ class Evaluation:
     violations: list[str]
     feasible: bool
     error: str | None = None
+    shortfalls: dict = field(default_factory=dict)
 
     def objectives(self) -> list[float]:
         """The objective vector in :data:`OBJECTIVES` order (NaN where missing)."""
@@ -103,7 +106,8 @@ class Sized:
     """The selection and the as-built design's figures over its application space:
     servos, whether selected and verified, worst-case torques (N·m, per joint), smallest
     force capacity (N) and its limiting joint, the as-built robot, load case, application
-    space and statics."""
+    space and statics; the selection's lower-bound need per joint and the strongest
+    catalogue servo (N·m)."""
 
     servos: list[str]
     selected: bool
@@ -116,6 +120,8 @@ class Sized:
     load: object
     app: AppSpace
     statics: Statics
+    servo_need_Nm: tuple[float, ...]
+    servo_strongest_Nm: float
 
     @property
     def joint_torque_Nm(self) -> list[float]:
@@ -130,12 +136,19 @@ def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
     from amdesign.servos import load_catalogue
     from amdesign.sizing.loads import make_load_case
     from amdesign.sizing.rating import rated_torques, worst_of
-    from amdesign.sizing.selection import selection_model, solve_selection, with_servos
+    from amdesign.sizing.selection import (
+        required_lower_bound,
+        selection_model,
+        solve_selection,
+        with_servos,
+    )
 
     st = app_engine.at(app.configs)
     load = app_engine.load
     model = selection_model(robot, app.configs, load, engine=st.engine, batch=st.batch)
     catalogue = load_catalogue()
+    masses = [c.mass_kg for c in catalogue]
+    need = required_lower_bound(model, (min(masses), max(masses)))
     choice, _, _ = solve_selection(model, catalogue)
     built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
     if built is not robot:
@@ -153,7 +166,8 @@ def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
     k = int(np.argmin(fs))
     joint = built.joint_names[int(idx[k])] if idx[k] >= 0 else None
     return Sized(list(built.design.arm.servos), choice is not None, ok, w, rating,
-                 float(fs[k]), joint, built, load, app, st)
+                 float(fs[k]), joint, built, load, app, st, tuple(float(v) for v in need),
+                 max(c.rated_torque_Nm for c in catalogue))
 
 
 def cog_shift(robot: Robot, app: AppSpace) -> float:
@@ -186,7 +200,9 @@ def evaluate_design(design: Design, lengths, opts: OptimizeOptions) -> Evaluatio
                       force_capacity_min_N=size.force_capacity_min_N,
                       cog_shift_max_m=cog_shift(built, app),
                       application_area_m2=float(section.area),
-                      height_band_missed=tuple(band_coverage(section, opts.height_band_m)[1]))
+                      height_band_missed=tuple(band_coverage(section, opts.height_band_m)[1]),
+                      servo_need_Nm=size.servo_need_Nm,
+                      servo_strongest_Nm=size.servo_strongest_Nm)
         pose = contact_pose_of(built, app, size.statics, opts)
         params = planar_params(built, in_application_space=pose.in_application_space)
         st = solve_statics(params, opts.max_force_N)
@@ -229,7 +245,7 @@ def assemble(L: list[float], size: Sized | None, fig: Figures, app, error: str |
         simulate_max_thrust_demand_N=fig.simulate_max_thrust_demand_N,
         size_configurations=int(app.configs.shape[0]) if app is not None else 0,
         constraints=cons, violations=why, feasible=bool(cons) and all(cons.values()),
-        error=error,
+        error=error, shortfalls=shortfalls(fig, req),
     )
 
 

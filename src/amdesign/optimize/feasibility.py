@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from amdesign.optimize.space import OptimizeOptions
+from amdesign.optimize.space import HEIGHT_STEP_M, OptimizeOptions
 
 
 @dataclass(frozen=True)
@@ -19,7 +19,10 @@ class Figures:
 
     ``servo_selection_ok``: a catalogue selection exists and the rebuilt robot meets it;
     ``height_band_missed``: heights of the band the application region misses (m);
-    ``simulate_feasible``: the paper's case A (``None`` unless simulated).
+    ``simulate_feasible``: the paper's case A (``None`` unless simulated);
+    ``servo_need_Nm``: per joint, a lower bound on the rated torque any selection needs
+    (:func:`~amdesign.sizing.selection.required_lower_bound`), N·m, against the catalogue's
+    strongest servo ``servo_strongest_Nm``.
     """
 
     servo_selection_ok: bool | None = None
@@ -32,6 +35,8 @@ class Figures:
     statics_limiting: str | None = None
     simulate_feasible: bool | None = None
     simulate_max_thrust_demand_N: float | None = None
+    servo_need_Nm: tuple[float, ...] | None = None
+    servo_strongest_Nm: float | None = None
 
 
 @dataclass(frozen=True)
@@ -87,3 +92,47 @@ def check_feasibility(fig: Figures, req: Requirements) -> tuple[dict[str, bool],
         check("case A simulation", fig.simulate_feasible,
               f"case A infeasible (peak thrust demand {fig.simulate_max_thrust_demand_N:.2f} N)")
     return cons, why
+
+
+def shortfalls(fig: Figures, req: Requirements) -> dict[str, dict]:
+    """How far each measured constraint is from holding: per constraint its ``value``, the
+    ``limit``, the ``unit`` and the relative ``shortfall`` (0 when it holds; e.g. 0.95 for
+    a capacity 5 % of the force). The nearest-to-feasible design is the one of least total
+    shortfall. The servo selection's value is the largest lower-bound need over the
+    joints against the strongest servo (a proven bound; 0 short when the bound leaves room
+    but no combination was found). Constraints measured only as yes/no (case A) count 1."""
+    out: dict[str, dict] = {}
+    fn, o = req.normal_force_N, req.options
+
+    def short(name: str, value: float, limit: float, unit: str, over: bool) -> None:
+        """``over``: the value must not exceed the limit (else reach it)."""
+        if over:
+            s = max(0.0, value - limit) / limit if limit > 0 else float(value > limit)
+        else:
+            s = max(0.0, limit - value) / limit if limit > 0 else 0.0
+        out[name] = {"value": float(value), "limit": float(limit), "unit": unit,
+                     "shortfall": float(s)}
+
+    if fig.servo_need_Nm is not None and fig.servo_strongest_Nm:
+        short("servo selection", max(fig.servo_need_Nm), fig.servo_strongest_Nm, "N·m", True)
+    if fig.arm_mass_kg is not None:
+        short("arm mass within payload", fig.arm_mass_kg, req.payload_limit_kg, "kg", True)
+    if fig.force_capacity_min_N is not None:
+        short("force capacity", fig.force_capacity_min_N, fn, "N", False)
+    if fig.cog_shift_max_m is not None:
+        short("CoG shift", fig.cog_shift_max_m, o.cog_limit_m, "m", True)
+    if fig.height_band_missed is not None:
+        lo, hi = o.height_band_m
+        total = max(1, int(math.ceil((hi - lo) / HEIGHT_STEP_M - 1e-9)) + 1) if hi > lo else 1
+        short("height band", total - len(fig.height_band_missed), total, "heights", False)
+    if fig.application_area_m2 is not None and req.min_application_area_m2 > 0.0:
+        short("application area", fig.application_area_m2, req.min_application_area_m2,
+              "m^2", False)
+    if fig.max_static_force_N is not None:
+        st = fig.max_static_force_N
+        short("static thrust", st if math.isfinite(st) else 0.0, fn, "N", False)
+    if fig.simulate_feasible is not None:
+        out["case A simulation"] = {"value": float(fig.simulate_feasible), "limit": 1.0,
+                                    "unit": "", "shortfall": 0.0 if fig.simulate_feasible
+                                    else 1.0}
+    return out

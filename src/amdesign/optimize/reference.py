@@ -18,7 +18,7 @@ import numpy as np
 from amdesign.design import Design
 from amdesign.errors import AmdesignError
 from amdesign.optimize.evaluation import Evaluation, band_coverage, requirements
-from amdesign.optimize.feasibility import Figures, check_feasibility
+from amdesign.optimize.feasibility import Figures, check_feasibility, shortfalls
 from amdesign.optimize.space import OptimizeOptions
 from amdesign.robot import Robot, robot_from_design
 
@@ -70,6 +70,8 @@ class _Sizing:
     joint_torque_Nm: list[float]
     force_capacity_min_N: float
     built: Robot
+    servo_need_Nm: tuple[float, ...]
+    servo_strongest_Nm: float
 
 
 def _size(robot: Robot, app: AppSpace, load, opts: OptimizeOptions
@@ -88,12 +90,19 @@ def _size(robot: Robot, app: AppSpace, load, opts: OptimizeOptions
     )
     from amdesign.sizing.rating import rated_torques
     from amdesign.sizing.rating import worst_case as worst
-    from amdesign.sizing.selection import selection_model, solve_selection, with_servos
+    from amdesign.sizing.selection import (
+        required_lower_bound,
+        selection_model,
+        solve_selection,
+        with_servos,
+    )
 
     engine = BatchStatics(robot)
     model = selection_model(robot, app.configs, load, engine=engine)
     catalogue = load_catalogue()
     choice, _, _ = solve_selection(model, catalogue)
+    masses = [c.mass_kg for c in catalogue]
+    need = tuple(float(v) for v in required_lower_bound(model, (min(masses), max(masses))))
     built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
     if built is not robot:
         load = make_load_case(built, opts.normal_force_N)
@@ -112,7 +121,8 @@ def _size(robot: Robot, app: AppSpace, load, opts: OptimizeOptions
     a, t = contact_levers(bs.J, wall_normals(bs, load))
     fs, _ = capacity_closed_form(a, t, mu, tau, bs.gravity)
     return _Sizing(list(built.design.arm.servos), choice is not None, ok,
-                   [float(v) for v in w.total], float(np.min(fs)), built), app, load
+                   [float(v) for v in w.total], float(np.min(fs)), built, need,
+                   max(c.rated_torque_Nm for c in catalogue)), app, load
 
 
 def evaluate_design_reference(design: Design, lengths, opts: OptimizeOptions) -> Evaluation:
@@ -143,7 +153,9 @@ def evaluate_design_reference(design: Design, lengths, opts: OptimizeOptions) ->
                       force_capacity_min_N=size.force_capacity_min_N,
                       cog_shift_max_m=cog_shift(built, app.Q),
                       application_area_m2=float(section.area),
-                      height_band_missed=tuple(band_coverage(section, opts.height_band_m)[1]))
+                      height_band_missed=tuple(band_coverage(section, opts.height_band_m)[1]),
+                      servo_need_Nm=size.servo_need_Nm,
+                      servo_strongest_Nm=size.servo_strongest_Nm)
         params = planar_params(built)
         st = solve_statics(params, opts.max_force_N)
         fig = replace(fig, max_static_force_N=st.max_static_force_N, statics_limiting=st.limiting)
@@ -175,7 +187,7 @@ def evaluate_design_reference(design: Design, lengths, opts: OptimizeOptions) ->
         simulate_max_thrust_demand_N=fig.simulate_max_thrust_demand_N,
         size_configurations=int(app.configs.shape[0]) if app is not None else 0,
         constraints=cons, violations=why, feasible=bool(cons) and all(cons.values()),
-        error=error,
+        error=error, shortfalls=shortfalls(fig, req),
     )
 
 

@@ -67,6 +67,15 @@ class OptimizeResult:
         return self.all_evaluations[self.best] if self.best is not None else None
 
     @property
+    def nearest(self) -> Evaluation | None:
+        """With nothing feasible, the design nearest to feasible
+        (:func:`nearest_to_feasible`); None when something is feasible."""
+        if self.best is not None:
+            return None
+        i = nearest_to_feasible(self.all_evaluations)
+        return self.all_evaluations[i] if i is not None else None
+
+    @property
     def feasible_count(self) -> int:
         return sum(e.feasible for e in self.evaluations)
 
@@ -107,6 +116,7 @@ class OptimizeResult:
             "feasible_count": self.feasible_count,
             "pareto": [ev[i].to_dict() for i in self.front],
             "best": best.to_dict() if best is not None else None,
+            "nearest": nearest_summary(self.nearest),
             "best_relative_cost": _cost(best, self.scale),
             "grid_best": grid_best.to_dict() if grid_best is not None else None,
             "reference": self.reference.to_dict() if self.reference is not None else None,
@@ -136,6 +146,39 @@ def grid_pick(evaluations: list[Evaluation], scale: list[float]) -> Evaluation |
     """The grid's own pick under the rule, before the refinement."""
     i = pick(evaluations, scale)
     return evaluations[i] if i is not None else None
+
+
+def total_shortfall(e: Evaluation) -> float:
+    """Sum of the relative shortfalls of an evaluation's measured constraints; inf when an
+    analysis failed (its figures are missing) or a yes/no constraint fails with no
+    figure (the verdict's FAILs follow the measured ones: servo margins, capacity)."""
+    if e.error is not None or not e.shortfalls:
+        return math.inf
+    measured = set(e.shortfalls) | {"verdict"}
+    if any(not ok for k, ok in e.constraints.items() if k not in measured):
+        return math.inf
+    return float(sum(v["shortfall"] for v in e.shortfalls.values()))
+
+
+def nearest_to_feasible(evaluations: list[Evaluation]) -> int | None:
+    """Index of the evaluation of least :func:`total_shortfall` (ties: the first), None
+    when no evaluation has figures to compare."""
+    costs = [total_shortfall(e) for e in evaluations]
+    if not costs or not math.isfinite(min(costs)):
+        return None
+    return int(np.argmin(costs))
+
+
+def nearest_summary(e: Evaluation | None) -> dict | None:
+    """The JSON of the nearest-to-feasible design: its evaluation, its total shortfall and
+    the binding constraint (the largest shortfall: its value, limit and unit)."""
+    if e is None:
+        return None
+    name, worst = max(e.shortfalls.items(), key=lambda kv: kv[1]["shortfall"])
+    failing = {k: v for k, v in e.shortfalls.items() if v["shortfall"] > 0.0}
+    return {"lengths": e.lengths, "servos": e.servos, "total_shortfall": total_shortfall(e),
+            "binding": {"constraint": name, **worst}, "short": failing,
+            "evaluation": e.to_dict()}
 
 
 def pareto_front(evaluations: list[Evaluation]) -> list[int]:
