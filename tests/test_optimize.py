@@ -128,7 +128,8 @@ def test_evaluation_equals_workspace_size_statics(design):
     assert e.force_capacity_min_N == rep.capacity.min_over_set_N
     assert rep.selection.servos == e.servos  # the as-built design is a fixed point
     w = analyse_workspace(built, samples=SAMPLES, seed=OPTS.seed).to_dict()
-    assert e.cog_shift_max_m == w["cog_shift_max_m"]
+    # the evaluation solves the CoG refinement's starts stacked (optimize.shared): ~1e-11
+    assert e.cog_shift_max_m == pytest.approx(w["cog_shift_max_m"], rel=1e-9)
     assert e.application_area_m2 == w["application_space"]["area_m2"]
     assert e.application_z_range_m == w["application_space"]["z_range_m"]
     st = solve_statics(planar_params(built))
@@ -218,9 +219,9 @@ def test_best_matches_cli_figures(small_run, design, tmp_path):
     common = ["--design", str(path), "--samples", str(SAMPLES), "--seed", str(OPTS.seed),
               "--json"]
     ws = json.loads(runner.invoke(app, ["workspace", *common]).stdout)
-    # the SLSQP-refined CoG shift may differ in the last bit when this process's BLAS runs
-    # more threads than the (single-threaded) evaluation workers; everything else is exact
-    assert math.isclose(ws["cog_shift_max_m"], best.cog_shift_max_m, rel_tol=1e-13)
+    # the optimiser solves the CoG refinement's SLSQP starts as one stacked problem
+    # (optimize.shared.cog_shift_max): ~1e-11 from `workspace`'s; everything else is exact
+    assert math.isclose(ws["cog_shift_max_m"], best.cog_shift_max_m, rel_tol=1e-9)
     assert ws["application_space"]["area_m2"] == best.application_area_m2
     size = json.loads(runner.invoke(app, ["size", *common, "--select"]).stdout)
     assert max(j["torque_total_Nm"] for j in size["joints"]) == best.max_torque_Nm

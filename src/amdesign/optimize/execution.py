@@ -69,6 +69,10 @@ def _worker_init() -> None:
     import amdesign.sizing.selection  # noqa: F401
 
 
+def _ready() -> None:
+    """A task that does nothing: sent once per worker so that they all start at once."""
+
+
 Task = tuple[Callable, tuple]
 """A picklable function and its arguments."""
 
@@ -103,6 +107,11 @@ class _Pool:
         self._env.__enter__()
         self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
                                         initializer=_worker_init)
+        # one task per worker now: no worker is idle yet, so each submit starts a process
+        # and they all import at once (on demand, the second would start only when the
+        # grid is submitted, after the first has imported and evaluated the reference)
+        for _ in range(workers):
+            self.pool.submit(_ready)
 
     def map(self, tasks: Sequence[Task], progress: Progress | None = None) -> list:
         out: list = [None] * len(tasks)
