@@ -71,12 +71,14 @@ def combine_inertia(parts: list[Solid]) -> tuple[float, np.ndarray, np.ndarray]:
     mass = float(sum(p.mass_kg for p in parts))
     if mass <= 0.0:
         return 0.0, np.zeros(3), np.zeros((3, 3))
-    coms = [np.asarray(p.origin[:3, 3], dtype=float) for p in parts]
-    com = sum(p.mass_kg * c for p, c in zip(parts, coms, strict=True)) / mass
-    inertia = np.zeros((3, 3))
-    for p, c in zip(parts, coms, strict=True):
-        R = p.origin[:3, :3]
-        d = c - com
-        inertia += R @ local_inertia(p.kind, p.dims, p.mass_kg) @ R.T
-        inertia += p.mass_kg * (d @ d * np.eye(3) - np.outer(d, d))
+    m = np.array([p.mass_kg for p in parts])
+    T = np.array([p.origin for p in parts], dtype=float)  # (K, 4, 4)
+    R, c = T[:, :3, :3], T[:, :3, 3]
+    com = m @ c / mass
+    local = np.array([local_inertia(p.kind, p.dims, p.mass_kg) for p in parts])
+    d = c - com
+    rotated = np.einsum("kij,kjl,kml->im", R, local, R)  # Σ R I Rᵀ
+    shift = np.sum(m * np.einsum("ki,ki->k", d, d)) * np.eye(3) - np.einsum("k,ki,kj->ij",
+                                                                           m, d, d)
+    inertia = rotated + shift
     return mass, com, 0.5 * (inertia + inertia.T)
