@@ -5,10 +5,15 @@ Modules (one concept each):
 - :mod:`.space`: :class:`OptimizeOptions` and the design space (grid over link lengths).
 - :mod:`.evaluation`: :func:`evaluate_design` — one candidate through the analyses
   (the order and the figures are documented there).
-- :mod:`.feasibility`: the figures -> named constraints, one function (swappable).
+- :mod:`.shared`: the pieces one evaluation shares per robot (one FK+CoM plan, one statics
+  batch, the contact pose from the same application space, the stacked CoG refinement).
+- :mod:`.clearance`: the conservative vectorised collision pre-test before coal.
+- :mod:`.reference`: the same evaluation through the analyses' entry points (for tests).
+- :mod:`.feasibility`: the figures -> named constraints and their shortfalls (swappable).
 - :mod:`.pareto`: non-dominated sets and the relative cost behind the recommendation.
 - :mod:`.refine`: the continuous refinement after the grid (Nelder-Mead, scipy).
-- :mod:`.result`: :class:`OptimizeResult`, the front, the recommended design as TOML.
+- :mod:`.result`: :class:`OptimizeResult`, the front, the recommended design as TOML, the
+  design nearest to feasible when nothing is.
 - :mod:`.execution`: :func:`run_optimize`, the entry point — the design's own lengths,
   the grid, the refinement; in-process, a local pool or a Dask cluster.
 - :mod:`.figures`: Pareto front, heat maps, CSV and the design file.

@@ -1,10 +1,13 @@
 """One design evaluation: the as-built design through the analyses' pieces (see
 :mod:`amdesign.optimize` for the order and the figures it returns).
 
-Each piece runs once per evaluation: the joint samples, the application region (the
-nominal and the as-built robot share kinematics and collision geometry, so it is the same
-region), the servo selection, the as-built torques and capacity, the CoG shift of the
-as-built robot, the statics. Feasibility is one call, :func:`check_feasibility`.
+Each piece runs once per robot (:mod:`amdesign.optimize.shared`): the joint samples (the
+as-built robot reuses the design's), the application space with its region, the servo
+selection, the as-built robot's own application space (its mass sets its contact pitch),
+torques, capacity and contact pose from one statics batch, the CoG shift from the same
+pass's CoMs, the statics, the verdict's FAILs. Feasibility is one call,
+:func:`check_feasibility`; :mod:`amdesign.optimize.reference` is the same evaluation
+through the analyses' entry points (a test holds the two equal).
 """
 
 from __future__ import annotations

@@ -31,9 +31,9 @@ It runs the same functions as the single-design commands, in this order:
      0..20 N, the design's friction);
    * with ``simulate``: ``simulate``'s ``feasible`` for the paper's case A.
 
-Bit for bit with the same BLAS thread count; the SLSQP-refined CoG shift can differ in the
-last bit between one and several BLAS threads (the executors use one, see
-:mod:`amdesign.optimize.execution`).
+Bit for bit with the same BLAS thread count (the executors use one, see
+:mod:`amdesign.optimize.execution`); the CoG shift's SLSQP refinement solves its starts as
+one stacked problem, within ~1e-11 relative of ``workspace``'s one-by-one refinement.
 
 Constraints (:class:`OptimizeOptions`): the application region covers the height band
 at every height in it (the tool reaches the wall beyond the propeller tips + clearance
