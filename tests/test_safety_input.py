@@ -267,7 +267,7 @@ def test_case15_json_errors_are_one_document_for_every_command(tmp_path):
 
 
 def test_case15_a_bug_is_one_line_unless_debugging(monkeypatch):
-    import amdesign.cli.kinematics_cmd as kin
+    import amdesign.kinematics.dh as kin  # `dh` imports it when it runs (start-up)
 
     def broken(robot):
         raise RuntimeError("boom\nsecond line")
