@@ -20,39 +20,16 @@ from __future__ import annotations
 
 import json
 import math
-import signal
-import sys
 import tomllib
 from importlib import resources
 from pathlib import Path
 
+import helpers
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
-from typer.testing import CliRunner
-
-from amdesign.cli import main
 
 DEFAULT = tomllib.loads(resources.files("amdesign.data").joinpath("default_design.toml")
                         .read_text())
-runner = CliRunner()
-
-
-def invoke_main(args: list[str]) -> tuple[int, str, str]:
-    """Run ``amdesign ARGS`` through the console entry point; (exit code, stdout, stderr)."""
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
-    argv = sys.argv
-    with runner.isolation() as (out, err, _):
-        sys.argv = ["amdesign", *args]
-        try:
-            main()
-            code = 0
-        except SystemExit as exit_:
-            code = exit_.code if isinstance(exit_.code, int) else 1
-        finally:
-            sys.argv = argv
-            for s, h in handlers.items():
-                signal.signal(s, h)
-        return code, out.getvalue().decode(), err.getvalue().decode()
 
 
 # --- strategies ---------------------------------------------------------------------------
@@ -62,10 +39,9 @@ numbers = st.one_of(
     st.floats(min_value=-3.0, max_value=3.0),
     st.sampled_from([0.0, -0.0, 1e-5, 0.01, 5.0, 1e154, 1e300, 1e308]),
 )
-number_text = st.one_of(
-    numbers.map(repr),
-    st.sampled_from(["0.3_2", "٣", "1e", "", " 0.2 ", "+.5", "0x10", "--1", "nan", "１"]),
-)
+odd_number_text = st.sampled_from(["0.3_2", "٣", "1e", "", " 0.2 ", "+.5", "0x10", "--1", "nan",
+                                   "１", "1_0"])
+number_text = st.one_of(numbers.map(repr), odd_number_text)
 
 
 def csv_of(n_min: int, n_max: int):
@@ -138,7 +114,8 @@ def _toml(data: dict) -> str:
 
 plausible = st.floats(min_value=-3.0, max_value=3.0).map(lambda v: f"{v:.4g}")
 config_text = st.one_of(st.lists(plausible, min_size=3, max_size=3).map(",".join), csv_of(1, 4))
-positive = st.one_of(st.floats(0.1, 60.0).map(lambda v: f"{v:.4g}"), numbers.map(repr))
+positive = st.one_of(st.floats(0.1, 60.0).map(lambda v: f"{v:.4g}"), numbers.map(repr),
+                     odd_number_text)
 
 commands = st.one_of(
     st.tuples(st.just("dh"), st.just([])),
@@ -202,7 +179,7 @@ def test_any_input_gives_a_result_or_one_line(tmp_path_factory, command, lengths
         args += ["-o", str(target / "m.urdf") if name == "urdf" else str(target)]
     before = _snapshot(target)
 
-    code, out, err = invoke_main(args)
+    code, out, err = helpers.invoke_main(args)
 
     event(f"{name}: {'exit 0' if code == 0 else 'one-line error'}")
     assert "Traceback" not in out + err, (args, err)
