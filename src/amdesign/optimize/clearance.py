@@ -123,13 +123,16 @@ class PretestedConstraints(Constraints):
         fields = {k: getattr(cons, k) for k in cons.__dataclass_fields__}
         return cls(**fields, capsules=caps, positions=positions)
 
-    def mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray) -> np.ndarray:
+    def mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray,
+             com: np.ndarray | None = None) -> np.ndarray:
         """Every constraint, in the base class's order; coal only where the pre-test
-        cannot clear a configuration."""
+        cannot clear a configuration. ``com`` (N, 3) m: the CoMs when known (the base
+        class's thrust test from them, where it has one)."""
         ok = self.cheap_mask(Q, P, R)
         idx = np.flatnonzero(ok)
         if idx.size:
-            ok[idx] = self.thrust_mask(Q[idx], P[idx])
+            ok[idx] = self.thrust_mask(Q[idx], P[idx]) if com is None \
+                else self.thrust_ok(P[idx], com[idx])
         idx = np.flatnonzero(ok)
         if idx.size:
             joint_pos, ee_pos = self.positions(Q[idx])
