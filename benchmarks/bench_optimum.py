@@ -78,8 +78,11 @@ def main() -> None:
               f" capacity {best.force_capacity_min_N:.2f} N (>= {need.normal_force_N:g}), "
               f"{len(r.evaluations)} + {len(r.refinement)} evaluations, {dt:.1f} s; ranges "
               f"l2 {mm(space.ranges[1])}, l3 {mm(space.ranges[2])} mm")
-    spread = max((float(np.max(np.abs(picks[a] - picks[b]))) for a, b in
-                  itertools.combinations(picks, 2)), default=0.0)
+    if len(picks) < 2:
+        print("fewer than two grids recommend a design: no spread to measure")
+        return
+    spread = max(float(np.max(np.abs(picks[a] - picks[b]))) for a, b in
+                 itertools.combinations(picks, 2))
     print(f"largest difference between the recommendations: {spread * 1000:.2f} mm "
           f"(target <= 5 mm)")
 
