@@ -16,7 +16,9 @@ Issue 16, in one run:
   the speed-up over one worker and whether the evaluations are identical.
 
 Run by hand: ``PYTHONPATH=src python benchmarks/bench_optimize.py [--grid 20]
-[--samples 20000] [--workers 2] [--dask-grid 10] [--skip-dask]``
+[--samples 20000] [--workers 2] [--dask-grid 20] [--skip-dask] [--skip-grid]``
+(``--dask-grid 20``: with ~20 ms evaluations a 10 x 10 grid is over before the scheduling
+overhead is)
 """
 
 from __future__ import annotations
@@ -111,9 +113,10 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=20_000)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=7)
-    ap.add_argument("--dask-grid", type=int, default=10)
+    ap.add_argument("--dask-grid", type=int, default=20)
     ap.add_argument("--skip-dask", action="store_true")
     ap.add_argument("--skip-refine", action="store_true")
+    ap.add_argument("--skip-grid", action="store_true")
     args = ap.parse_args()
     design = default_design()
     opts = OptimizeOptions(samples=args.samples)
@@ -123,8 +126,10 @@ def main() -> None:
     space = design_space(design, args.grid)
     print(f"target 3: grid {args.grid} x {args.grid} (load average {os.getloadavg()[0]:.1f}; "
           "target <= 10 s on 2 cores)")
-    grid_run(design, space, replace(opts, refine=False), args.workers, "grid only (--no-refine)")
-    if not args.skip_refine:
+    if not args.skip_grid:
+        grid_run(design, space, replace(opts, refine=False), args.workers,
+                 "grid only (--no-refine)")
+    if not (args.skip_refine or args.skip_grid):
         grid_run(design, space, opts, args.workers, "grid + refinement")
     if not args.skip_dask:
         print(f"Dask scaling, grid {args.dask_grid} x {args.dask_grid}, no refinement (load "

@@ -290,6 +290,14 @@ def evaluate_task(design_dict: dict, lengths, options: dict) -> dict:
     return evaluate_design(design, lengths, OptimizeOptions.from_dict(options)).to_dict()
 
 
+def evaluate_tasks(design_dict: dict, lengths: list, options: dict) -> list[dict]:
+    """Worker entry point for several designs (one task, less scheduling per design):
+    :func:`evaluate_task` of each ``lengths`` row, in order."""
+    design = design_from_dict(design_dict, source="optimize")
+    opts = OptimizeOptions.from_dict(options)
+    return [evaluate_design(design, L, opts).to_dict() for L in lengths]
+
+
 def evaluation_from_dict(d: dict) -> Evaluation:
     """Rebuild an :class:`Evaluation` from its ``to_dict`` (after a worker)."""
     return Evaluation(**d)

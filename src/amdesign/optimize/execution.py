@@ -1,6 +1,7 @@
 """Running the evaluations: in-process, on a local process pool, or on a Dask cluster.
 
-Every task is :func:`amdesign.optimize.evaluation.evaluate_task` (one design) or
+Every task is :func:`amdesign.optimize.evaluation.evaluate_task` (one design),
+:func:`~amdesign.optimize.evaluation.evaluate_tasks` (a few grid designs) or
 :func:`amdesign.optimize.refine.refine_task` (one continuous refinement) — pure functions
 of plain dicts with seeded sampling — so where they run does not change what they return;
 results are put back into task order. One pool or cluster serves the whole run (the
@@ -27,7 +28,12 @@ import numpy as np
 
 from amdesign.design import Design
 from amdesign.errors import AmdesignError, InvalidValue
-from amdesign.optimize.evaluation import Evaluation, evaluate_task, evaluation_from_dict
+from amdesign.optimize.evaluation import (
+    Evaluation,
+    evaluate_task,
+    evaluate_tasks,
+    evaluation_from_dict,
+)
 from amdesign.optimize.refine import evaluation_cost, refine_task
 from amdesign.optimize.result import OptimizeResult, assemble
 from amdesign.optimize.space import OBJECTIVES, REFINE_STARTS, DesignSpace, OptimizeOptions
@@ -218,6 +224,17 @@ def runner(workers: int, dask: str | None):
             r.close()
 
 
+CHUNK_DESIGNS = 8
+"""Grid designs per task at most (a task's scheduling costs about what a fraction of one
+evaluation does; a few designs per task keep that small and the workers evenly loaded)."""
+
+
+def chunk_size(n: int, workers: int) -> int:
+    """Designs per task for ``n`` designs on ``workers``: at most :data:`CHUNK_DESIGNS`, and
+    at least four tasks per worker (so that none waits at the end while another works)."""
+    return max(1, min(CHUNK_DESIGNS, n // max(1, 4 * workers)))
+
+
 def _refine_starts(evals: list[Evaluation], reference: list[float]) -> list[Evaluation]:
     """The :data:`REFINE_STARTS` feasible designs of least relative cost (ties: first)."""
     costs = [(evaluation_cost(e, reference), i) for i, e in enumerate(evals)]
@@ -267,9 +284,12 @@ def run_optimize(design: Design, space: DesignSpace, opts: OptimizeOptions,
             if own > 0.0:  # the design meets its own area
                 ref = replace(ref, constraints={**ref.constraints, "application area": True})
         o = opts.to_dict()
-        grid_progress = (lambda k, total: progress(k + 1, total + 1)) if progress else None
-        rows = run.map([(evaluate_task, (d, c, o)) for c in cands], grid_progress)
-        evals = [evaluation_from_dict(r) for r in rows]
+        size = chunk_size(len(cands), run.workers)
+        chunks = [cands[i:i + size] for i in range(0, len(cands), size)]
+        grid_progress = (lambda k, _: progress(min(k * size, len(cands)) + 1,
+                                                len(cands) + 1)) if progress else None
+        rows = run.map([(evaluate_tasks, (d, c, o)) for c in chunks], grid_progress)
+        evals = [evaluation_from_dict(r) for chunk in rows for r in chunk]
         scale = reference_objectives(ref, evals)
         refined: list[Evaluation] = []
         if opts.refine:  # from the grid's best, and the design's own lengths if in range
