@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from importlib import resources
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -23,6 +22,7 @@ from pydantic import (
     model_validator,
 )
 
+from amdesign.data import read_text as read_data
 from amdesign.errors import DesignError
 from amdesign.numbers import parse_number
 from amdesign.robot_source import RobotSource, fill_from_default
@@ -333,7 +333,7 @@ def design_from_dict(data: dict, source: str = "design") -> Design:
 def load_design(path: str | Path | None = None) -> Design:
     """Read and validate a design TOML file; ``None`` gives the embedded default."""
     if path is None:
-        text = resources.files("amdesign.data").joinpath("default_design.toml").read_text()
+        text = read_data("default_design.toml")
         source = "default design"
     else:
         p = Path(path)
@@ -355,7 +355,7 @@ def load_design(path: str | Path | None = None) -> Design:
         raise DesignError(f"{source}: not valid TOML: {err}") from None
     if path is not None and "robot" in data:
         default = tomllib.loads(
-            resources.files("amdesign.data").joinpath("default_design.toml").read_text())
+            read_data("default_design.toml"))
         data = fill_from_default(data, default, Path(path).parent, source)
     return design_from_dict(data, source=source)
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import tomllib
 from dataclasses import asdict, dataclass
 from functools import lru_cache
-from importlib import resources
 
+from amdesign.data import read_text as read_data
 from amdesign.errors import CatalogueError
 
 KGCM_TO_NM = 9.80665 / 100.0
@@ -63,7 +63,7 @@ class Servo:
 @lru_cache(maxsize=1)
 def load_catalogue() -> tuple[Servo, ...]:
     """Every servo in the shipped catalogue, in file order."""
-    text = resources.files("amdesign.data").joinpath("servos.toml").read_text()
+    text = read_data("servos.toml")
     doc = tomllib.loads(text)
     raw = doc.get("servo", [])
     derating = float(doc.get("stall_derating", 1.0))
