@@ -22,6 +22,7 @@ through the analyses' entry points and a test holds the two equal. SI units, rad
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 from functools import cached_property
@@ -170,6 +171,15 @@ def contact_pose_of(robot: Robot, app: AppSpace, statics: Statics, opts: Optimiz
     return pose_among(robot, app.configs, total, remember=True, yaw_planar=app.yaw_planar)
 
 
+@functools.cache
+def _threadpools():
+    """The native thread pools, found once (threadpool_limits rescans the loaded
+    libraries on every call, ~0.4 ms)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
 def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3) -> float:
     """``workspace``'s ``cog_shift_max_m`` (:func:`~amdesign.workspace.cog.cog_stats`):
     the largest horizontal CoM shift over the samples ``Q`` (CoMs ``com`` (N, 3) m),
@@ -180,7 +190,7 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
     from scipy.optimize import minimize
 
     from amdesign.workspace.cog import com_and_jacobian, horizontal_shift
-    from amdesign.workspace.geometry import SLSQP_MAX_JOINTS, one_blas_thread, smallest
+    from amdesign.workspace.geometry import SLSQP_MAX_JOINTS, smallest
 
     if Q.shape[0] == 0:
         return math.nan
@@ -204,7 +214,7 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
         return v, g
 
     lo, hi = np.tile(robot.q_lower, k), np.tile(robot.q_upper, k)
-    with one_blas_thread():
+    with _threadpools().limit(limits=1, user_api="blas"):
         res = minimize(neg_shift_sq, S.ravel(), jac=True, method="SLSQP",
                        bounds=list(zip(lo, hi, strict=True)),
                        options={"maxiter": 200, "ftol": 1e-16})

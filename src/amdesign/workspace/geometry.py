@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 import shapely
 from scipy.optimize import minimize
-from threadpoolctl import ThreadpoolController
+from threadpoolctl import threadpool_limits
 
 from amdesign.robot import Robot
 from amdesign.workspace.cells import cells_union  # noqa: F401  (re-exported)
@@ -133,17 +133,6 @@ def smallest(values: np.ndarray, k: int) -> np.ndarray:
     return idx[np.argsort(values[idx], kind="stable")]
 
 
-_BLAS = []
-
-
-def one_blas_thread():
-    """``threadpool_limits(limits=1, user_api="blas")`` from a controller made once (its
-    scan of the loaded libraries cost 0.4 ms per call, more than a refinement's solve)."""
-    if not _BLAS:
-        _BLAS.append(ThreadpoolController())
-    return _BLAS[0].limit(limits=1, user_api="blas")
-
-
 def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float, np.ndarray]:
     """Minimise ``fun_grad`` (value, gradient) from each start within bounds (SLSQP).
 
@@ -157,7 +146,7 @@ def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float
         {"maxiter": 200, "ftol": 1e-15, "gtol": 1e-12}
     # one BLAS thread: the optimisers' small dense algebra only waits on a second thread
     # (3x slower on a 50-joint chain on two shared cores), and the result is the same
-    with one_blas_thread():
+    with threadpool_limits(limits=1, user_api="blas"):
         for q0 in q_starts:
             res = minimize(fun_grad, q0, jac=True, method=method, bounds=bounds, options=opts)
             q = np.clip(res.x, lower, upper)
