@@ -102,21 +102,22 @@ def atomic_write_bytes(path: Path, data: bytes) -> Path:
     """
     path = Path(path)
     real = writable_file_target(path)
+    tmp = None
     try:
-        real.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{real.name[:40]}.", dir=real.parent)
-    except OSError as err:
-        raise _oserror(path, err) from None
-    try:
+        with held_signals():  # a signal right after mkstemp would leave the file behind
+            real.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{real.name[:40]}.", dir=real.parent)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.chmod(tmp, 0o666 & ~current_umask())  # mkstemp makes 0600; give the usual mode
         os.replace(tmp, real)
     except OSError as err:
-        Path(tmp).unlink(missing_ok=True)
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
         raise _oserror(path, err) from None
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
         raise
     return path
 
@@ -177,12 +178,13 @@ def write_file_set(folder: str | Path, fill: Callable[[Path], Iterable[Path]]) -
     """
     folder = Path(folder)
     real = _check_folder_target(folder)
+    staged = None
     try:
-        real.parent.mkdir(parents=True, exist_ok=True)
-        staged = Path(tempfile.mkdtemp(prefix=f".{real.name[:40]}.", dir=real.parent))
-    except OSError as err:
-        raise _oserror(folder, err) from None
-    try:
+        # the staging folder is made with the signals held: one that arrived between its
+        # creation and this ``try`` would leave it behind (seen under load)
+        with held_signals():
+            real.parent.mkdir(parents=True, exist_ok=True)
+            staged = Path(tempfile.mkdtemp(prefix=f".{real.name[:40]}.", dir=real.parent))
         written = [Path(p) for p in fill(staged)]
         names = []
         for p in written:
