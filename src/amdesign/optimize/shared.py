@@ -66,6 +66,18 @@ class AppSpace:
     yaw_planar: bool
 
 
+@functools.lru_cache(maxsize=2)
+def _joint_samples(lower: tuple[float, ...], upper: tuple[float, ...], samples: int,
+                   seed: int) -> np.ndarray:
+    """:func:`~amdesign.sampling.joint_samples` (uniform), read-only and kept: every
+    candidate of a run has the same joint limits, samples and seed, so the same samples."""
+    from amdesign.sampling import joint_samples
+
+    Q = joint_samples(np.array(lower), np.array(upper), samples, seed, "uniform")
+    Q.flags.writeable = False
+    return Q
+
+
 def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
                       like: AppSpace | None = None) -> AppSpace:
     """``workspace``'s application space of ``robot`` for the options; ``engine`` gives
@@ -74,7 +86,6 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
     its samples and structure are this robot's too."""
     from amdesign.kinematics.batch import BatchKinematics
     from amdesign.optimize.clearance import PretestedConstraints
-    from amdesign.sampling import joint_samples
     from amdesign.workspace.appspace import Constraints, application_region
     from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
 
@@ -83,7 +94,9 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
                    _kin=kin)
     cons = PretestedConstraints.wrap(cons, engine.positions)
     if like is None:
-        Q = joint_samples(robot.q_lower, robot.q_upper, opts.samples, opts.seed, "uniform")
+        Q = _joint_samples(tuple(float(v) for v in robot.q_lower),
+                           tuple(float(v) for v in robot.q_upper), int(opts.samples),
+                           int(opts.seed))
         yaw_planar = detect_structure(robot).kind == YAW_PLANAR
     else:
         Q, yaw_planar = like.Q, like.yaw_planar
