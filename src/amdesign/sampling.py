@@ -1,13 +1,13 @@
 """Seeded joint-space samples within the joint limits: uniform or scrambled Sobol.
 
-Same (limits, n, seed, method) -> the same array, bit for bit.
+Same (limits, n, seed, method) -> the same array, bit for bit; any block of its rows can
+be drawn on its own (:func:`joint_sample_block`), so a sweep draws them in any thread.
 """
 
 from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Iterator
 
 import numpy as np
 
@@ -23,34 +23,54 @@ def check_seed(seed: int, name: str = "seed") -> int:
     return int(seed)
 
 
-def joint_sample_chunks(
-    lower, upper, n: int, seed: int = 0, method: str = "uniform", chunk: int = 262_144
-) -> Iterator[np.ndarray]:
-    """The rows of :func:`joint_samples` (same arguments, same values bit for bit) in
-    consecutive blocks of at most ``chunk`` rows, drawn one block at a time."""
+def joint_sample_block(
+    lower, upper, seed: int, method: str, start: int, count: int,
+    out: np.ndarray | None = None,
+) -> np.ndarray:
+    """Rows ``start .. start + count - 1`` of :func:`joint_samples` (same seed and method,
+    any ``n`` beyond them), bit for bit, drawn without the rows before: the uniform
+    generator (PCG64, one 64-bit draw per value) is advanced past them, the Sobol sequence
+    fast-forwarded. So blocks can be drawn in any order, in any thread. ``out`` (count,
+    nq) receives them when given. Radians or metres per joint."""
     lower = np.asarray(lower, dtype=float).reshape(-1)
     upper = np.asarray(upper, dtype=float).reshape(-1)
-    _check(n, method)
-    n = int(n)
+    _check(max(1, count), method)
+    nq = lower.size
+    if out is None:
+        out = np.empty((count, nq))
     if method == "uniform":
-        gen = np.random.default_rng(check_seed(seed))
-
-        def draw(k: int) -> np.ndarray:
-            return gen.random((k, lower.size))
+        bits = np.random.PCG64(check_seed(seed))
+        bits.advance(int(start) * nq)
+        np.random.Generator(bits).random(out=out)
     else:
         from scipy.stats import qmc
 
-        sobol = qmc.Sobol(d=lower.size, scramble=True, seed=check_seed(seed))
+        sobol = qmc.Sobol(d=nq, scramble=True, seed=check_seed(seed))
+        if start:
+            sobol.fast_forward(int(start))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "balance properties" warning
+            out[...] = sobol.random(count)
+    width = upper - lower
+    for k in range(nq):  # lower + u (upper - lower) in place, a column at a time: the same
+        col = out[:, k]  # two roundings, without broadcasting over rows of nq values
+        col *= width[k]
+        col += lower[k]
+    return out
 
-        def draw(k: int) -> np.ndarray:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # "balance properties" warning
-                return sobol.random(k)
-    done = 0
-    while done < n:
-        k = min(chunk, n - done)
-        yield lower + draw(k) * (upper - lower)
-        done += k
+
+def block_within_limits(lower, upper) -> bool:
+    """Whether every sample :func:`joint_sample_block` can draw lies in ``[lower, upper]``
+    to 1e-12 (rad or m). A draw is ``lower + u (upper - lower)`` with u in [0, 1), and
+    rounding is monotone, so the largest sample is the one at the largest u below 1 (the
+    smallest is ``lower`` itself); one evaluation decides for every block."""
+    lower = np.asarray(lower, dtype=float).reshape(-1)
+    upper = np.asarray(upper, dtype=float).reshape(-1)
+    width = upper - lower
+    if not (np.all(np.isfinite(width)) and np.all(width >= 0.0)):
+        return False
+    top = lower + np.nextafter(1.0, 0.0) * width
+    return bool(np.all(top <= upper + 1e-12))
 
 
 def _check(n, method: str) -> None:

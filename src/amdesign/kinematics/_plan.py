@@ -110,12 +110,17 @@ def _step(op: tuple, s: int, slot: dict[int, int]) -> tuple:
     return (kind, s, slot[op[1]])
 
 
-def _run(plan: _Plan, rows: list[np.ndarray], views: dict[str, np.ndarray]) -> None:
-    """Execute ``plan`` on the joint-value rows (nq of shape (m,)) writing into ``views``."""
+def _run(plan: _Plan, rows: list[np.ndarray], views: dict[str, np.ndarray],
+         scratch: list[np.ndarray] | None = None) -> None:
+    """Execute ``plan`` on the joint-value rows (nq of shape (m,)) writing into ``views``;
+    ``scratch`` (at least ``plan.n_scratch`` arrays of at least m floats) is reused."""
     m = rows[0].shape[0]
     regs: list[np.ndarray] = list(rows)
     regs += [views[name][idx] for name, idx, _ in plan.outputs]
-    regs += [np.empty(m) for _ in range(plan.n_scratch)]
+    if scratch is None:
+        regs += [np.empty(m) for _ in range(plan.n_scratch)]
+    else:
+        regs += [s[:m] for s in scratch[:plan.n_scratch]]
     mul, add, sub, div, tan = np.multiply, np.add, np.subtract, np.divide, np.tan
     for step in plan.steps:
         kind, s = step[0], step[1]

@@ -52,6 +52,29 @@ from amdesign.robot import Robot
 
 CHUNK = 65536
 """Configurations processed at once (measured: large chunks keep the threads busy)."""
+SCALAR_KINDS = ("dot_R", "dot_p", "dist2")
+
+
+@dataclass(frozen=True)
+class Scalar:
+    """A number per configuration computed inside the plan, so that no (N,3,3) rotation or
+    (N,3) difference is written for it (``u``, ``v`` body-frame or ee-frame vectors):
+
+    - ``"dot_R"``: uᵀ R_ee v, e.g. the cosine between the tool axis v (ee frame) and the
+      wall normal u (body frame);
+    - ``"dot_p"``: u · p_ee, m: the tool tip's extent along u;
+    - ``"dist2"``: |p_ee − u|², m²: the squared distance from the point u.
+    """
+
+    name: str
+    kind: str
+    u: tuple[float, float, float]
+    v: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if self.kind not in SCALAR_KINDS:
+            raise ValueError(f"scalar kind '{self.kind}': allowed are {SCALAR_KINDS}")
+
 
 @dataclass(frozen=True)
 class BatchResult:
@@ -124,12 +147,13 @@ class BatchKinematics:
         self.total_mass_kg = self._root_mass + sum(jt.mass for jt in joints)
         self._gravity = np.array(model.gravity.linear if gravity is None else gravity,
                                  dtype=float)
-        self._plans: dict[tuple[bool, bool, bool], _Plan] = {}
+        self._plans: dict[tuple, _Plan] = {}
 
-    def _plan(self, jacobian: bool, com: bool, statics: bool = False) -> _Plan:
-        key = (jacobian, com, statics)
+    def _plan(self, jacobian: bool, com: bool, statics: bool = False, rotation: bool = True,
+              scalars: tuple[Scalar, ...] = ()) -> _Plan:
+        key = (jacobian, com, statics, rotation, scalars)
         if key not in self._plans:
-            self._plans[key] = self._build_plan(jacobian, com, statics)
+            self._plans[key] = self._build_plan(jacobian, com, statics, rotation, scalars)
         return self._plans[key]
 
     def _statics_outputs(self, g: _Graph, chain: _Chain) -> list[tuple[str, tuple, _Lin]]:
@@ -177,7 +201,30 @@ class BatchKinematics:
             outputs.append(("G", (jt.col,), tau))
         return outputs
 
-    def _build_plan(self, jacobian: bool, com: bool, statics: bool = False) -> _Plan:
+    @staticmethod
+    def _scalar_outputs(g: _Graph, p_ee: _Vec, R_ee: list, scalars: tuple[Scalar, ...]
+                        ) -> list[tuple[str, tuple, _Lin]]:
+        """The :class:`Scalar` outputs as linear combinations (products for ``dist2``)."""
+        outputs = []
+        for sc in scalars:
+            u, v = np.asarray(sc.u, dtype=float), np.asarray(sc.v, dtype=float)
+            acc = _c(0.0)
+            for i in range(3):
+                if sc.kind == "dot_R":
+                    for j in range(3):
+                        if u[i] * v[j] != 0.0:
+                            acc = _lin_add(acc, R_ee[i][j], float(u[i] * v[j]))
+                elif sc.kind == "dot_p":
+                    if u[i] != 0.0:
+                        acc = _lin_add(acc, p_ee[i], float(u[i]))
+                else:
+                    d = _lin_add(p_ee[i], _c(float(u[i])), -1.0)
+                    acc = _lin_add(acc, g.mul(d, d))
+            outputs.append((sc.name, (), acc))
+        return outputs
+
+    def _build_plan(self, jacobian: bool, com: bool, statics: bool = False,
+                    rotation: bool = True, scalars: tuple[Scalar, ...] = ()) -> _Plan:
         g = _Graph(self.nq)
         chain = _Chain(g, self._joints)
         e = self._ee_joint
@@ -188,7 +235,8 @@ class BatchKinematics:
             R_ee = _matmul(g, chain.R(e), _cmat(self._ee_R))
         outputs: list[tuple[str, tuple, _Lin]] = []
         outputs += [("p", (i,), p_ee[i]) for i in range(3)]
-        outputs += [("R", (i, j), R_ee[i][j]) for i in range(3) for j in range(3)]
+        if rotation:
+            outputs += [("R", (i, j), R_ee[i][j]) for i in range(3) for j in range(3)]
         if jacobian:
             cols: dict[int, _Vec] = {}
             k = e
@@ -228,6 +276,7 @@ class BatchKinematics:
                         for i in range(3)]
         if statics:
             outputs += self._statics_outputs(g, chain)
+        outputs += self._scalar_outputs(g, p_ee, R_ee, scalars)
         return _compile(g, outputs, self.nq)
 
     @property
@@ -295,6 +344,23 @@ class BatchKinematics:
             joint_axis_body=out["Aj"].transpose(2, 1, 0) if statics else None,
             gravity_Nm=out["G"].T if statics else None,
         )
+
+    def compute_into(self, Q: np.ndarray, out: dict[str, np.ndarray], jacobian: bool,
+                     com: bool, scalars: tuple[Scalar, ...] = (),
+                     scratch: list[np.ndarray] | None = None) -> None:
+        """FK of ``Q`` (m, nq) rad written into preallocated component-major arrays, in
+        this thread, allocating nothing: ``out["p"]`` (3, m) m, ``out["J"]`` (3, nq, m)
+        m/rad with ``jacobian``, ``out["C"]`` (3, m) m with ``com``, and one (m,) array
+        per :class:`Scalar` under its name; no rotation. ``scratch``: at least
+        :meth:`scratch_rows` arrays of m floats (allocated when None). The numbers are
+        those of :meth:`compute` with the same outputs; ``Q`` is not checked."""
+        plan = self._plan(jacobian, com, False, False, tuple(scalars))
+        _run(plan, [Q[:, k] for k in range(self.nq)], out, scratch)
+
+    def scratch_rows(self, jacobian: bool, com: bool, scalars: tuple[Scalar, ...] = ()
+                     ) -> int:
+        """Scratch arrays :meth:`compute_into` needs for these outputs."""
+        return self._plan(jacobian, com, False, False, tuple(scalars)).n_scratch
 
     def positions(self, Q) -> np.ndarray:
         """End-effector origins ``p_ee_body`` (N,3) of ``Q`` (N, nq), m."""

@@ -8,13 +8,14 @@ ride along for figures and files but stay out of the JSON). SI units, body frame
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
-import trimesh
 
 from amdesign.errors import AmdesignError
 from amdesign.kinematics.batch import BatchKinematics
@@ -33,15 +34,17 @@ from amdesign.workspace.geometry import (
     reach,
     refine_extremum,
     revolve_section,
+    revolved_volume,
     smallest,
     xz_section,
 )
 from amdesign.workspace.occupancy import (
     PIXEL_DIVISIONS,
+    VOXEL_DIVISIONS,
     CellAccumulator,
     pixel_region,
-    voxel_mesh,
     voxel_result,
+    voxel_volume,
 )
 from amdesign.workspace.projection import project_onto_cone
 from amdesign.workspace.summary import (
@@ -54,6 +57,9 @@ from amdesign.workspace.summary import (
 )
 from amdesign.workspace.sweep import CHUNK, KEEP_SAMPLES, Sweep, run_sweep
 
+if TYPE_CHECKING:
+    import trimesh  # imported when the mesh is first asked for (figures, report), not before
+
 DEFAULT_SAMPLES = 200_000
 """Default sweep size: about a second of work for the default design on two cores."""
 STEPS = ("sweep", "reach", "section", "volume", "application space", "CoG shift")
@@ -65,12 +71,13 @@ class WorkspaceResult:
 
     ``Q``, ``P``, ``com`` and ``app_mask`` are the first ``summary.samples_kept`` samples
     (all of them up to :data:`~amdesign.workspace.sweep.KEEP_SAMPLES`); ``app_configs``
-    every sampled application-space configuration."""
+    every sampled application-space configuration. ``mesh`` (the workspace surface) is
+    built on first use by ``mesh_builder``: the volume does not need it."""
 
     summary: WorkspaceSummary
     section: object = field(repr=False)
     app_section: object = field(repr=False)
-    mesh: trimesh.Trimesh = field(repr=False)
+    mesh_builder: Callable[[], trimesh.Trimesh] = field(repr=False, compare=False)
     Q: np.ndarray = field(repr=False)
     P: np.ndarray = field(repr=False)
     com: np.ndarray = field(repr=False)
@@ -82,6 +89,11 @@ class WorkspaceResult:
         """The JSON-ready summary (no NaN: missing values are None)."""
         return self.summary.to_dict()
 
+    @functools.cached_property
+    def mesh(self) -> trimesh.Trimesh:
+        """The workspace surface (m, body frame): the revolved section or the voxel shell."""
+        return self.mesh_builder()
+
 
 def _bounds_dict(b: np.ndarray) -> dict | None:
     """Per-axis [min, max], m; None for an empty set (NaN bounds)."""
@@ -91,17 +103,25 @@ def _bounds_dict(b: np.ndarray) -> dict | None:
 
 
 def _volume(robot: Robot, structure, section, sw: Sweep, notes: list[str]):
-    """(mesh, volume m³, method, Pappus volume or None) of the workspace."""
+    """(mesh builder, volume m³, method, Pappus volume or None) of the workspace."""
     if structure.kind == YAW_PLANAR:
         lo1, hi1 = float(robot.q_lower[0]), float(robot.q_upper[0])
-        mesh = revolve_section(section, structure.base_origin_m[:2], lo1, hi1)
+        axis = structure.base_origin_m[:2]
+
+        def mesh():
+            return revolve_section(section, axis, lo1, hi1)
+
         pappus = pappus_volume(section, float(structure.base_origin_m[0]), lo1, hi1)
         notes.append("structure yaw+planar: xz_area_m2 is the section in the body X-Z plane at "
                      "base yaw 0 with joints 2-3 swept; volume_m3 revolves it about the base "
                      "joint axis over the base joint's range.")
-        return (mesh, float(mesh.volume), "X-Z section revolved about the base joint axis "
-                "over its range (trimesh)", pappus)
-    mesh, vox_volume, pitch = voxel_result(sw.voxels)
+        return (mesh, revolved_volume(section, axis, lo1, hi1), "X-Z section revolved about "
+                "the base joint axis over its range (trimesh)", pappus)
+    vox_volume, pitch = voxel_volume(sw.voxels)
+
+    def mesh():
+        return voxel_result(sw.voxels)[0]
+
     notes.append(f"structure general ({structure.reason}): xz_area_m2 is the projection "
                  "of the workspace on the body X-Z plane; the revolve method does not apply.")
     if sw.rank >= 3:
@@ -128,14 +148,16 @@ def _app_volume(robot, structure, cons, app_section, app_res, rank) -> tuple[flo
         lo1, hi1 = float(robot.q_lower[0]), float(robot.q_upper[0])
         tol = cons.orientation_tolerance_rad
         a, b = max(lo1, -tol), min(hi1, tol)
-        app_mesh = revolve_section(app_section, structure.base_origin_m[:2], a, b) \
-            if (a < b and not app_section.is_empty) else trimesh.Trimesh()
-        return (float(app_mesh.volume) if not app_mesh.is_empty else 0.0,
+        vol = revolved_volume(app_section, structure.base_origin_m[:2], a, b) \
+            if (a < b and not app_section.is_empty) else 0.0
+        return (vol,
                 "application section revolved about the base axis over base yaw within "
                 "+-tolerance (an upper bound: off yaw 0 the cone couples yaw with pitch and "
                 "clearance/collision are not re-checked)")
     if rank >= 3 and app_res is not None and app_res.p_ee_body.shape[0] >= 50:
-        _, vol, pitch = voxel_mesh(app_res.p_ee_body)
+        acc = CellAccumulator(3, VOXEL_DIVISIONS)
+        acc.add(app_res.p_ee_body)
+        vol, pitch = voxel_volume(acc)
         return vol, f"voxels of the application-space points (pitch {pitch * 1000:.1f} mm)"
     return 0.0, "zero: a surface (rank < 3) or fewer than 50 points"
 

@@ -30,11 +30,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from amdesign.errors import AmdesignError
 from amdesign.robot import Robot
 from amdesign.sampling import joint_samples
+from amdesign.workspace.collision import CollisionChecker
 
 WALL_NORMAL = np.array([1.0, 0.0, 0.0])
 """Default direction from the vehicle to the inspected wall (world +x)."""
@@ -90,43 +90,6 @@ def propeller_tip_x(robot: Robot) -> float:
     """Front-most x of the propellers with the body level (m): :func:`propeller_reach`
     along body +x."""
     return propeller_reach(robot, WALL_NORMAL)
-
-
-class CollisionChecker:
-    """Arm-vs-vehicle collision checks on a private copy of the robot's geometry model."""
-
-    def __init__(self, robot: Robot) -> None:
-        self.robot = robot
-        self.model = robot.model
-        self.data = robot.model.createData()
-        gm = robot.collision_model.copy()
-        gm.removeAllCollisionPairs()
-        objs = list(gm.geometryObjects)
-        adjacent = {j for j in range(1, self.model.njoints) if self.model.parents[j] == 0}
-        root = [i for i, g in enumerate(objs) if g.parentJoint == 0]
-        arm = [i for i, g in enumerate(objs) if g.parentJoint != 0
-               and g.parentJoint not in adjacent]
-        for a in arm:
-            for b in root:
-                gm.addCollisionPair(pin.CollisionPair(b, a))
-        self.geometry_model = gm
-        self.geometry_data = pin.GeometryData(gm)
-        self.pairs = [(objs[b].name, objs[a].name) for a in arm for b in root]
-
-    def collides(self, q) -> bool:
-        """True when any arm geometry touches or penetrates any vehicle geometry at ``q``."""
-        if not self.pairs:
-            return False
-        return bool(pin.computeCollisions(self.model, self.data, self.geometry_model,
-                                          self.geometry_data, np.asarray(q, dtype=float), True))
-
-    def min_distance(self, q) -> float:
-        """Smallest arm-to-vehicle distance at ``q``, m (inf when no pairs)."""
-        if not self.pairs:
-            return math.inf
-        pin.computeDistances(self.model, self.data, self.geometry_model, self.geometry_data,
-                             np.asarray(q, dtype=float))
-        return float(min(r.min_distance for r in self.geometry_data.distanceResults))
 
 
 def check_options(orientation_tolerance_rad: float, clearance_m: float) -> None:
@@ -241,13 +204,20 @@ class Constraints:
         """Equilibrium thrusts within [0, T_max] at each configuration (all True if level)."""
         if self.vehicle is None or Q.shape[0] == 0:
             return np.ones(Q.shape[0], dtype=bool)
-        from amdesign.equilibrium import equilibria
         from amdesign.kinematics.batch import BatchKinematics
 
-        task = self.robot.design.task
         if self._kin is None:
             self._kin = BatchKinematics(self.robot)
-        com = self._kin.com(Q)
+        return self.thrust_ok(P, self._kin.com(Q))
+
+    def thrust_ok(self, P: np.ndarray, com: np.ndarray) -> np.ndarray:
+        """:meth:`thrust_mask` from the tool tips P (N,3) m and whole-vehicle CoMs (N,3) m,
+        body frame, when they are known already."""
+        if self.vehicle is None or P.shape[0] == 0:
+            return np.ones(P.shape[0], dtype=bool)
+        from amdesign.equilibrium import equilibria
+
+        task = self.robot.design.task
         return equilibria(self.vehicle, P, com, task.force_N, task.friction_coefficient,
                           task.wall_normal).exists
 

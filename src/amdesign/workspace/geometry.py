@@ -243,35 +243,79 @@ def pappus_volume(section, axis_x: float, lower: float, upper: float) -> float:
     return w * (moment(front) + moment(back)) - (2 * w - min(2 * w, 2 * math.pi)) * moment(both)
 
 
-def _revolve_polygon(poly, angle: float, start: float) -> list[trimesh.Trimesh]:
-    """Shells of one (rho, z) polygon revolved from yaw ``start`` by ``angle``: the exterior
-    outward, each hole inward (inverted), so the signed volumes add up to the solid's."""
+def _sections(angle: float) -> tuple[bool, float, int]:
+    """(full turn, angle swept, facets) of a revolution by ``angle`` rad."""
     full = angle >= 2.0 * math.pi - 1e-12
     ang = 2.0 * math.pi if full else angle
-    sections = max(4, int(math.ceil(SECTIONS_PER_TURN * ang / (2.0 * math.pi))))
-    import trimesh  # lazy, see the module imports
+    return full, ang, max(4, int(math.ceil(SECTIONS_PER_TURN * ang / (2.0 * math.pi))))
 
-    rot = trimesh.transformations.rotation_matrix(start, [0, 0, 1])
 
-    def ring_mesh(coords) -> trimesh.Trimesh:
-        ring = shapely.LinearRing(coords)
-        pts = np.asarray(ring.coords)
-        if not ring.is_ccw:
-            pts = pts[::-1]
-        pts[:, 0] = np.maximum(pts[:, 0], 0.0)
-        return trimesh.creation.revolve(pts, angle=None if full else ang, sections=sections,
-                                        cap=not full, transform=rot)
-
+def _profile_rings(poly) -> list[tuple[np.ndarray, float]]:
+    """The (rho, z) rings (k, 2) of one profile polygon that are revolved, counter-clockwise
+    with rho clamped at 0, and their sign: +1 the exterior, -1 each hole (tiny ones and
+    degenerate polygons are dropped, as the mesh drops them)."""
     poly = shapely.simplify(poly, 1e-7)
     if poly.is_empty or poly.area <= 1e-10 or poly.geom_type != "Polygon":
         return []
-    shells = [ring_mesh(poly.exterior.coords)]
-    for hole in poly.interiors:
-        if shapely.Polygon(hole).area > 1e-10:
-            inner = ring_mesh(hole.coords)
-            inner.invert()
-            shells.append(inner)
+
+    def ring(coords) -> np.ndarray:
+        r = shapely.LinearRing(coords)
+        pts = np.asarray(r.coords)
+        if not r.is_ccw:
+            pts = pts[::-1]
+        pts[:, 0] = np.maximum(pts[:, 0], 0.0)
+        return pts
+
+    rings = [(ring(poly.exterior.coords), 1.0)]
+    rings += [(ring(h.coords), -1.0) for h in poly.interiors
+              if shapely.Polygon(h).area > 1e-10]
+    return rings
+
+
+def _revolve_polygon(poly, angle: float, start: float) -> list[trimesh.Trimesh]:
+    """Shells of one (rho, z) polygon revolved from yaw ``start`` by ``angle``: the exterior
+    outward, each hole inward (inverted), so the signed volumes add up to the solid's."""
+    full, ang, sections = _sections(angle)
+    import trimesh  # lazy, see the module imports
+
+    rot = trimesh.transformations.rotation_matrix(start, [0, 0, 1])
+    shells = []
+    for pts, sign in _profile_rings(poly):
+        shell = trimesh.creation.revolve(pts, angle=None if full else ang, sections=sections,
+                                         cap=not full, transform=rot)
+        if sign < 0:
+            shell.invert()
+        shells.append(shell)
     return shells
+
+
+def _revolve_pieces(section, axis_x: float, lower: float, upper: float) -> list:
+    """(start yaw, angle, (rho, z) profile) of the pieces a revolution of ``section`` about
+    the vertical x = ``axis_x`` over yaw [lower, upper] is cut into (see
+    :func:`revolve_section`)."""
+    if section.is_empty or upper <= lower:
+        return []
+    front, back = _half_profiles(section, axis_x)
+    two_pi = 2.0 * math.pi
+    w = upper - lower
+    if w >= two_pi:
+        return [(lower, two_pi, shapely.union(front, back))]
+    cuts = sorted({0.0, w % two_pi, math.pi, (math.pi + w) % two_pi})
+    cuts.append(two_pi)
+    pieces = []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        if b - a < 1e-12:
+            continue
+        m = 0.5 * (a + b)
+        in_front, in_back = m < w, (m - math.pi) % two_pi < w
+        if in_front and in_back:
+            prof = shapely.union(front, back)
+        elif in_front or in_back:
+            prof = front if in_front else back
+        else:
+            continue
+        pieces.append((lower + a, b - a, prof))
+    return pieces
 
 
 def revolve_section(section, axis_xy, lower: float, upper: float) -> trimesh.Trimesh:
@@ -285,31 +329,8 @@ def revolve_section(section, axis_xy, lower: float, upper: float) -> trimesh.Tri
     """
     import trimesh  # lazy, see the module imports
 
-    if section.is_empty or upper <= lower:
-        return trimesh.Trimesh()
-    front, back = _half_profiles(section, float(axis_xy[0]))
-    two_pi = 2.0 * math.pi
-    w = upper - lower
-    if w >= two_pi:
-        pieces = [(lower, two_pi, shapely.union(front, back))]
-    else:
-        cuts = sorted({0.0, w % two_pi, math.pi, (math.pi + w) % two_pi})
-        cuts.append(two_pi)
-        pieces = []
-        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
-            if b - a < 1e-12:
-                continue
-            m = 0.5 * (a + b)
-            in_front, in_back = m < w, (m - math.pi) % two_pi < w
-            if in_front and in_back:
-                prof = shapely.union(front, back)
-            elif in_front or in_back:
-                prof = front if in_front else back
-            else:
-                continue
-            pieces.append((lower + a, b - a, prof))
     meshes = []
-    for start, angle, prof in pieces:
+    for start, angle, prof in _revolve_pieces(section, float(axis_xy[0]), lower, upper):
         for poly in polygons_of(shapely.make_valid(prof)):
             meshes.extend(_revolve_polygon(poly, angle, start))
     if not meshes:
@@ -317,6 +338,32 @@ def revolve_section(section, axis_xy, lower: float, upper: float) -> trimesh.Tri
     mesh = trimesh.util.concatenate(meshes)
     mesh.apply_translation([float(axis_xy[0]), float(axis_xy[1]), 0.0])
     return mesh
+
+
+def revolved_volume(section, axis_xy, lower: float, upper: float) -> float:
+    """Volume (m³) of :func:`revolve_section`'s mesh, without building it.
+
+    The mesh revolves each profile ring by ``k`` facets of angle Δ; each facet between
+    two consecutive copies of a profile edge is a planar trapezoid (both copies of a
+    vertex are at the same height and radius), so a facet slice at radius rho is a
+    triangle of area rho² sin(Δ) / 2 and the faceted solid's volume is
+    k sin(Δ) ∫∫ rho d(rho) dz — Pappus with k sin(Δ) for the angle."""
+    total = 0.0
+    for _, angle, prof in _revolve_pieces(section, float(axis_xy[0]), lower, upper):
+        _, ang, sections = _sections(angle)
+        factor = sections * math.sin(ang / sections)
+        for poly in polygons_of(shapely.make_valid(prof)):
+            for pts, sign in _profile_rings(poly):
+                total += sign * factor * _rho_moment(pts)
+    return total
+
+
+def _rho_moment(pts: np.ndarray) -> float:
+    """∫∫ rho d(rho) dz over the closed counter-clockwise ring ``pts`` (k, 2) (first point
+    repeated last), m³: Green's theorem, Σ (x_i + x_j)(x_i z_j − x_j z_i) / 6."""
+    x, z = pts[:-1, 0], pts[:-1, 1]
+    xn, zn = pts[1:, 0], pts[1:, 1]
+    return float(np.sum((x + xn) * (x * zn - xn * z)) / 6.0)
 
 
 def positional_rank(J: np.ndarray, rtol: float = 1e-6) -> int:

@@ -25,33 +25,83 @@ PIXEL_DIVISIONS = 128
 
 
 class CellAccumulator:
-    """Occupied cells of a ``dim``-D grid of ``pitch`` (m) anchored at ``origin`` (m)."""
+    """Occupied cells of a ``dim``-D grid of ``pitch`` (m) anchored at ``origin`` (m).
+
+    The cells are marked in a boolean array that grows to hold every point added (cell
+    ``k`` of a point p is ``floor((p - origin) / pitch)``), so adding a chunk is one
+    scatter, and the set does not depend on the order points come in: accumulators of
+    the same grid filled in several threads :meth:`merge` into the same set."""
 
     def __init__(self, dim: int, divisions: int) -> None:
         self.dim = dim
         self.divisions = divisions
         self.pitch: float | None = None
         self.origin: np.ndarray | None = None
-        self._keys: np.ndarray = np.zeros((0, dim), dtype=np.int64)
+        self._lo = np.zeros(dim, dtype=np.int64)  # cell index of _occ[0, ...]
+        self._occ = np.zeros((0,) * dim, dtype=bool)
+
+    def fix_grid(self, points: np.ndarray) -> None:
+        """Fix the grid from the extent of ``points`` (N, dim), m: pitch the longest side
+        over ``divisions``, origin the lower corner."""
+        lo = points.min(axis=0)
+        ext = float(np.max(points.max(axis=0) - lo))
+        self.pitch = ext / self.divisions if ext > 0 else 1e-3
+        self.origin = lo
+
+    def same_grid(self) -> CellAccumulator:
+        """An empty accumulator on this one's grid (for another thread)."""
+        acc = CellAccumulator(self.dim, self.divisions)
+        acc.pitch, acc.origin = self.pitch, self.origin
+        return acc
+
+    def _cover(self, lo: np.ndarray, hi: np.ndarray) -> None:
+        """Grow the array to hold cells ``lo .. hi`` (inclusive), with some room."""
+        old_hi = self._lo + np.asarray(self._occ.shape) - 1
+        if self._occ.size and np.all(lo >= self._lo) and np.all(hi <= old_hi):
+            return
+        if self._occ.size:
+            lo, hi = np.minimum(lo, self._lo), np.maximum(hi, old_hi)
+        room = np.maximum((hi - lo) // 8, 2)
+        new_lo = lo - room
+        occ = np.zeros(tuple(hi + room - new_lo + 1), dtype=bool)
+        if self._occ.size:
+            at = tuple(slice(a, a + n) for a, n in zip(self._lo - new_lo, self._occ.shape,
+                                                       strict=True))
+            occ[at] = self._occ
+        self._lo, self._occ = new_lo, occ
 
     def add(self, points: np.ndarray) -> None:
-        """Add points (N, dim), m; the first call fixes the grid from their extent."""
+        """Add points (N, dim), m; the first call fixes the grid from their extent unless
+        :meth:`fix_grid` did."""
         if points.shape[0] == 0:
             return
         if self.pitch is None:
-            lo = points.min(axis=0)
-            ext = float(np.max(points.max(axis=0) - lo))
-            self.pitch = ext / self.divisions if ext > 0 else 1e-3
-            self.origin = lo
+            self.fix_grid(points)
         idx = np.floor((points - self.origin) / self.pitch).astype(np.int64)
-        self._keys = np.unique(np.vstack([self._keys, np.unique(idx, axis=0)]), axis=0)
+        self._cover(idx.min(axis=0), idx.max(axis=0))
+        idx -= self._lo
+        self._occ[tuple(idx.T)] = True
+
+    def merge(self, other: CellAccumulator) -> None:
+        """Add the cells of ``other`` (same grid)."""
+        if not other._occ.any():
+            return
+        keys = np.argwhere(other._occ) + other._lo
+        self._cover(keys.min(axis=0), keys.max(axis=0))
+        self._occ[tuple((keys - self._lo).T)] = True
+
+    @property
+    def keys(self) -> np.ndarray:
+        """Occupied cell indices (K, dim), lexicographic order."""
+        return np.argwhere(self._occ) + self._lo
 
     def grid(self) -> tuple[np.ndarray, np.ndarray]:
         """(occupancy array after closing and hole filling, position of its cell 0, m)."""
         from scipy import ndimage
 
-        kmin = self._keys.min(axis=0)
-        idx = self._keys - kmin + 2
+        keys = self.keys
+        kmin = keys.min(axis=0)
+        idx = keys - kmin + 2
         occ = np.zeros(idx.max(axis=0) + 3, dtype=bool)
         occ[tuple(idx.T)] = True
         occ = ndimage.binary_closing(occ, iterations=1)
@@ -60,7 +110,7 @@ class CellAccumulator:
 
     @property
     def empty(self) -> bool:
-        return self._keys.shape[0] == 0
+        return not self._occ.any()
 
 
 _QUADS = {  # face corners (unit cube) for the +/- side of each axis, outward ccw
@@ -71,6 +121,16 @@ _QUADS = {  # face corners (unit cube) for the +/- side of each axis, outward cc
     (2, 1): [(0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)],
     (2, -1): [(0, 0, 0), (0, 1, 0), (1, 1, 0), (1, 0, 0)],
 }
+
+
+def voxel_volume(acc: CellAccumulator) -> tuple[float, float]:
+    """(volume m³ of the occupied voxels after closing and filling, pitch m) — the volume
+    :func:`voxel_result` reports, without its mesh."""
+    pitch = acc.pitch if acc.pitch is not None else 1e-3
+    if acc.empty:
+        return 0.0, pitch
+    occ, _ = acc.grid()
+    return float(occ.sum()) * pitch**3, pitch
 
 
 def voxel_result(acc: CellAccumulator) -> tuple[trimesh.Trimesh, float, float]:

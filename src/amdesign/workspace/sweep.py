@@ -1,43 +1,71 @@
-"""The joint-space sweep of a workspace analysis, in chunks with streaming reductions.
+"""The joint-space sweep of a workspace analysis, in blocks with streaming reductions.
 
-Samples are drawn, pushed through the batched kinematics and reduced one chunk at a time,
-so memory stays bounded at any sample count: what is kept is
+Samples are drawn, pushed through the batched kinematics and reduced one block at a time
+(:mod:`amdesign.workspace.sweep_block`), in a pool of threads (numpy releases the GIL in
+its loops), and the blocks' results are merged here in sample order, so memory stays
+bounded at any sample count and the result does not depend on the block size (a
+multiple of :data:`~amdesign.workspace.sweep_block.SUM_BLOCK`) or the thread count. What
+is kept is
 
 - the first ``keep`` samples (configurations, tool-tip positions, CoMs, application
   flags) for figures and the sample file;
 - the sampled application-space configurations, the first ``keep`` of them;
 - the few extreme rows that the reach and CoG refinements start from (the ``starts``
-  best rows of each criterion: reach max and min, CoG shift, each CoM bound), kept in
-  sample order so that ties break as over the whole array;
-- running sums: manipulability min and sum, the rejection counts of the application
-  space, and the occupied voxels / X-Z pixels of the tool-tip cloud when asked;
+  best rows of each criterion: reach max and min, CoG shift, each CoM bound; ties to the
+  earlier sample), in sample order;
+- running reductions: manipulability min and (exact) sum, the rejection counts of the
+  application space, and the occupied voxels / X-Z pixels of the tool-tip cloud when
+  asked (on a grid fixed by the first :func:`grid_samples` samples);
 - with ``project``, the samples ahead of the rotors whose tool faces the wall best (the
   starting points of :func:`~amdesign.workspace.projection.project_onto_cone`).
 
+The thrust and collision tests run here, on the few rows that pass the cheap ones.
 Lengths in m, angles in rad, body frame.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from amdesign.sampling import joint_sample_chunks
+from amdesign.sampling import joint_sample_block
 from amdesign.workspace.appspace import Constraints
-from amdesign.workspace.cog import manipulability
-from amdesign.workspace.geometry import positional_rank, smallest
+from amdesign.workspace.geometry import positional_rank
 from amdesign.workspace.occupancy import PIXEL_DIVISIONS, VOXEL_DIVISIONS, CellAccumulator
-from amdesign.workspace.projection import STARTS, facing_rows
+from amdesign.workspace.projection import STARTS
+from amdesign.workspace.sweep_block import (
+    CRITERIA,
+    SUM_BLOCK,
+    BlockResult,
+    SweepSpec,
+    run_block,
+)
 
-CHUNK = 262_144
-"""Samples per chunk for a 3-joint arm (about 60 MB of kinematics output); longer chains
-take proportionally fewer (the Jacobian grows with the joint count)."""
+CHUNK = 65_536
+"""Samples per block for a 3-joint arm (about 5 MB of buffers per thread, in cache);
+longer chains take fewer, down to :data:`MIN_BLOCK` (the Jacobian grows with the joints)."""
+MIN_BLOCK = 4096
+"""Fewest samples per block: below, the plan's per-step overhead dominates a long chain."""
 KEEP_SAMPLES = 1_000_000
 """Samples kept whole for figures and the sample file (for a 3-joint arm; longer chains
 keep as many bytes: fewer rows); beyond, only reductions."""
 RANK_SAMPLES = 2000
+
+
+def grid_samples(nq: int) -> int:
+    """Samples whose tool-tip extent fixes the voxel / pixel grid (the first ones)."""
+    return max(1024, 262_144 * 3 // max(3, nq))
+
+
+def block_size(chunk: int, nq: int) -> int:
+    """Samples per block: ``chunk`` for a 3-joint arm, scaled down for longer chains but
+    not below :data:`MIN_BLOCK` (nor below ``chunk``), a multiple of SUM_BLOCK."""
+    b = max(min(chunk, MIN_BLOCK), chunk * 3 // max(3, nq))
+    return max(SUM_BLOCK, b // SUM_BLOCK * SUM_BLOCK)
 
 
 @dataclass
@@ -69,18 +97,6 @@ class Sweep:
         return np.concatenate(rows) if rows else np.zeros((0, width))
 
 
-def _extreme_rows(P: np.ndarray, com: np.ndarray, origin: np.ndarray, c0: np.ndarray,
-                  starts: int) -> np.ndarray:
-    """Row indices that hold the ``starts`` best of every refined criterion."""
-    d = np.einsum("ij,ij->i", P - origin, P - origin)  # squared: the same order, no sqrt
-    dc = com[:, :2] - np.asarray(c0)[:2]
-    s = np.einsum("ij,ij->i", dc, dc)
-    picks = [smallest(-d, starts), smallest(d, starts), smallest(-s, starts)]
-    for axis in range(3):
-        picks += [smallest(com[:, axis], starts), smallest(-com[:, axis], starts)]
-    return np.unique(np.concatenate(picks))
-
-
 def _merge_counts(total: dict, part: dict) -> None:
     for k, v in part.items():
         if k in ("tip_x_max_m", "best_cos_ahead"):
@@ -89,55 +105,140 @@ def _merge_counts(total: dict, part: dict) -> None:
             total[k] = total.get(k, 0) + v
 
 
+def _best_k(keys: np.ndarray, index: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``k`` smallest keys, ties to the lower index (``index`` ascending)."""
+    order = np.argsort(keys, kind="stable")[:k]
+    return keys[order], index[order]
+
+
+class _Merger:
+    """Merges block results in sample order into a :class:`Sweep`."""
+
+    def __init__(self, sw: Sweep, cons: Constraints, spec: SweepSpec) -> None:
+        self.sw, self.cons, self.spec = sw, cons, spec
+        self.best = [(np.zeros(0), np.zeros(0, dtype=np.int64)) for _ in CRITERIA]
+        self.rows: dict[int, tuple] = {}
+        self.face = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros((0, spec.engine.nq)))
+        self.w_sums: list[float] = []
+        self.n_app = 0
+
+    def thresholds(self) -> tuple[tuple[float, ...], float]:
+        """Keys a later block's rows must beat (+inf until ``starts`` rows are known)."""
+        k = self.spec.starts
+        thr = tuple(float(keys[k - 1]) if keys.size >= k else math.inf
+                    for keys, _ in self.best)
+        fk = self.spec.face_starts
+        face = float(self.face[0][fk - 1]) if fk and self.face[0].size >= fk else math.inf
+        return thr, face
+
+    def _accept(self, b: BlockResult) -> np.ndarray:
+        """The candidates' final answer: thrusts, then collisions (as Constraints.mask)."""
+        cons = self.cons
+        thrust = cons.thrust_ok(b.cand_P, b.cand_com)
+        ok = thrust.copy()
+        for i in np.flatnonzero(ok):
+            if cons.checker.collides(b.cand_Q[i]):
+                ok[i] = False
+        n_cand, n_thrust = b.cand_index.size, int(np.count_nonzero(thrust))
+        n_ok = int(np.count_nonzero(ok))
+        _merge_counts(self.sw.counts, dict(b.counts, thrust_failed=n_cand - n_thrust,
+                                           collision_failed=n_thrust - n_ok, accepted=n_ok))
+        return ok
+
+    def add(self, b: BlockResult) -> None:
+        sw, spec = self.sw, self.spec
+        ok = self._accept(b)
+        sw.w_min = min(sw.w_min, b.w_min)
+        self.w_sums += b.w_sums
+        if b.kept_Q is not None:
+            mask = np.zeros(b.kept_Q.shape[0], dtype=bool)
+            local = b.cand_index - b.start
+            sel = local < mask.size
+            mask[local[sel]] = ok[sel]
+            sw.Q.append(b.kept_Q)
+            sw.P.append(b.kept_P)
+            sw.com.append(b.kept_com)
+            sw.app_mask.append(mask)
+        room = spec.keep - self.n_app
+        if room > 0 and ok.any():
+            acc = b.cand_Q[ok][:room]
+            sw.app_configs.append(acc)
+            self.n_app += acc.shape[0]
+        self.rows.update(b.rows)
+        self.best = [_best_k(np.concatenate([k0, k1]), np.concatenate([i0, i1]), spec.starts)
+                     for (k0, i0), (k1, i1) in zip(self.best, b.best, strict=True)]
+        if b.face is not None:
+            keys, idx, Qf = (np.concatenate([a, c]) for a, c in zip(self.face, b.face,
+                                                                     strict=True))
+            order = np.argsort(keys, kind="stable")[:spec.face_starts]
+            self.face = (keys[order], idx[order], Qf[order])
+        sw.samples += b.count
+
+    def finish(self) -> None:
+        sw = self.sw
+        sw.w_sum = math.fsum(self.w_sums)
+        index = np.unique(np.concatenate([i for _, i in self.best]))
+        sw.ext_index = index
+        sw.ext_Q = np.array([self.rows[i][0] for i in index])
+        sw.ext_P = np.array([self.rows[i][1] for i in index])
+        sw.ext_com = np.array([self.rows[i][2] for i in index])
+        if self.spec.face_starts:
+            sw.face_Q, sw.face_cos = self.face[2], -self.face[0]
+        for vox, pix in self.spec.filled:
+            if vox is not None:
+                sw.voxels.merge(vox)
+            if pix is not None:
+                sw.pixels.merge(pix)
+
+
+def _grids(robot, engine, seed: int, sampler: str, samples: int, voxels: bool,
+           pixels: bool) -> tuple[CellAccumulator | None, CellAccumulator | None]:
+    """The voxel and pixel grids, fixed by the first :func:`grid_samples` tool tips."""
+    if not (voxels or pixels):
+        return None, None
+    Q = joint_sample_block(robot.q_lower, robot.q_upper, seed, sampler, 0,
+                           min(samples, grid_samples(robot.nq)))
+    P = engine.positions(Q)
+    vox = CellAccumulator(3, VOXEL_DIVISIONS) if voxels else None
+    pix = CellAccumulator(2, PIXEL_DIVISIONS) if pixels else None
+    if vox is not None:
+        vox.fix_grid(P)
+    if pix is not None:
+        pix.fix_grid(P[:, [0, 2]])
+    return vox, pix
+
+
 def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler: str,
               origin: np.ndarray, voxels: bool, pixels: bool, project: bool = False,
-              starts: int = 3,
-              keep: int = KEEP_SAMPLES, chunk: int = CHUNK) -> Sweep:
-    """Sweep ``samples`` seeded joint samples of ``robot`` (see the module docstring)."""
-    sw = Sweep(voxels=CellAccumulator(3, VOXEL_DIVISIONS) if voxels else None,
-               pixels=CellAccumulator(2, PIXEL_DIVISIONS) if pixels else None,
-               app_pixels=None)
-    c0 = np.asarray(robot.platform_com_m)
-    chunk = max(1024, chunk * 3 // max(3, robot.nq))
+              starts: int = 3, keep: int = KEEP_SAMPLES, chunk: int = CHUNK) -> Sweep:
+    """Sweep ``samples`` seeded joint samples of ``robot`` (see the module docstring) in
+    blocks of about ``chunk`` samples on ``engine.threads`` threads."""
+    samples = int(samples)
+    block = block_size(chunk, robot.nq)
     keep = keep * 9 // (max(3, robot.nq) + 6)  # the same bytes as `keep` rows of a 3-joint arm
-    for Q in joint_sample_chunks(robot.q_lower, robot.q_upper, samples, seed, sampler, chunk):
-        res = engine.compute(Q, jacobian=True, com=True)
-        P, R, com = res.p_ee_body, res.R_ee_body, res.com_body
-        w = manipulability(res.J_ee_world)
-        if sw.samples == 0:
-            sw.rank = positional_rank(res.J_ee_world[:RANK_SAMPLES])
-        ok = cons.mask(Q, P, R)
-        _merge_counts(sw.counts, cons.diagnose(Q, P, R, ok))
-        del res
-        sw.w_min = min(sw.w_min, float(w.min()))
-        sw.w_sum += float(w.sum())
-        room = keep - sum(len(x) for x in sw.Q)
-        if room > 0:
-            sw.Q.append(Q[:room].copy())
-            sw.P.append(P[:room].copy())
-            sw.com.append(com[:room].copy())
-            sw.app_mask.append(ok[:room].copy())
-        room_app = keep - sum(len(x) for x in sw.app_configs)
-        if room_app > 0:
-            sw.app_configs.append(Q[ok][:room_app])
-        rows = _extreme_rows(P, com, origin, c0, starts)
-        idx = np.concatenate([sw.ext_index, rows + sw.samples]) if sw.ext_index is not None \
-            else rows + sw.samples
-        eQ = np.vstack([sw.ext_Q, Q[rows]]) if sw.ext_Q is not None else Q[rows]
-        eP = np.vstack([sw.ext_P, P[rows]]) if sw.ext_P is not None else P[rows]
-        ec = np.vstack([sw.ext_com, com[rows]]) if sw.ext_com is not None else com[rows]
-        k = _extreme_rows(eP, ec, origin, c0, starts)  # sorted: sample order is kept
-        sw.ext_index, sw.ext_Q, sw.ext_P, sw.ext_com = idx[k], eQ[k], eP[k], ec[k]
-        if project:
-            cos = cons.tool_cos(R)
-            rows = facing_rows(cons, P, cos)
-            fQ = Q[rows] if sw.face_Q is None else np.vstack([sw.face_Q, Q[rows]])
-            fc = cos[rows] if sw.face_cos is None else np.concatenate([sw.face_cos, cos[rows]])
-            k = smallest(-fc, STARTS)
-            sw.face_Q, sw.face_cos = fQ[k], fc[k]
-        if sw.voxels is not None:
-            sw.voxels.add(P)
-        if sw.pixels is not None:
-            sw.pixels.add(P[:, [0, 2]])
-        sw.samples += Q.shape[0]
+    vox, pix = _grids(robot, engine, seed, sampler, samples, voxels, pixels)
+    spec = SweepSpec.of(engine, cons, seed, sampler, origin, robot.platform_com_m, keep,
+                        starts, STARTS if project else 0, block, vox, pix)
+    sw = Sweep(voxels=vox.same_grid() if vox is not None else None,
+               pixels=pix.same_grid() if pix is not None else None)
+    Q0 = joint_sample_block(robot.q_lower, robot.q_upper, seed, sampler, 0,
+                            min(samples, RANK_SAMPLES))
+    sw.rank = positional_rank(engine.compute(Q0, jacobian=True).J_ee_world)
+    merger = _Merger(sw, cons, spec)
+    starts_ = range(0, samples, block)
+    workers = min(engine.threads, len(starts_))
+    if workers <= 1:
+        for s in starts_:
+            merger.add(run_block(spec, s, min(block, samples - s), *merger.thresholds()))
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            pending: deque = deque()
+            for s in starts_:
+                if len(pending) >= 2 * workers:  # bounded: results merge as they come
+                    merger.add(pending.popleft().result())
+                pending.append(pool.submit(run_block, spec, s, min(block, samples - s),
+                                           *merger.thresholds()))
+            while pending:
+                merger.add(pending.popleft().result())
+    merger.finish()
     return sw
