@@ -185,8 +185,9 @@ def test_chunked_general_chain_keeps_reach_cog_and_counts(tmp_path):
     assert a.reach_max_m == b.reach_max_m and a.cog_shift_max_m == b.cog_shift_max_m
     assert a.application_space.diagnosis == b.application_space.diagnosis
     assert a.manipulability.workspace_min == b.manipulability.workspace_min
-    # the voxel grid is fixed by the first chunk: the volume moves by about a voxel layer
-    assert b.volume_m3 == pytest.approx(a.volume_m3, rel=0.25)
+    # the voxel and pixel grids are fixed by the first samples, not the first chunk
+    assert b.volume_m3 == a.volume_m3 and b.xz_area_m2 == a.xz_area_m2
+    assert a.to_dict() == b.to_dict()
 
 
 # --- why there is no application space -------------------------------------------------------

@@ -45,3 +45,32 @@ def test_batch_rejects_bad_shapes(robot):
         eng.compute(np.zeros((4, robot.nq + 1)))
     with pytest.raises(ConfigurationError, match="finite"):
         eng.compute(np.full((2, robot.nq), np.nan))
+
+
+def test_compute_into_writes_the_same_numbers_and_the_scalars(robot):
+    """The sweep's entry: p, J and CoM bit for bit those of compute(); the scalars computed
+    inside the plan equal their numpy formulas on compute()'s arrays."""
+    from amdesign.kinematics.batch import Scalar
+
+    rng = np.random.default_rng(5)
+    Q = rng.uniform(robot.q_lower, robot.q_upper, size=(700, robot.nq))
+    eng = BatchKinematics(robot, threads=1)
+    n = np.array([0.8, 0.36, 0.48])
+    t = np.array([0.0, 0.6, 0.8])
+    o = np.array([0.05, -0.02, 0.1])
+    sc = (Scalar("cos", "dot_R", tuple(n), tuple(t)), Scalar("along", "dot_p", tuple(n)),
+          Scalar("d2", "dist2", tuple(o)))
+    m = Q.shape[0]
+    out = {"p": np.empty((3, m)), "J": np.empty((3, robot.nq, m)), "C": np.empty((3, m)),
+           "cos": np.empty(m), "along": np.empty(m), "d2": np.empty(m)}
+    scratch = [np.empty(m) for _ in range(eng.scratch_rows(True, True, sc))]
+    eng.compute_into(Q, out, True, True, sc, scratch)
+    ref = eng.compute(Q, jacobian=True, com=True)
+    assert np.array_equal(out["p"].T, ref.p_ee_body)
+    assert np.array_equal(out["J"].transpose(2, 0, 1), ref.J_ee_world)
+    assert np.array_equal(out["C"].T, ref.com_body)
+    np.testing.assert_allclose(out["cos"], (ref.R_ee_body @ t) @ n, atol=1e-15)
+    np.testing.assert_allclose(out["along"], ref.p_ee_body @ n, atol=1e-15)
+    np.testing.assert_allclose(out["d2"], np.sum((ref.p_ee_body - o) ** 2, axis=1), atol=1e-15)
+    with pytest.raises(ValueError, match="kind"):
+        Scalar("x", "dot_q", (1.0, 0.0, 0.0))

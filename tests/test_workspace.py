@@ -18,6 +18,7 @@ from amdesign.workspace.geometry import (
     pappus_volume,
     reach,
     revolve_section,
+    revolved_volume,
     voxel_mesh,
     xz_section,
 )
@@ -92,6 +93,21 @@ def test_revolved_mesh_matches_pappus_on_default():
     for lo, hi in [(-1.5708, 1.5708), (-0.3, 1.0), (-3.0, 3.0)]:
         mesh = revolve_section(sec, s.base_origin_m[:2], lo, hi)
         assert mesh.volume == pytest.approx(pappus_volume(sec, 0.0, lo, hi), rel=2e-3)
+
+
+@pytest.mark.parametrize("lo,hi", [(-1.5708, 1.5708), (-0.3, 0.4), (0.0, 2.5), (-1.0, 3.5),
+                                   (-math.pi, math.pi), (-4.0, 4.0)])
+def test_revolved_volume_is_the_mesh_volume(lo, hi):
+    """The closed form (faceted Pappus, k sin(angle/k)) against trimesh's volume of the
+    mesh itself, on the default section and on an off-axis annulus with a hole."""
+    r = robot_from_design(default_design())
+    s = detect_structure(r)
+    sec = xz_section(r, BatchKinematics(r), s)
+    ring = shapely.Point(0.3, 0.1).buffer(0.2).difference(shapely.Point(0.3, 0.1).buffer(0.05))
+    for geom, axis in ((sec, s.base_origin_m[:2]), (ring, (0.1, 0.0))):
+        mesh = revolve_section(geom, axis, lo, hi)
+        assert revolved_volume(geom, axis, lo, hi) == pytest.approx(mesh.volume, rel=1e-9)
+    assert revolved_volume(shapely.Polygon(), (0.0, 0.0), lo, hi) == 0.0
 
 
 def test_reach_max_is_full_extension_even_from_few_samples():

@@ -221,12 +221,15 @@ class Constraints:
         return equilibria(self.vehicle, P, com, task.force_N, task.friction_coefficient,
                           task.wall_normal).exists
 
-    def mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray) -> np.ndarray:
-        """Every constraint; thrusts and collisions only where the cheap ones hold."""
+    def mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray,
+             com: np.ndarray | None = None) -> np.ndarray:
+        """Every constraint; thrusts and collisions only where the cheap ones hold.
+        ``com`` (N,3) m: the whole-vehicle CoMs when known (else computed)."""
         ok = self.cheap_mask(Q, P, R)
         idx = np.flatnonzero(ok)
         if idx.size:
-            ok[idx] = self.thrust_mask(Q[idx], P[idx])
+            ok[idx] = self.thrust_mask(Q[idx], P[idx]) if com is None \
+                else self.thrust_ok(P[idx], com[idx])
         for i in np.flatnonzero(ok):
             if self.checker.collides(Q[i]):
                 ok[i] = False

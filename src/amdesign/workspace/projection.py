@@ -69,5 +69,7 @@ def project_onto_cone(robot: Robot, cons: Constraints, Q: np.ndarray) -> np.ndar
     Ms = [robot.ee_placement(q) for q in Qp]
     Pp = np.array([m.translation for m in Ms])
     Rp = np.array([m.rotation for m in Ms])
-    keep = cons.mask(Qp, Pp, Rp) & (cons.tool_cos(Rp) > 0.0)
+    # a few hundred CoMs: Pinocchio per configuration, not a batched plan built for them
+    com = np.array([robot.com(q) for q in Qp]) if cons.vehicle is not None else None
+    keep = cons.mask(Qp, Pp, Rp, com) & (cons.tool_cos(Rp) > 0.0)
     return Qp[keep]

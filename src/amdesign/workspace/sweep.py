@@ -25,6 +25,7 @@ Lengths in m, angles in rad, body frame.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
 from concurrent.futures import ThreadPoolExecutor
@@ -42,12 +43,14 @@ from amdesign.workspace.sweep_block import (
     SUM_BLOCK,
     BlockResult,
     SweepSpec,
+    kernel_rows,
     run_block,
 )
 
 CHUNK = 65_536
-"""Samples per block for a 3-joint arm (about 5 MB of buffers per thread, in cache);
-longer chains take fewer, down to :data:`MIN_BLOCK` (the Jacobian grows with the joints)."""
+"""Samples per block for a 3-joint arm (about 20 MB of buffers per thread; measured on two
+cores: 16,384 leaves the threads waiting on each other's short numpy calls, 131,072 falls
+out of cache); longer chains take fewer, down to :data:`MIN_BLOCK`."""
 MIN_BLOCK = 4096
 """Fewest samples per block: below, the plan's per-step overhead dominates a long chain."""
 KEEP_SAMPLES = 1_000_000
@@ -191,14 +194,14 @@ class _Merger:
                 sw.pixels.merge(pix)
 
 
-def _grids(robot, engine, seed: int, sampler: str, samples: int, voxels: bool,
-           pixels: bool) -> tuple[CellAccumulator | None, CellAccumulator | None]:
+def _grids(robot, spec: SweepSpec, samples: int, voxels: bool, pixels: bool
+           ) -> tuple[CellAccumulator | None, CellAccumulator | None]:
     """The voxel and pixel grids, fixed by the first :func:`grid_samples` tool tips."""
     if not (voxels or pixels):
         return None, None
-    Q = joint_sample_block(robot.q_lower, robot.q_upper, seed, sampler, 0,
+    Q = joint_sample_block(robot.q_lower, robot.q_upper, spec.seed, spec.sampler, 0,
                            min(samples, grid_samples(robot.nq)))
-    P = engine.positions(Q)
+    P = kernel_rows(spec, Q)["p"].T
     vox = CellAccumulator(3, VOXEL_DIVISIONS) if voxels else None
     pix = CellAccumulator(2, PIXEL_DIVISIONS) if pixels else None
     if vox is not None:
@@ -216,14 +219,15 @@ def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler
     samples = int(samples)
     block = block_size(chunk, robot.nq)
     keep = keep * 9 // (max(3, robot.nq) + 6)  # the same bytes as `keep` rows of a 3-joint arm
-    vox, pix = _grids(robot, engine, seed, sampler, samples, voxels, pixels)
     spec = SweepSpec.of(engine, cons, seed, sampler, origin, robot.platform_com_m, keep,
-                        starts, STARTS if project else 0, block, vox, pix)
+                        starts, STARTS if project else 0, block, None, None)
+    vox, pix = _grids(robot, spec, samples, voxels, pixels)
+    spec = dataclasses.replace(spec, voxels=vox, pixels=pix)
     sw = Sweep(voxels=vox.same_grid() if vox is not None else None,
                pixels=pix.same_grid() if pix is not None else None)
     Q0 = joint_sample_block(robot.q_lower, robot.q_upper, seed, sampler, 0,
                             min(samples, RANK_SAMPLES))
-    sw.rank = positional_rank(engine.compute(Q0, jacobian=True).J_ee_world)
+    sw.rank = positional_rank(kernel_rows(spec, Q0)["J"].transpose(2, 0, 1))
     merger = _Merger(sw, cons, spec)
     starts_ = range(0, samples, block)
     workers = min(engine.threads, len(starts_))

@@ -142,6 +142,18 @@ class BlockResult:
 _local = threading.local()
 
 
+def kernel_rows(spec: SweepSpec, Q: np.ndarray) -> dict[str, np.ndarray]:
+    """The block plan's outputs for ``Q`` (m, nq) in new arrays: "p" (3, m), "J" (3, nq,
+    m), "C" (3, m) and the scalars (m,) — the same numbers a block sees (and the same
+    plan: a long chain's plan is costly to build)."""
+    m, nq = Q.shape
+    out = {"p": np.empty((3, m)), "J": np.empty((3, nq, m)), "C": np.empty((3, m))}
+    for sc in spec.scalars:
+        out[sc.name] = np.empty(m)
+    spec.engine.compute_into(np.ascontiguousarray(Q), out, True, True, spec.scalars)
+    return out
+
+
 def _buffers(spec: SweepSpec) -> _Buffers:
     buf = getattr(_local, "buffers", None)
     if buf is None or buf[0] is not spec:
