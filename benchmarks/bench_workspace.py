@@ -11,16 +11,17 @@ It does not build the X-Z section, the revolved mesh or the application region (
 CLI does all of that on top), so the ratio is conservative.
 
 The issue's reference (issue 16, item 5) is the bare loop: ``framesForwardKinematics`` +
-``computeFrameJacobian`` per sample and nothing else; it is timed on ``--loop-samples``
-samples (default: all, at most 1,000,000) and scaled to ``--samples`` (its cost per
-sample is constant), and the ratio bare loop / whole CLI process is printed with the
-CLI's peak RSS, which must stay below 1 GB at any sample count (the sweep is chunked).
+``computeFrameJacobian`` per sample and nothing else; it is timed once on
+``--loop-samples`` samples (default: the largest count, at most 1,000,000) and scaled to
+each ``--samples`` count (its cost per sample is constant), and the ratio bare loop /
+whole CLI process is printed in wall and CPU time with the CLI's peak RSS, which must
+stay below 1 GB at any sample count (the sweep is streamed in blocks).
 
-Run: ``PYTHONPATH=src python benchmarks/bench_workspace.py [--samples 10000000] [--repeat 3]
-[--full-loop]``. Prints the wall times, the ratios and the CLI's peak RSS (getrusage of the
-children). The CLI process is timed ``--repeat`` times (a busy machine shows in single
-runs) and the best and median are reported; the loops once. ``--full-loop`` also runs the
-loop above (all the sweep's tests per sample) on the loop samples.
+Run: ``PYTHONPATH=src python benchmarks/bench_workspace.py [--samples 1000000 10000000]
+[--repeat 3] [--full-loop]``. Each CLI process is timed ``--repeat`` times (a busy machine
+shows in single runs): best and median wall time, the CPU time (user + system, all
+threads) and peak RSS of that process (os.wait4). The load average is printed before and
+after. ``--full-loop`` also runs the loop above (all the sweep's tests per sample).
 """
 
 from __future__ import annotations
@@ -28,7 +29,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import resource
 import subprocess
 import sys
 import time
@@ -79,58 +79,70 @@ def plain_loop(samples: int, seed: int) -> dict:
             "cog_shift_max": s_max, "app": n_app}
 
 
-def bare_loop(samples: int, seed: int) -> float:
-    """Wall time (s) of the bare Pinocchio FK + Jacobian loop over ``samples`` samples."""
+def bare_loop(samples: int, seed: int) -> tuple[float, float]:
+    """(wall s, CPU s) of the bare Pinocchio FK + Jacobian loop over ``samples`` samples."""
     robot = robot_from_design(default_design())
     model, data, fid = robot.model, robot.data, robot.ee_frame_id
     Q = joint_samples(robot.q_lower, robot.q_upper, samples, seed, "uniform")
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     for q in Q:
         pin.framesForwardKinematics(model, data, q)
         pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.process_time() - c
 
 
-def run_cli(samples: int, seed: int) -> tuple[float, float, str]:
-    """Wall time (s) and peak RSS (MB) of `amdesign workspace --samples N --json`."""
+def run_cli(samples: int, seed: int) -> tuple[float, float, float, str]:
+    """Wall time (s), CPU time (s, user + system, all threads) and peak RSS (MB) of one
+    `amdesign workspace --samples N --json` process, and its output (os.wait4: this
+    child's own usage, not the maximum over earlier children)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
     cmd = [sys.executable, "-c", "from amdesign.cli import app; app()", "workspace",
            "--samples", str(samples), "--seed", str(seed), "--json"]
     t = time.perf_counter()
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                            text=True)
+    out = proc.stdout.read()
+    _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t
-    rss_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
-    return wall, rss_mb, out.stdout
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode:
+        raise SystemExit(f"amdesign workspace --samples {samples} failed ({proc.returncode})")
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0, out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=10_000_000)
+    ap.add_argument("--samples", type=int, nargs="+", default=[1_000_000, 10_000_000])
     ap.add_argument("--loop-samples", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--full-loop", action="store_true")
     args = ap.parse_args()
-    walls = []
-    for _ in range(max(1, args.repeat)):
-        wall, rss, _ = run_cli(args.samples, args.seed)
-        walls.append(wall)
-    wall_cli, wall_med = min(walls), float(np.median(walls))
-    n_loop = args.loop_samples or min(args.samples, 1_000_000)
-    bare = bare_loop(n_loop, args.seed) * args.samples / n_loop
-    print(f"samples                     : {args.samples}")
-    print(f"amdesign workspace (process): best {wall_cli:.2f} s, median {wall_med:.2f} s "
-          f"of {[round(w, 2) for w in walls]}")
-    print(f"peak RSS of the CLI          : {rss:.0f} MB (limit 1024 MB)")
-    print(f"bare FK + Jacobian loop      : {bare:.2f} s ({n_loop} samples timed, scaled)")
-    print(f"ratio bare loop / CLI        : {bare / wall_cli:.1f} x (best), "
-          f"{bare / wall_med:.1f} x (median); target >= 8 x")
+    print(f"load average before         : {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    n_loop = args.loop_samples or min(max(args.samples), 1_000_000)
+    loop_wall, loop_cpu = bare_loop(n_loop, args.seed)
+    print(f"bare FK + Jacobian loop      : {loop_wall / n_loop * 1e6:.3f} us/sample wall, "
+          f"{loop_cpu / n_loop * 1e6:.3f} us CPU ({n_loop} samples timed, scaled below)")
+    for n in args.samples:
+        runs = [run_cli(n, args.seed)[:3] for _ in range(max(1, args.repeat))]
+        best = min(runs)  # by wall time
+        med = sorted(runs)[len(runs) // 2]
+        bare_w, bare_c = loop_wall * n / n_loop, loop_cpu * n / n_loop
+        rss = max(r[2] for r in runs)
+        print(f"--- samples {n}")
+        print(f"amdesign workspace (process): wall best {best[0]:.2f} s, median {med[0]:.2f} s "
+              f"of {[round(r[0], 2) for r in runs]}; CPU {best[1]:.2f} s (best run)")
+        print(f"peak RSS of the CLI          : {rss:.0f} MB (limit 1024 MB)")
+        print(f"bare loop, scaled            : {bare_w:.2f} s wall, {bare_c:.2f} s CPU")
+        print(f"ratio bare loop / CLI        : {bare_w / best[0]:.1f} x wall (best), "
+              f"{bare_w / med[0]:.1f} x (median), {bare_c / best[1]:.1f} x CPU; "
+              "target >= 8 x")
     if args.full_loop:
         t = time.perf_counter()
         loop = plain_loop(n_loop, args.seed)
-        full = (time.perf_counter() - t) * args.samples / n_loop
-        print(f"full per-sample loop         : {full:.2f} s ({loop}), "
-              f"{full / wall_cli:.1f} x (best)")
+        full = (time.perf_counter() - t) / n_loop
+        print(f"full per-sample loop         : {full * 1e6:.3f} us/sample ({loop})")
+    print(f"load average after          : {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":

@@ -74,3 +74,22 @@ def test_compute_into_writes_the_same_numbers_and_the_scalars(robot):
     np.testing.assert_allclose(out["d2"], np.sum((ref.p_ee_body - o) ** 2, axis=1), atol=1e-15)
     with pytest.raises(ValueError, match="kind"):
         Scalar("x", "dot_q", (1.0, 0.0, 0.0))
+
+
+def test_det_scalar_is_the_manipulability(robot):
+    """|det J| computed inside the plan against the cofactor formula on compute()'s J."""
+    from amdesign.kinematics.batch import Scalar
+    from amdesign.workspace.cog import manipulability
+
+    rng = np.random.default_rng(6)
+    Q = rng.uniform(robot.q_lower, robot.q_upper, size=(500, robot.nq))
+    eng = BatchKinematics(robot, threads=1)
+    sc = (Scalar("det", "det_J", (0.0, 0.0, 0.0)),)
+    out = {"p": np.empty((3, 500)), "det": np.empty(500)}
+    if robot.nq != 3:
+        with pytest.raises(ValueError, match="3 joints"):
+            eng.compute_into(Q, out, False, False, sc)
+        return
+    eng.compute_into(Q, out, False, False, sc)
+    w = manipulability(eng.compute(Q, jacobian=True).J_ee_world)
+    np.testing.assert_allclose(np.abs(out["det"]), w, rtol=1e-12, atol=1e-18)

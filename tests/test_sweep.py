@@ -81,9 +81,9 @@ def test_sweep_equals_the_whole_array(default_robot):
         assert sw.counts[k] == diag[k], k
     assert sw.counts["tip_x_max_m"] == pytest.approx(diag["tip_x_max_m"], abs=1e-15)
     assert sw.counts["best_cos_ahead"] == pytest.approx(diag["best_cos_ahead"], abs=1e-15)
-    w = manipulability(res.J_ee_world)
-    assert sw.w_min == w.min()
-    assert sw.w_sum == pytest.approx(math.fsum(w), rel=1e-14)
+    w = manipulability(res.J_ee_world)  # |det J| inside the plan: the same to rounding
+    assert sw.w_min == pytest.approx(w.min(), rel=1e-12)
+    assert sw.w_sum == pytest.approx(math.fsum(w), rel=1e-13)
     np.testing.assert_array_equal(np.concatenate(sw.Q), Q)
     np.testing.assert_array_equal(np.concatenate(sw.app_mask), ok)
     np.testing.assert_array_equal(np.concatenate(sw.app_configs), Q[ok])

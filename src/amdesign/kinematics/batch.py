@@ -48,34 +48,13 @@ from amdesign.kinematics._expr import (
     _Vec,
 )
 from amdesign.kinematics._plan import _compile, _Plan, _run
+from amdesign.kinematics._scalars import Scalar, scalar_outputs
 from amdesign.robot import Robot
+
+__all__ = ["BatchKinematics", "BatchResult", "Scalar"]
 
 CHUNK = 65536
 """Configurations processed at once (measured: large chunks keep the threads busy)."""
-SCALAR_KINDS = ("dot_R", "dot_p", "dist2")
-
-
-@dataclass(frozen=True)
-class Scalar:
-    """A number per configuration computed inside the plan, so that no (N,3,3) rotation or
-    (N,3) difference is written for it (``u``, ``v`` body-frame or ee-frame vectors):
-
-    - ``"dot_R"``: uᵀ R_ee v, e.g. the cosine between the tool axis v (ee frame) and the
-      wall normal u (body frame);
-    - ``"dot_p"``: u · p_ee, m: the tool tip's extent along u;
-    - ``"dist2"``: |p_ee − u|², m²: the squared distance from the point u.
-    """
-
-    name: str
-    kind: str
-    u: tuple[float, float, float]
-    v: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def __post_init__(self) -> None:
-        if self.kind not in SCALAR_KINDS:
-            raise ValueError(f"scalar kind '{self.kind}': allowed are {SCALAR_KINDS}")
-
-
 @dataclass(frozen=True)
 class BatchResult:
     """FK of N configurations: ``p_ee_body`` (N,3) m, ``R_ee_body`` (N,3,3),
@@ -201,28 +180,6 @@ class BatchKinematics:
             outputs.append(("G", (jt.col,), tau))
         return outputs
 
-    @staticmethod
-    def _scalar_outputs(g: _Graph, p_ee: _Vec, R_ee: list, scalars: tuple[Scalar, ...]
-                        ) -> list[tuple[str, tuple, _Lin]]:
-        """The :class:`Scalar` outputs as linear combinations (products for ``dist2``)."""
-        outputs = []
-        for sc in scalars:
-            u, v = np.asarray(sc.u, dtype=float), np.asarray(sc.v, dtype=float)
-            acc = _c(0.0)
-            for i in range(3):
-                if sc.kind == "dot_R":
-                    for j in range(3):
-                        if u[i] * v[j] != 0.0:
-                            acc = _lin_add(acc, R_ee[i][j], float(u[i] * v[j]))
-                elif sc.kind == "dot_p":
-                    if u[i] != 0.0:
-                        acc = _lin_add(acc, p_ee[i], float(u[i]))
-                else:
-                    d = _lin_add(p_ee[i], _c(float(u[i])), -1.0)
-                    acc = _lin_add(acc, g.mul(d, d))
-            outputs.append((sc.name, (), acc))
-        return outputs
-
     def _build_plan(self, jacobian: bool, com: bool, statics: bool = False,
                     rotation: bool = True, scalars: tuple[Scalar, ...] = ()) -> _Plan:
         g = _Graph(self.nq)
@@ -237,8 +194,8 @@ class BatchKinematics:
         outputs += [("p", (i,), p_ee[i]) for i in range(3)]
         if rotation:
             outputs += [("R", (i, j), R_ee[i][j]) for i in range(3) for j in range(3)]
-        if jacobian:
-            cols: dict[int, _Vec] = {}
+        cols: dict[int, _Vec] = {}
+        if jacobian or any(sc.kind == "det_J" for sc in scalars):
             k = e
             suffix = chain.apply(e, _cvec(self._ee_p))  # p_ee − p_k as a sum of steps
             while k >= 0:
@@ -259,9 +216,10 @@ class BatchKinematics:
                     cols[jt.col] = w
                 suffix = _vadd(suffix, chain.step[k])
                 k = jt.parent
-            zero = _cvec(np.zeros(3))
-            for c in range(self.nq):
-                col = cols.get(c, zero)
+        zero = _cvec(np.zeros(3))
+        J_cols = [cols.get(c, zero) for c in range(self.nq)]
+        if jacobian:
+            for c, col in enumerate(J_cols):
                 outputs += [("J", (i, c), col[i]) for i in range(3)]
         if com:
             if not self.total_mass_kg > 0.0:
@@ -276,7 +234,7 @@ class BatchKinematics:
                         for i in range(3)]
         if statics:
             outputs += self._statics_outputs(g, chain)
-        outputs += self._scalar_outputs(g, p_ee, R_ee, scalars)
+        outputs += scalar_outputs(g, p_ee, R_ee, J_cols, scalars)
         return _compile(g, outputs, self.nq)
 
     @property

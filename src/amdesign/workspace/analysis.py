@@ -283,7 +283,7 @@ def analyse_workspace(
                    voxels=not yaw_planar, pixels=not yaw_planar and robot.nq > GRID_MAX_JOINTS,
                    project=not yaw_planar and robot.nq >= 4, keep=keep, chunk=chunk)
     Q, P, com = sw.kept("Q", robot.nq), sw.kept("P", 3), sw.kept("com", 3)
-    app_mask = np.concatenate(sw.app_mask)
+    app_mask = sw.app_mask[0] if sw.app_mask else np.zeros(0, dtype=bool)
     sampled_app = sw.kept("app_configs", robot.nq)
     projected = project_onto_cone(robot, cons, sw.face_Q) if sw.face_Q is not None \
         else np.zeros((0, robot.nq))

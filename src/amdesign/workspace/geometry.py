@@ -16,6 +16,7 @@ each tiny cell's curved image by straight edges (second order in the cell size).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -24,7 +25,7 @@ import numpy as np
 import pinocchio as pin
 import shapely
 from scipy.optimize import minimize
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from amdesign.robot import Robot
 from amdesign.workspace.cells import cells_union  # noqa: F401  (re-exported)
@@ -133,6 +134,13 @@ def smallest(values: np.ndarray, k: int) -> np.ndarray:
     return idx[np.argsort(values[idx], kind="stable")]
 
 
+@functools.cache
+def _threadpools() -> ThreadpoolController:
+    """The native thread pools, found once (scanning the loaded libraries costs ~4 ms;
+    the refinements ask ten times per analysis)."""
+    return ThreadpoolController()
+
+
 def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float, np.ndarray]:
     """Minimise ``fun_grad`` (value, gradient) from each start within bounds (SLSQP).
 
@@ -146,7 +154,7 @@ def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float
         {"maxiter": 200, "ftol": 1e-15, "gtol": 1e-12}
     # one BLAS thread: the optimisers' small dense algebra only waits on a second thread
     # (3x slower on a 50-joint chain on two shared cores), and the result is the same
-    with threadpool_limits(limits=1, user_api="blas"):
+    with _threadpools().limit(limits=1, user_api="blas"):
         for q0 in q_starts:
             res = minimize(fun_grad, q0, jac=True, method=method, bounds=bounds, options=opts)
             q = np.clip(res.x, lower, upper)

@@ -48,7 +48,7 @@ from amdesign.workspace.sweep_block import (
 )
 
 CHUNK = 65_536
-"""Samples per block for a 3-joint arm (about 20 MB of buffers per thread; measured on two
+"""Samples per block for a 3-joint arm (about 16 MB of buffers per thread; measured on two
 cores: 16,384 leaves the threads waiting on each other's short numpy calls, 131,072 falls
 out of cache); longer chains take fewer, down to :data:`MIN_BLOCK`."""
 MIN_BLOCK = 4096
@@ -97,6 +97,8 @@ class Sweep:
 
     def kept(self, name: str, width: int) -> np.ndarray:
         rows = getattr(self, name)
+        if len(rows) == 1:
+            return rows[0]
         return np.concatenate(rows) if rows else np.zeros((0, width))
 
 
@@ -124,6 +126,11 @@ class _Merger:
         self.face = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros((0, spec.engine.nq)))
         self.w_sums: list[float] = []
         self.n_app = 0
+        n = 0 if spec.kept_Q is None else spec.kept_Q.shape[0]
+        self.app_mask = np.zeros(n, dtype=bool)
+        if n:
+            sw.Q, sw.P, sw.com = [spec.kept_Q], [spec.kept_P], [spec.kept_com]
+            sw.app_mask = [self.app_mask]
 
     def thresholds(self) -> tuple[tuple[float, ...], float]:
         """Keys a later block's rows must beat (+inf until ``starts`` rows are known)."""
@@ -153,15 +160,9 @@ class _Merger:
         ok = self._accept(b)
         sw.w_min = min(sw.w_min, b.w_min)
         self.w_sums += b.w_sums
-        if b.kept_Q is not None:
-            mask = np.zeros(b.kept_Q.shape[0], dtype=bool)
-            local = b.cand_index - b.start
-            sel = local < mask.size
-            mask[local[sel]] = ok[sel]
-            sw.Q.append(b.kept_Q)
-            sw.P.append(b.kept_P)
-            sw.com.append(b.kept_com)
-            sw.app_mask.append(mask)
+        if b.kept:
+            sel = b.cand_index < b.start + b.kept
+            self.app_mask[b.cand_index[sel]] = ok[sel]
         room = spec.keep - self.n_app
         if room > 0 and ok.any():
             acc = b.cand_Q[ok][:room]
@@ -222,7 +223,10 @@ def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler
     spec = SweepSpec.of(engine, cons, seed, sampler, origin, robot.platform_com_m, keep,
                         starts, STARTS if project else 0, block, None, None)
     vox, pix = _grids(robot, spec, samples, voxels, pixels)
-    spec = dataclasses.replace(spec, voxels=vox, pixels=pix)
+    n_keep = min(keep, samples)
+    spec = dataclasses.replace(spec, voxels=vox, pixels=pix,
+                               kept_Q=np.empty((n_keep, robot.nq)), kept_P=np.empty((n_keep, 3)),
+                               kept_com=np.empty((n_keep, 3)))
     sw = Sweep(voxels=vox.same_grid() if vox is not None else None,
                pixels=pix.same_grid() if pix is not None else None)
     Q0 = joint_sample_block(robot.q_lower, robot.q_upper, seed, sampler, 0,

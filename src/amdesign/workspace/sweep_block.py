@@ -70,9 +70,17 @@ class SweepSpec:
     keep: int  # samples kept whole (the first ones)
     starts: int  # best rows kept per criterion
     face_starts: int  # best-facing rows kept for the projection (0: none)
-    scalars: tuple[Scalar, ...]
+
+    @property
+    def jacobian(self) -> bool:
+        """Whether a block's plan writes the Jacobian (else the manipulability is "det")."""
+        return not any(sc.kind == "det_J" for sc in self.scalars)
+    scalars: tuple[Scalar, ...]  # with "det" (3 joints), the plan writes no Jacobian
     block: int  # samples per block (a multiple of SUM_BLOCK)
     check_limits: bool  # False when every drawn sample is provably within the limits
+    kept_Q: np.ndarray | None = None  # (keep, nq), (keep, 3), (keep, 3): blocks write their
+    kept_P: np.ndarray | None = None  # rows among the first `keep` samples here (disjoint
+    kept_com: np.ndarray | None = None  # slices, so threads never share a row)
     voxels: CellAccumulator | None = None  # the grids (fixed) the threads' copies fill
     pixels: CellAccumulator | None = None
     filled: list = field(default_factory=list)  # every thread's (voxels, pixels) copies
@@ -87,6 +95,8 @@ class SweepSpec:
                    Scalar("along", "dot_p", n),
                    Scalar("d2", "dist2", tuple(float(x) for x in np.asarray(origin))))
         r = cons.robot
+        if r.nq == 3:  # |det J| inside the plan: the Jacobian need not be written
+            scalars += (Scalar("det", "det_J", (0.0, 0.0, 0.0)),)
         return cls(engine, np.asarray(r.q_lower, dtype=float), np.asarray(r.q_upper,
                    dtype=float), seed, sampler,
                    math.cos(cons.orientation_tolerance_rad) - _angle_slack(),
@@ -107,10 +117,13 @@ class _Buffers:
     def __init__(self, spec: SweepSpec) -> None:
         b, nq, e = spec.block, spec.engine.nq, spec.engine
         self.Q = np.empty((b, nq))
-        self.out = {"p": np.empty((3, b)), "J": np.empty((3, nq, b)), "C": np.empty((3, b))}
+        self.out = {"p": np.empty((3, b)), "C": np.empty((3, b))}
+        if spec.jacobian:
+            self.out["J"] = np.empty((3, nq, b))
         for sc in spec.scalars:
             self.out[sc.name] = np.empty(b)
-        self.scratch = [np.empty(b) for _ in range(e.scratch_rows(True, True, spec.scalars))]
+        self.scratch = [np.empty(b) for _ in range(e.scratch_rows(spec.jacobian, True,
+                                                                   spec.scalars))]
         self.voxels = spec.voxels.same_grid() if spec.voxels is not None else None
         self.pixels = spec.pixels.same_grid() if spec.pixels is not None else None
         with spec.lock:
@@ -131,9 +144,7 @@ class BlockResult:
     cand_Q: np.ndarray
     cand_P: np.ndarray
     cand_com: np.ndarray
-    kept_Q: np.ndarray | None = None  # the rows among the first `keep` samples
-    kept_P: np.ndarray | None = None
-    kept_com: np.ndarray | None = None
+    kept: int = 0  # rows written into the spec's kept arrays
     best: list = field(default_factory=list)  # per criterion: (keys, indices)
     rows: dict = field(default_factory=dict)  # index -> (q, p, com) of `best` rows
     face: tuple | None = None  # (keys = -cos, indices, Q rows)
@@ -143,9 +154,9 @@ _local = threading.local()
 
 
 def kernel_rows(spec: SweepSpec, Q: np.ndarray) -> dict[str, np.ndarray]:
-    """The block plan's outputs for ``Q`` (m, nq) in new arrays: "p" (3, m), "J" (3, nq,
-    m), "C" (3, m) and the scalars (m,) — the same numbers a block sees (and the same
-    plan: a long chain's plan is costly to build)."""
+    """The block plan's outputs for ``Q`` (m, nq) in new arrays, with the Jacobian: "p"
+    (3, m), "J" (3, nq, m), "C" (3, m) and the scalars (m,) — the same numbers a block
+    sees (the same plan when the block writes J: a long chain's plan is costly)."""
     m, nq = Q.shape
     out = {"p": np.empty((3, m)), "J": np.empty((3, nq, m)), "C": np.empty((3, m))}
     for sc in spec.scalars:
@@ -221,9 +232,9 @@ def run_block(spec: SweepSpec, start: int, count: int, thresholds: tuple[float, 
     Q = joint_sample_block(spec.lower, spec.upper, spec.seed, spec.sampler, start, count,
                            out=buf.Q[:count])
     out = {k: v[..., :count] for k, v in buf.out.items()}
-    spec.engine.compute_into(Q, out, True, True, spec.scalars, buf.scratch)
+    spec.engine.compute_into(Q, out, spec.jacobian, True, spec.scalars, buf.scratch)
     P, C, cos, along = out["p"], out["C"], out["cos"], out["along"]
-    w = manipulability(out["J"].transpose(2, 0, 1))
+    w = manipulability(out["J"].transpose(2, 0, 1)) if spec.jacobian else np.abs(out["det"])
     full = count // SUM_BLOCK * SUM_BLOCK
     sums = list(w[:full].reshape(-1, SUM_BLOCK).sum(axis=1)) if full else []
     if full < count:
@@ -233,8 +244,10 @@ def run_block(spec: SweepSpec, start: int, count: int, thresholds: tuple[float, 
                       cand + start, Q[cand], P[:, cand].T, C[:, cand].T)
     room = min(count, spec.keep - start)
     if room > 0:
-        res.kept_Q, res.kept_P, res.kept_com = Q[:room].copy(), P[:, :room].T.copy(), \
-            C[:, :room].T.copy()
+        res.kept = room
+        spec.kept_Q[start:start + room] = Q[:room]
+        spec.kept_P[start:start + room] = P[:, :room].T
+        spec.kept_com[start:start + room] = C[:, :room].T
     dx, dy = C[0] - spec.c0_xy[0], C[1] - spec.c0_xy[1]
     values = {"d2": out["d2"], "s2": dx * dx + dy * dy, "cx": C[0], "cy": C[1], "cz": C[2]}
     picked = set()
