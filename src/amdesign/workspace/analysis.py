@@ -55,7 +55,7 @@ from amdesign.workspace.summary import (
     WorkspaceSummary,
     empty_reason,
 )
-from amdesign.workspace.sweep import CHUNK, KEEP_SAMPLES, Sweep, run_sweep
+from amdesign.workspace.sweep import CHUNK, KEEP_SAMPLES, Sweep, kept_rows, run_sweep
 
 if TYPE_CHECKING:
     import trimesh  # imported when the mesh is first asked for (figures, report), not before
@@ -70,24 +70,47 @@ class WorkspaceResult:
     """Everything ``amdesign workspace`` reports; see :meth:`to_dict` for the JSON.
 
     ``Q``, ``P``, ``com`` and ``app_mask`` are the first ``summary.samples_kept`` samples
-    (all of them up to :data:`~amdesign.workspace.sweep.KEEP_SAMPLES`); ``app_configs``
-    every sampled application-space configuration. ``mesh`` (the workspace surface) is
-    built on first use by ``mesh_builder``: the volume does not need it."""
+    (all of them up to :data:`~amdesign.workspace.sweep.KEEP_SAMPLES`), swept again on
+    first use by ``samples_builder`` (same seed, same blocks: the same numbers; the
+    statistics do not need them, so a JSON run never holds them); ``app_configs`` every
+    sampled application-space configuration. ``mesh`` (the workspace surface) is built
+    on first use by ``mesh_builder``: the volume does not need it."""
 
     summary: WorkspaceSummary
     section: object = field(repr=False)
     app_section: object = field(repr=False)
     mesh_builder: Callable[[], trimesh.Trimesh] = field(repr=False, compare=False)
-    Q: np.ndarray = field(repr=False)
-    P: np.ndarray = field(repr=False)
-    com: np.ndarray = field(repr=False)
-    app_mask: np.ndarray = field(repr=False)
+    samples_builder: Callable[[], tuple] = field(repr=False, compare=False)
     app_configs: np.ndarray = field(repr=False)
     typical_config_rad: np.ndarray | None = field(repr=False)
 
     def to_dict(self) -> dict:
         """The JSON-ready summary (no NaN: missing values are None)."""
         return self.summary.to_dict()
+
+    @functools.cached_property
+    def _samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return self.samples_builder()
+
+    @property
+    def Q(self) -> np.ndarray:
+        """Configurations (K, nq) rad of the first ``summary.samples_kept`` samples."""
+        return self._samples[0]
+
+    @property
+    def P(self) -> np.ndarray:
+        """Their tool tips (K, 3) m, body frame."""
+        return self._samples[1]
+
+    @property
+    def com(self) -> np.ndarray:
+        """Their whole-vehicle CoMs (K, 3) m, body frame."""
+        return self._samples[2]
+
+    @property
+    def app_mask(self) -> np.ndarray:
+        """Which of them are in the application space (K,)."""
+        return self._samples[3]
 
     @functools.cached_property
     def mesh(self) -> trimesh.Trimesh:
@@ -281,13 +304,21 @@ def analyse_workspace(
     yaw_planar = structure.kind == YAW_PLANAR
     sw = run_sweep(robot, engine, cons, samples, seed, sampler, structure.base_origin_m,
                    voxels=not yaw_planar, pixels=not yaw_planar and robot.nq > GRID_MAX_JOINTS,
-                   project=not yaw_planar and robot.nq >= 4, keep=keep, chunk=chunk)
-    Q, P, com = sw.kept("Q", robot.nq), sw.kept("P", 3), sw.kept("com", 3)
-    app_mask = sw.app_mask[0] if sw.app_mask else np.zeros(0, dtype=bool)
+                   project=not yaw_planar and robot.nq >= 4, keep=keep, chunk=chunk,
+                   rows=False)
+    n_kept = min(int(samples), kept_rows(keep, robot.nq))
+
+    def kept_samples() -> tuple:
+        """The first n_kept samples swept again with their rows (see WorkspaceResult)."""
+        s = run_sweep(robot, engine, cons, n_kept, seed, sampler, structure.base_origin_m,
+                      voxels=False, pixels=False, keep=keep, chunk=chunk)
+        return (s.kept("Q", robot.nq), s.kept("P", 3), s.kept("com", 3),
+                s.app_mask[0] if s.app_mask else np.zeros(0, dtype=bool))
+
     sampled_app = sw.kept("app_configs", robot.nq)
     projected = project_onto_cone(robot, cons, sw.face_Q) if sw.face_Q is not None \
         else np.zeros((0, robot.nq))
-    notes += _kept_notes(sw, Q.shape[0], sampled_app.shape[0])
+    notes += _kept_notes(sw, n_kept, sampled_app.shape[0])
 
     tick("reach")
     rc = reach(robot, sw.ext_Q, sw.ext_P, structure.base_origin_m)
@@ -368,11 +399,11 @@ def analyse_workspace(
             "application-region grid" + (" and the samples projected onto the orientation "
                                          "cone" if projected.shape[0] else ""),
         ],
-        section_method=section_method, samples_kept=int(Q.shape[0]))
+        section_method=section_method, samples_kept=n_kept)
     if not math.isfinite(summary.xz_area_m2):
         raise AmdesignError("the X-Z section has no finite area")
-    return WorkspaceResult(summary, section, app_section, mesh, Q, P, com, app_mask,
-                           sampled_app, typical)
+    return WorkspaceResult(summary, section, app_section, mesh, kept_samples, sampled_app,
+                           typical)
 
 
 def section_polygons_xy(geom) -> list[np.ndarray]:

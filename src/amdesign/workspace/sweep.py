@@ -59,6 +59,12 @@ keep as many bytes: fewer rows); beyond, only reductions."""
 RANK_SAMPLES = 2000
 
 
+def kept_rows(keep: int, nq: int) -> int:
+    """Rows kept for ``keep`` (the count for a 3-joint arm): as many bytes as ``keep``
+    rows of a 3-joint arm."""
+    return keep * 9 // (max(3, nq) + 6)
+
+
 def grid_samples(nq: int) -> int:
     """Samples whose tool-tip extent fixes the voxel / pixel grid (the first ones)."""
     return max(1024, 262_144 * 3 // max(3, nq))
@@ -214,16 +220,18 @@ def _grids(robot, spec: SweepSpec, samples: int, voxels: bool, pixels: bool
 
 def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler: str,
               origin: np.ndarray, voxels: bool, pixels: bool, project: bool = False,
-              starts: int = 3, keep: int = KEEP_SAMPLES, chunk: int = CHUNK) -> Sweep:
+              starts: int = 3, keep: int = KEEP_SAMPLES, chunk: int = CHUNK,
+              rows: bool = True) -> Sweep:
     """Sweep ``samples`` seeded joint samples of ``robot`` (see the module docstring) in
-    blocks of about ``chunk`` samples on ``engine.threads`` threads."""
+    blocks of about ``chunk`` samples on ``engine.threads`` threads. ``rows=False`` keeps
+    no sample rows (only the application-space configurations, the first ``keep``)."""
     samples = int(samples)
     block = block_size(chunk, robot.nq)
-    keep = keep * 9 // (max(3, robot.nq) + 6)  # the same bytes as `keep` rows of a 3-joint arm
+    keep = kept_rows(keep, robot.nq)
     spec = SweepSpec.of(engine, cons, seed, sampler, origin, robot.platform_com_m, keep,
                         starts, STARTS if project else 0, block, None, None)
     vox, pix = _grids(robot, spec, samples, voxels, pixels)
-    n_keep = min(keep, samples)
+    n_keep = min(keep, samples) if rows else 0
     spec = dataclasses.replace(spec, voxels=vox, pixels=pix,
                                kept_Q=np.empty((n_keep, robot.nq)), kept_P=np.empty((n_keep, 3)),
                                kept_com=np.empty((n_keep, 3)))

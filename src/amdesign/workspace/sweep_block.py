@@ -242,7 +242,7 @@ def run_block(spec: SweepSpec, start: int, count: int, thresholds: tuple[float, 
     counts, cand, rows = _counts(spec, Q, cos, along)
     res = BlockResult(start, count, float(w.min()), [float(x) for x in sums], counts,
                       cand + start, Q[cand], P[:, cand].T, C[:, cand].T)
-    room = min(count, spec.keep - start)
+    room = min(count, spec.kept_Q.shape[0] - start) if spec.kept_Q is not None else 0
     if room > 0:
         res.kept = room
         spec.kept_Q[start:start + room] = Q[:room]
