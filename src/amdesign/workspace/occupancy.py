@@ -1,8 +1,9 @@
 """Occupancy of sampled tool-tip positions: 3-D voxels and 2-D X-Z pixels, streamed.
 
 A sample cloud of any size is reduced chunk by chunk to the set of occupied cells of a
-fixed grid (pitch chosen from the first chunk's extent), so memory depends on the number
-of occupied cells, not on the number of samples. At the end one step of binary closing
+fixed grid (pitch chosen from the extent of the first points, or of the points given to
+:meth:`CellAccumulator.fix_grid`), so memory depends on the number of occupied cells, not
+on the number of samples; accumulators on one grid filled in several threads merge. At the end one step of binary closing
 bridges sampling gaps and enclosed voids are filled (scipy.ndimage); the volume (m³) or
 area (m²) is the occupied cell count times pitch³ (pitch²). The stated resolution is the
 pitch: a boundary is uncertain by about one cell.
