@@ -3,10 +3,10 @@
 A sample cloud of any size is reduced chunk by chunk to the set of occupied cells of a
 fixed grid (pitch chosen from the extent of the first points, or of the points given to
 :meth:`CellAccumulator.fix_grid`), so memory depends on the number of occupied cells, not
-on the number of samples; accumulators on one grid filled in several threads merge. At the end one step of binary closing
-bridges sampling gaps and enclosed voids are filled (scipy.ndimage); the volume (m³) or
-area (m²) is the occupied cell count times pitch³ (pitch²). The stated resolution is the
-pitch: a boundary is uncertain by about one cell.
+on the number of samples; accumulators on one grid filled in several threads merge. At
+the end one step of binary closing bridges sampling gaps and enclosed voids are filled
+(scipy.ndimage); the volume (m³) or area (m²) is the occupied cell count times pitch³
+(pitch²). The stated resolution is the pitch: a boundary is uncertain by about one cell.
 """
 
 from __future__ import annotations

@@ -57,6 +57,9 @@ KEEP_SAMPLES = 1_000_000
 """Samples kept whole for figures and the sample file (for a 3-joint arm; longer chains
 keep as many bytes: fewer rows); beyond, only reductions."""
 RANK_SAMPLES = 2000
+MAX_THREADS = 8
+"""Most sweep threads (each holds one block's buffers, ~16 MB for a 3-joint arm): memory
+stays bounded on a many-core machine, where numpy's short calls scale poorly anyway."""
 
 
 def kept_rows(keep: int, nq: int) -> int:
@@ -242,7 +245,7 @@ def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler
     sw.rank = positional_rank(kernel_rows(spec, Q0)["J"].transpose(2, 0, 1))
     merger = _Merger(sw, cons, spec)
     starts_ = range(0, samples, block)
-    workers = min(engine.threads, len(starts_))
+    workers = min(engine.threads, MAX_THREADS, len(starts_))
     if workers <= 1:
         for s in starts_:
             merger.add(run_block(spec, s, min(block, samples - s), *merger.thresholds()))
