@@ -124,6 +124,7 @@ class _Buffers:
             self.out[sc.name] = np.empty(b)
         self.scratch = [np.empty(b) for _ in range(e.scratch_rows(spec.jacobian, True,
                                                                    spec.scalars))]
+        self.tmp = [np.empty(b), np.empty(b)]  # the block's reductions' own rows
         self.voxels = spec.voxels.same_grid() if spec.voxels is not None else None
         self.pixels = spec.pixels.same_grid() if spec.pixels is not None else None
         with spec.lock:
@@ -234,7 +235,10 @@ def run_block(spec: SweepSpec, start: int, count: int, thresholds: tuple[float, 
     out = {k: v[..., :count] for k, v in buf.out.items()}
     spec.engine.compute_into(Q, out, spec.jacobian, True, spec.scalars, buf.scratch)
     P, C, cos, along = out["p"], out["C"], out["cos"], out["along"]
-    w = manipulability(out["J"].transpose(2, 0, 1)) if spec.jacobian else np.abs(out["det"])
+    # no per-block temporaries of block size: a thread's freed large arrays go back to the
+    # system and come back as page faults (measured: ~1 s of system time per 10^8 samples)
+    w = manipulability(out["J"].transpose(2, 0, 1)) if spec.jacobian \
+        else np.abs(out["det"], out=out["det"])
     full = count // SUM_BLOCK * SUM_BLOCK
     sums = list(w[:full].reshape(-1, SUM_BLOCK).sum(axis=1)) if full else []
     if full < count:
@@ -248,8 +252,13 @@ def run_block(spec: SweepSpec, start: int, count: int, thresholds: tuple[float, 
         spec.kept_Q[start:start + room] = Q[:room]
         spec.kept_P[start:start + room] = P[:, :room].T
         spec.kept_com[start:start + room] = C[:, :room].T
-    dx, dy = C[0] - spec.c0_xy[0], C[1] - spec.c0_xy[1]
-    values = {"d2": out["d2"], "s2": dx * dx + dy * dy, "cx": C[0], "cy": C[1], "cz": C[2]}
+    dx, dy = buf.tmp[0][:count], buf.tmp[1][:count]
+    np.subtract(C[0], spec.c0_xy[0], out=dx)
+    np.subtract(C[1], spec.c0_xy[1], out=dy)
+    np.multiply(dx, dx, out=dx)
+    np.multiply(dy, dy, out=dy)
+    s2 = np.add(dx, dy, out=dx)
+    values = {"d2": out["d2"], "s2": s2, "cx": C[0], "cy": C[1], "cz": C[2]}
     picked = set()
     for crit, thr in zip(CRITERIA, thresholds, strict=True):
         v = values[crit.name]
