@@ -1,18 +1,16 @@
 """One workspace analysis: reach, X-Z section, volume, application space, CoG, manipulability.
 
 :func:`analyse_workspace` runs the whole chain on one :class:`Robot` and returns a frozen
-:class:`WorkspaceResult` (``to_dict()`` for JSON; the geometry, meshes and sample arrays
-ride along for figures and files but stay out of the JSON). SI units, body frame.
+:class:`~amdesign.workspace.result.WorkspaceResult` (``to_dict()`` for JSON; the geometry,
+mesh and sample arrays ride along for figures and files but stay out of the JSON, the
+latter two made on first use). SI units, body frame.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
@@ -47,6 +45,7 @@ from amdesign.workspace.occupancy import (
     voxel_volume,
 )
 from amdesign.workspace.projection import project_onto_cone
+from amdesign.workspace.result import WorkspaceResult
 from amdesign.workspace.summary import (
     ApplicationDiagnosis,
     ApplicationSpaceSummary,
@@ -57,65 +56,9 @@ from amdesign.workspace.summary import (
 )
 from amdesign.workspace.sweep import CHUNK, KEEP_SAMPLES, Sweep, kept_rows, run_sweep
 
-if TYPE_CHECKING:
-    import trimesh  # imported when the mesh is first asked for (figures, report), not before
-
 DEFAULT_SAMPLES = 200_000
 """Default sweep size: about a second of work for the default design on two cores."""
 STEPS = ("sweep", "reach", "section", "volume", "application space", "CoG shift")
-
-
-@dataclass(frozen=True)
-class WorkspaceResult:
-    """Everything ``amdesign workspace`` reports; see :meth:`to_dict` for the JSON.
-
-    ``Q``, ``P``, ``com`` and ``app_mask`` are the first ``summary.samples_kept`` samples
-    (all of them up to :data:`~amdesign.workspace.sweep.KEEP_SAMPLES`), swept again on
-    first use by ``samples_builder`` (same seed, same blocks: the same numbers; the
-    statistics do not need them, so a JSON run never holds them); ``app_configs`` every
-    sampled application-space configuration. ``mesh`` (the workspace surface) is built
-    on first use by ``mesh_builder``: the volume does not need it."""
-
-    summary: WorkspaceSummary
-    section: object = field(repr=False)
-    app_section: object = field(repr=False)
-    mesh_builder: Callable[[], trimesh.Trimesh] = field(repr=False, compare=False)
-    samples_builder: Callable[[], tuple] = field(repr=False, compare=False)
-    app_configs: np.ndarray = field(repr=False)
-    typical_config_rad: np.ndarray | None = field(repr=False)
-
-    def to_dict(self) -> dict:
-        """The JSON-ready summary (no NaN: missing values are None)."""
-        return self.summary.to_dict()
-
-    @functools.cached_property
-    def _samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        return self.samples_builder()
-
-    @property
-    def Q(self) -> np.ndarray:
-        """Configurations (K, nq) rad of the first ``summary.samples_kept`` samples."""
-        return self._samples[0]
-
-    @property
-    def P(self) -> np.ndarray:
-        """Their tool tips (K, 3) m, body frame."""
-        return self._samples[1]
-
-    @property
-    def com(self) -> np.ndarray:
-        """Their whole-vehicle CoMs (K, 3) m, body frame."""
-        return self._samples[2]
-
-    @property
-    def app_mask(self) -> np.ndarray:
-        """Which of them are in the application space (K,)."""
-        return self._samples[3]
-
-    @functools.cached_property
-    def mesh(self) -> trimesh.Trimesh:
-        """The workspace surface (m, body frame): the revolved section or the voxel shell."""
-        return self.mesh_builder()
 
 
 def _bounds_dict(b: np.ndarray) -> dict | None:
