@@ -140,3 +140,21 @@ def test_memory_does_not_grow_with_the_sample_count(default_robot):
     small, large = peak(20_000), peak(200_000)
     assert large < 1.25 * small + 200_000, (small, large)
     assert large < 200_000 * 8 * 3  # less than the samples alone would take
+
+
+def test_the_figures_samples_are_the_sweeps_samples(default_robot):
+    """WorkspaceResult's Q, P, com and app_mask (swept again on first use) are the first
+    samples, their kinematics and their application flags."""
+    from amdesign.workspace.analysis import analyse_workspace
+
+    r = default_robot
+    res = analyse_workspace(r, samples=3000, seed=8, keep=2000)
+    assert res.summary.samples_kept == 2000
+    Q = joint_samples(r.q_lower, r.q_upper, 3000, 8)[:2000]
+    full = BatchKinematics(r, threads=1).compute(Q, jacobian=False, com=True)
+    np.testing.assert_array_equal(res.Q, Q)
+    np.testing.assert_array_equal(res.P, full.p_ee_body)
+    np.testing.assert_array_equal(res.com, full.com_body)
+    np.testing.assert_array_equal(res.app_mask,
+                                  Constraints.of(r).mask(Q, full.p_ee_body, full.R_ee_body))
+    assert res.Q is res.Q  # swept once
