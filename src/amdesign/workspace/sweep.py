@@ -178,7 +178,8 @@ class _Merger:
             sw.app_configs.append(acc)
             self.n_app += acc.shape[0]
         self.rows.update(b.rows)
-        self.best = [_best_k(np.concatenate([k0, k1]), np.concatenate([i0, i1]), spec.starts)
+        self.best = [(k0, i0) if not k1.size else  # most blocks beat no kept row
+                     _best_k(np.concatenate([k0, k1]), np.concatenate([i0, i1]), spec.starts)
                      for (k0, i0), (k1, i1) in zip(self.best, b.best, strict=True)]
         if b.face is not None:
             keys, idx, Qf = (np.concatenate([a, c]) for a, c in zip(self.face, b.face,
