@@ -93,8 +93,9 @@ def simulate_command(
         float | None, typer.Option("--duration", help="Simulated time [s] (3; 6 from free flight).")
     ] = None,
     controller: Annotated[
-        str, typer.Option("--controller", help="paper (IO-linearisation) or force.")
-    ] = "paper",
+        str | None, typer.Option("--controller", help="paper (IO-linearisation) or force "
+                                 "(default: paper for the planar models, force for 3d).")
+    ] = None,
     from_free_flight: Annotated[
         bool, typer.Option("--from-free-flight", help="Approach, detect contact, switch.")
     ] = False,
@@ -129,10 +130,14 @@ def simulate_command(
     if model == "3d":
         robot = build_robot(design, lengths, urdf, ee_frame, task)
         q = parse_config(config, robot, degrees) if config is not None else None
+        # the 3-D default is the library's (Scenario.controller): the force loop, since
+        # the paper's law settles too slowly in 3-D to reach the force in the hold
+        law = Scenario.controller if controller is None else controller
         _run_3d(robot, q, Scenario(hover_s=hover, press_s=press, hold_s=hold, retract_s=retract,
-                                   controller="paper" if controller == "paper" else "force",
-                                   desired_force_N=force), json_output, out)
+                                   controller=law, desired_force_N=force).check(),
+                json_output, out)
         return
+    controller = "paper" if controller is None else controller
     check_controller(controller)
     if from_free_flight and sweep is not None:
         raise AmdesignError("--from-free-flight and --sweep cannot be combined; choose one")
@@ -299,6 +304,9 @@ def _run_3d(robot, q, scenario: Scenario, json_output: bool, out) -> None:
         return
     console.print(_table(f"3-D scenario — {robot.name} ({res.rotor_source})", {
         "verdict": _verdict(res.feasible, res.causes),
+        "ruled out by the statics": (", ".join(res.static_causes) or "nothing") + (
+            f" (holds {res.static_holdable_force_N:.2f} N)"
+            if res.static_holdable_force_N is not None else ""),
         "rotor thrust max / min / limit [N]":
             f"{res.rotor_thrust_max_N:.3f} / {res.rotor_thrust_min_N:.3f} / "
             f"{res.rotor_thrust_limit_N:.3f}",
@@ -306,7 +314,7 @@ def _run_3d(robot, q, scenario: Scenario, json_output: bool, out) -> None:
             f"{res.final_normal_force_N:.3f} / {res.desired_force_N:.3f}",
         "servo torque max [N·m]": ", ".join(f"{v:.3f}" for v in res.servo_torque_max_Nm),
         "servo rating [N·m]": ", ".join(f"{v:.3f}" for v in res.servo_torque_limit_Nm),
-        "slip": res.slip,
+        "slip / distance [m]": f"{res.slip} / {res.slip_distance_m:.4f}",
         "max altitude error [m]": res.max_altitude_error_m,
         "energy [J]": res.energy_J,
     }))

@@ -13,39 +13,60 @@ the tool ``gap_m`` short of the wall (plane x = const, normal +x into it). Phase
 - retract (``retract_s``): position control moving away from the wall at the approach
   speed (losing the wall here is the plan, not a failure).
 
-Fixed step 2 ms RK4 (:mod:`.wholebody`) with the controller at 250 Hz (zero-order hold).
+Fixed-step RK4 (:mod:`.wholebody`) at 4 ms or 2 ms, whichever the plant's fast modes allow
+(:meth:`.plant3d.Plant3D.stable_step`), with the controller at 250 Hz (zero-order hold).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
 
+from amdesign.contact import contact_pose
 from amdesign.errors import InvalidValue
-from amdesign.fullsystem.causes import Cause, cause_list
+from amdesign.fullsystem.causes import Cause
 from amdesign.fullsystem.contact3d import Wall
 from amdesign.fullsystem.control3d import Controller3D, Gains3D
 from amdesign.fullsystem.equilibrium3d import Equilibrium3D, deflected_equilibrium
 from amdesign.fullsystem.integrate import rk4_step_array
 from amdesign.fullsystem.params import contact_config
-from amdesign.fullsystem.plant3d import Plant3D
+from amdesign.fullsystem.plant3d import STEPS_S, Plant3D
+from amdesign.fullsystem.precheck3d import static_check
 from amdesign.fullsystem.rotors import induced_power_W, robot_rotors
-from amdesign.fullsystem.wholebody import cross3, pitch_quaternion, rotation_pitch, whole_body
-from amdesign.results import WithSeries
+from amdesign.fullsystem.scenario_result import (  # noqa: F401 (re-exported)
+    FORCE_TOLERANCE,
+    STEADY_WINDOW_S,
+    Scenario3DResult,
+    summarise,
+)
+from amdesign.fullsystem.wholebody import cross3, pitch_quaternion, whole_body
 from amdesign.robot import Robot
 from amdesign.sizing.rating import rated_torques
 
 PHASES = ("hover", "approach", "press", "hold", "retract")
-STEP_S = 0.002
-"""Integration step, s (the controller runs every ``round(1 / (rate · STEP_S))`` steps)."""
+INTEGRAL_SHARE = 0.2
+"""Anti-windup: the force loop's integral term is held within ±20 % of the desired force
+(it removes a bias, it does not push the press; an arm that gives way cannot wind it up)."""
+DIVERGED_SPEED = 30.0
+"""The last resort: a body speed (m/s) or rate (rad/s) above this stops the run as
+``diverged`` (no multirotor in contact gets near it; the causes found first say why)."""
+STEP_S = STEPS_S[-1]
+"""The smallest integration step, s; a run takes the largest of :data:`.plant3d.STEPS_S`
+its plant resolves (:meth:`.plant3d.Plant3D.stable_step`; the controller runs every
+``round(1 / (rate · step))`` steps)."""
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """Phase durations (s), approach, forces; ``controller`` 'force' or 'paper'."""
+    """Phase durations (s), approach, forces; ``controller`` 'force' (default: the force
+    loop, which holds the task force within 2 % after the 4 s hold) or 'paper' (the paper's
+    law, force through pitch and position: lightly damped in sticking contact, ζ = 0.06
+    at 4.7 rad/s, it swings ±0.4 N about 8.5 N after 4 s and is within 2 % after ~7 s of
+    hold on the default design with servos that hold the force). The CLI's ``--model 3d``
+    uses this default."""
 
     hover_s: float = 1.0
     approach_timeout_s: float = 3.0
@@ -73,45 +94,6 @@ class Scenario:
         return self
 
 
-@dataclass(frozen=True)
-class Scenario3DResult(WithSeries):
-    """Summary of a 3-D scenario (SI) and its series (``series``: t, phase index, p, rpy,
-    q0 … (the Pinocchio configuration: position, quaternion x y z w, arm joints),
-    rotor thrusts and demands, normal and tangential force, servo torques and demands,
-    tangential position error and height error (body in free flight, tool tip in contact),
-    slipping (0/1), power)."""
-
-    robot: str
-    rotor_source: str
-    rotor_count: int
-    rotor_thrust_max_N: float
-    rotor_thrust_min_N: float
-    rotor_thrust_limit_N: float
-    final_normal_force_N: float
-    desired_force_N: float
-    max_tangential_force_N: float
-    servo_torque_max_Nm: list
-    servo_torque_limit_Nm: list
-    slip: bool
-    touch_time_s: float | None
-    max_position_error_m: float
-    max_attitude_error_rad: float
-    max_altitude_error_m: float
-    altitude_error_max_m: float
-    max_pitch_rate_rad_per_s: float
-    steady_pitch_rad: float | None
-    steady_rotor_thrusts_N: list | None
-    steady_servo_torques_Nm: list | None
-    energy_J: float
-    duration_s: float
-    feasible: bool
-    causes: list
-    contact_config_rad: list
-    wall_x_m: float
-    controller: str
-    series: dict = field(repr=False)
-
-
 def _servo_limits(robot: Robot) -> np.ndarray:
     limit = np.asarray(rated_torques(robot).torque_Nm, dtype=float)
     return np.where(np.isfinite(limit) & (limit > 0.0), limit, np.inf)
@@ -126,7 +108,8 @@ def run_scenario(robot: Robot, scenario: Scenario | None = None, q_contact=None,
     F_d = float(task.force_N if sc.desired_force_N is None else sc.desired_force_N)
     if not math.isfinite(F_d) or F_d <= 0.0:
         raise InvalidValue("desired_force_N", F_d, "must be a positive force in N")
-    q_c = contact_config(robot, None if q_contact is None else np.asarray(q_contact, float))
+    pose = contact_pose(robot, None if q_contact is None else np.asarray(q_contact, float))
+    q_c = np.asarray(pose.config_rad, dtype=float)
     wb = whole_body(robot)
     rotors = robot_rotors(robot)
     g = float(np.linalg.norm(wb.model.gravity.linear))
@@ -140,15 +123,18 @@ def run_scenario(robot: Robot, scenario: Scenario | None = None, q_contact=None,
                 preload_N=ee.preload_N, damping_N_s_per_m=ee.damping_N_s_per_m,
                 travel_m=ee.travel_m, friction_coefficient=task.friction_coefficient)
     plant = Plant3D(wb, rotors, _servo_limits(robot), q_c, wall)
+    static = static_check(wb, rotors, q_c, F_d, plant.kp, plant.servo_limit, wall.preload_N,
+                          pose.in_application_space, n)
     if sc.start_in_contact:
-        return _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat)
+        return _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat,
+                                 static)
     hover = ctrl.thrusts(np.array([wb.mass_kg * g, 0.0, 0.0, 0.0]))
     plant.T_cmd = hover
     y = plant.state(q0, np.zeros(wb.nv), hover)
-    return _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat)
+    return _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, static=static)
 
 
-def _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat):
+def _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat, static):
     """Start at rest in contact: the arm deflected by its servo torques (a fixed point of
     q = q_ref − τ(q) / K_p), the body at the equilibrium pitch, the wall where the tool
     presses F_d, the rotors at their equilibrium thrusts; then hold and retract."""
@@ -164,7 +150,7 @@ def _from_equilibrium(robot, sc, wb, plant, ctrl, wall, F_d, q_c, rotors, plat):
     y = plant.state(q0, np.zeros(wb.nv), T)
     sc = replace(sc, hover_s=0.0, press_s=0.0)
     return _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat,
-                 start=(3, tip, F_d))
+                 start=(3, tip, F_d), static=static)
 
 
 class _Run:
@@ -183,6 +169,10 @@ class _Run:
         self.arrays: dict[str, list] = {"T": [], "T_demand": [], "tau": [], "tau_demand": [],
                                         "q": []}
         self.pitch_rate_max = 0.0
+        self.slip_distance = 0.0
+        self.force_integral = 0.0  # ∫(F_ref − F̂_n) dt over the contact phases, N·s
+        self.static = None  # the StaticCheck of the run (precheck3d)
+        self.step = STEP_S  # the integration step of the run, s
 
     def advance_phase(self, t: float, F_n: float, p: np.ndarray, p_tip: np.ndarray) -> bool:
         """Move to the next phase when its condition holds; False when the run ends."""
@@ -206,10 +196,14 @@ class _Run:
 
     def force_reference(self, t: float) -> float:
         """Smoothstep from the touch force to the desired force over the press, N."""
+        return self.F_touch + (self.F_d - self.F_touch) * self.press_progress(t)
+
+    def press_progress(self, t: float) -> float:
+        """Smoothstep of the press, 0 at the touch to 1 at its end (and in the hold)."""
         if self.phase == 3 or self.sc.press_s <= 0.0:
-            return self.F_d
+            return 1.0
         s = min(1.0, (t - self.t_phase) / self.sc.press_s)
-        return self.F_touch + (self.F_d - self.F_touch) * (s * s * (3.0 - 2.0 * s))
+        return s * s * (3.0 - 2.0 * s)
 
     def control(self, t: float, Tc: float, q, v, last) -> tuple[np.ndarray, float]:
         """Rotor thrust demand (N) and the attitude error (rad) at a control instant."""
@@ -223,12 +217,27 @@ class _Run:
         f_wall = -last["normal_force"] * wall.normal
         v_ref = np.zeros(3)
         if self.phase in (2, 3):  # tool-point control: the tip holds its touch point
+            F_ref = self.force_reference(t)
+            if self.sc.controller == "paper":
+                # the paper's law has no force feedback: the force it means to press goes
+                # through the pitch (thrust vector) as a model term, position feedback
+                # does the rest; compensating the measured force instead cancels the
+                # tool spring's own stiffness and leaves its mode undamped
+                f_wall = -F_ref * wall.normal
             k = wall.series_stiffness_N_per_m
             x_tip = float(self.tip_touch @ wall.normal) + (self.F_d - self.F_touch) / k
-            contact = (self.sc.controller, wall.normal, self.force_reference(t),
-                       last["normal_force"], wall.stiffness_N_per_m, x_tip, v_world)
+            if self.phase == 3:  # no wind-up while the press ramps the reference
+                # its thrust M k_if I / k within ±INTEGRAL_SHARE F_d
+                bound = (INTEGRAL_SHARE * self.F_d * wall.stiffness_N_per_m
+                         / (ctrl.M * max(ctrl.g.ki_f, 1e-12)))
+                self.force_integral = min(bound, max(-bound, self.force_integral + (
+                    F_ref - last["normal_force"]) * Tc))
+            contact = (self.sc.controller, wall.normal, F_ref, last["normal_force"],
+                       wall.stiffness_N_per_m, x_tip, v_world, self.force_integral)
             f_d = ctrl.thrust_vector(p_tip, v_tip, self.tip_touch, v_ref, f_wall, contact)
+            ctrl.contact_gains(R.T @ (p_tip - p) - ctrl.c, self.press_progress(t))
         else:
+            ctrl.free_flight_gains()
             if self.phase in (1, 4):
                 sign = 1.0 if self.phase == 1 else -1.0
                 v_ref = sign * self.sc.approach_speed_m_s * wall.normal
@@ -263,7 +272,10 @@ class _Run:
         F_n = last["normal_force"]
         if self.phase in (2, 3):
             self.flags[Cause.CONTACT_LOST] |= F_n <= 0.0 and t - (self.touch or 0.0) > 0.05
-            self.flags[Cause.SLIP] |= bool(F_n > 0.0 and last["slipping"])
+            if F_n > 0.0 and last["slipping"]:
+                self.flags[Cause.SLIP] = True
+                u = last["anchor_rate"]
+                self.slip_distance += math.sqrt(float(u @ u)) * self.step
             self.flags[Cause.SPRING_BOTTOMED] |= bool(last["bottomed"])
         self.pitch_rate_max = max(self.pitch_rate_max, abs(float(omega[1])))
 
@@ -272,14 +284,16 @@ RECORDED = ("t", "phase", "x", "y", "z", "height_error", "roll", "pitch", "yaw",
             "tangential_force", "slipping", "position_error", "attitude_error", "power_W")
 
 
-def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=None
-          ) -> Scenario3DResult:
+def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=None,
+          static=None) -> Scenario3DResult:
     """The fixed-step loop: controller at its rate, RK4 in between; then the summary.
     ``start`` = (phase, tip touch point, touch force) starts in contact."""
-    every = max(1, int(round(1.0 / (ctrl.g.control_rate_hz * STEP_S))))
-    Tc = every * STEP_S
+    step_s = plant.stable_step()
+    every = max(1, int(round(1.0 / (ctrl.g.control_rate_hz * step_s))))
+    Tc = every * step_s
     run = _Run(sc, wb, plant, ctrl, wall, F_d, float(robot.design.task.trigger_force_N),
                plat.propeller_radius_m)
+    run.static, run.step = static, step_s
     if start is not None:
         run.phase, run.tip_touch, run.F_touch = start[0], start[1].copy(), start[2]
         run.touch = 0.0
@@ -296,69 +310,20 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=Non
             plant.T_cmd = T_cmd
             run.record(t, q, T, T_cmd, last, e_att)
         run.watch(t, last, v[3:6])
-        y = rk4_step_array(plant.rhs, y, STEP_S, k1)
-        y[3:7] /= np.linalg.norm(y[3:7])
-        t += STEP_S
+        y = rk4_step_array(plant.rhs, y, step_s, k1)
+        qx, qy, qz, qw = y[3:7].tolist()
+        norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+        t += step_s
         step += 1
-        if not np.all(np.isfinite(y)) or abs(rotation_pitch(last["R"])) > 1.2:
+        R = last["R"]
+        # a NaN fails every comparison: `not norm > 0` and `not speed <= limit` catch it
+        if (not norm > 0.0 or not math.isfinite(float(y.sum()))
+                or abs(math.atan2(R[0, 2], R[2, 2])) > 1.2
+                or not float(np.abs(v[:6]).max()) <= DIVERGED_SPEED):
             diverged = True
             break
-    return _summary(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat)
-
-
-def _summary(robot, sc, run: _Run, diverged, F_d, q_c, rotors, plant, wall, plat
-             ) -> Scenario3DResult:
-    s = {k: np.asarray(v, dtype=float) for k, v in run.rec.items()}
-    flags, pitch_rate_max, touch = run.flags, run.pitch_rate_max, run.touch
-    T = np.asarray(run.arrays["T"])
-    Td = np.asarray(run.arrays["T_demand"])
-    tau = np.asarray(run.arrays["tau"]) if plant.na else np.zeros((len(T), 0))
-    tau_d = np.asarray(run.arrays["tau_demand"]) if plant.na else np.zeros((len(T), 0))
-    for i in range(rotors.count):
-        s[f"T{i + 1}"] = T[:, i]
-        s[f"T{i + 1}_demand"] = Td[:, i]
-    Q = np.asarray(run.arrays["q"])
-    for k in range(Q.shape[1]):
-        s[f"q{k}"] = Q[:, k]
-    for j in range(plant.na):
-        s[f"tau{j + 1}"] = tau[:, j]
-        s[f"tau{j + 1}_demand"] = tau_d[:, j]
-    flags[Cause.THRUST_ABOVE_LIMIT] = bool(np.any(Td > rotors.thrust_limit_N))
-    flags[Cause.THRUST_BELOW_ZERO] = bool(np.any(Td < 0.0))
-    flags[Cause.SERVO_TORQUE] = bool(plant.na
-                                     and np.any(np.abs(tau_d) > plant.servo_limit[None, :]))
-    # height error: of the body against its reference in free flight, of the tool tip
-    # against its touch point in contact (pitching in about a held tool moves the body)
-    alt = float(np.max(np.abs(s["height_error"])))
-    flags[Cause.ALTITUDE_LOSS] = alt > plat.altitude_tolerance_m
-    flags[Cause.RATE_LIMIT] = pitch_rate_max > plat.pitch_rate_limit_rad_per_s
-    flags[Cause.DIVERGED] = diverged
-    hold = s["phase"] == 3
-    steady = hold & (s["t"] >= (s["t"][hold][-1] - 0.2)) if hold.any() else hold
-    causes = cause_list(flags)
-    dt = np.diff(s["t"], prepend=s["t"][0])
-    return Scenario3DResult(
-        robot=robot.name, rotor_source=rotors.source, rotor_count=rotors.count,
-        rotor_thrust_max_N=float(Td.max()), rotor_thrust_min_N=float(Td.min()),
-        rotor_thrust_limit_N=rotors.thrust_limit_N,
-        final_normal_force_N=float(s["normal_force"][hold][-1]) if hold.any() else 0.0,
-        desired_force_N=F_d,
-        max_tangential_force_N=float(s["tangential_force"].max()),
-        servo_torque_max_Nm=[float(v) for v in np.abs(tau_d).max(axis=0)] if plant.na else [],
-        servo_torque_limit_Nm=[float(v) for v in plant.servo_limit],
-        slip=flags[Cause.SLIP], touch_time_s=touch,
-        max_position_error_m=float(s["position_error"].max()),
-        max_attitude_error_rad=float(s["attitude_error"].max()),
-        max_altitude_error_m=alt, altitude_error_max_m=float(plat.altitude_tolerance_m),
-        max_pitch_rate_rad_per_s=pitch_rate_max,
-        steady_pitch_rad=float(np.mean(s["pitch"][steady])) if steady.any() else None,
-        steady_rotor_thrusts_N=[float(v) for v in T[steady].mean(axis=0)] if steady.any() else None,
-        steady_servo_torques_Nm=([float(v) for v in tau[steady].mean(axis=0)]
-                                 if steady.any() and plant.na else None),
-        energy_J=float(np.sum(s["power_W"] * dt)), duration_s=float(s["t"][-1]),
-        feasible=not causes, causes=causes, contact_config_rad=[float(v) for v in q_c],
-        wall_x_m=float(wall.point_m[0]), controller=sc.controller, series=s,
-    )
+        y[3:7] *= 1.0 / norm
+    return summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat)
 
 
 def rest_equilibrium(robot: Robot, force_N: float, q_contact=None) -> Equilibrium3D:
