@@ -18,6 +18,7 @@ from amdesign.workspace.geometry import (
     pappus_volume,
     reach,
     revolve_section,
+    revolved_volume,
     voxel_mesh,
     xz_section,
 )
@@ -94,6 +95,21 @@ def test_revolved_mesh_matches_pappus_on_default():
         assert mesh.volume == pytest.approx(pappus_volume(sec, 0.0, lo, hi), rel=2e-3)
 
 
+@pytest.mark.parametrize("lo,hi", [(-1.5708, 1.5708), (-0.3, 0.4), (0.0, 2.5), (-1.0, 3.5),
+                                   (-math.pi, math.pi), (-4.0, 4.0)])
+def test_revolved_volume_is_the_mesh_volume(lo, hi):
+    """The closed form (faceted Pappus, k sin(angle/k)) against trimesh's volume of the
+    mesh itself, on the default section and on an off-axis annulus with a hole."""
+    r = robot_from_design(default_design())
+    s = detect_structure(r)
+    sec = xz_section(r, BatchKinematics(r), s)
+    ring = shapely.Point(0.3, 0.1).buffer(0.2).difference(shapely.Point(0.3, 0.1).buffer(0.05))
+    for geom, axis in ((sec, s.base_origin_m[:2]), (ring, (0.1, 0.0))):
+        mesh = revolve_section(geom, axis, lo, hi)
+        assert revolved_volume(geom, axis, lo, hi) == pytest.approx(mesh.volume, rel=1e-9)
+    assert revolved_volume(shapely.Polygon(), (0.0, 0.0), lo, hi) == 0.0
+
+
 def test_reach_max_is_full_extension_even_from_few_samples():
     r = robot_from_design(default_design())
     s = detect_structure(r)
@@ -144,3 +160,17 @@ def test_sampling_is_seeded_and_within_limits():
 
 def test_empty_geometry_is_handled():
     assert revolve_section(shapely.Polygon(), (0.0, 0.0), -1.0, 1.0).is_empty
+
+
+def test_bulk_quadrilaterals_equal_geos_s():
+    """cells._quads: the same polygons as shapely.polygons, and the same invalid (folded)
+    ones as GEOS's is_valid, on seeded random quadrilaterals (about half of them folded)."""
+    import shapely
+
+    from amdesign.workspace.cells import _quads
+
+    Q = np.random.default_rng(1).uniform(0.0, 1.0, (5000, 4, 2))
+    polys, bad = _quads(Q)
+    ref = shapely.polygons(Q)
+    assert np.all(shapely.equals_exact(polys, ref, 0.0))
+    assert np.array_equal(bad, ~shapely.is_valid(ref)) and 1000 < bad.sum() < 4000

@@ -48,11 +48,13 @@ from amdesign.kinematics._expr import (
     _Vec,
 )
 from amdesign.kinematics._plan import _compile, _Plan, _run
+from amdesign.kinematics._scalars import Scalar, scalar_outputs
 from amdesign.robot import Robot
+
+__all__ = ["BatchKinematics", "BatchResult", "Scalar"]
 
 CHUNK = 65536
 """Configurations processed at once (measured: large chunks keep the threads busy)."""
-
 @dataclass(frozen=True)
 class BatchResult:
     """FK of N configurations: ``p_ee_body`` (N,3) m, ``R_ee_body`` (N,3,3),
@@ -124,12 +126,13 @@ class BatchKinematics:
         self.total_mass_kg = self._root_mass + sum(jt.mass for jt in joints)
         self._gravity = np.array(model.gravity.linear if gravity is None else gravity,
                                  dtype=float)
-        self._plans: dict[tuple[bool, bool, bool], _Plan] = {}
+        self._plans: dict[tuple, _Plan] = {}
 
-    def _plan(self, jacobian: bool, com: bool, statics: bool = False) -> _Plan:
-        key = (jacobian, com, statics)
+    def _plan(self, jacobian: bool, com: bool, statics: bool = False, rotation: bool = True,
+              scalars: tuple[Scalar, ...] = ()) -> _Plan:
+        key = (jacobian, com, statics, rotation, scalars)
         if key not in self._plans:
-            self._plans[key] = self._build_plan(jacobian, com, statics)
+            self._plans[key] = self._build_plan(jacobian, com, statics, rotation, scalars)
         return self._plans[key]
 
     def _statics_outputs(self, g: _Graph, chain: _Chain) -> list[tuple[str, tuple, _Lin]]:
@@ -177,7 +180,8 @@ class BatchKinematics:
             outputs.append(("G", (jt.col,), tau))
         return outputs
 
-    def _build_plan(self, jacobian: bool, com: bool, statics: bool = False) -> _Plan:
+    def _build_plan(self, jacobian: bool, com: bool, statics: bool = False,
+                    rotation: bool = True, scalars: tuple[Scalar, ...] = ()) -> _Plan:
         g = _Graph(self.nq)
         chain = _Chain(g, self._joints)
         e = self._ee_joint
@@ -188,9 +192,10 @@ class BatchKinematics:
             R_ee = _matmul(g, chain.R(e), _cmat(self._ee_R))
         outputs: list[tuple[str, tuple, _Lin]] = []
         outputs += [("p", (i,), p_ee[i]) for i in range(3)]
-        outputs += [("R", (i, j), R_ee[i][j]) for i in range(3) for j in range(3)]
-        if jacobian:
-            cols: dict[int, _Vec] = {}
+        if rotation:
+            outputs += [("R", (i, j), R_ee[i][j]) for i in range(3) for j in range(3)]
+        cols: dict[int, _Vec] = {}
+        if jacobian or any(sc.kind == "det_J" for sc in scalars):
             k = e
             suffix = chain.apply(e, _cvec(self._ee_p))  # p_ee − p_k as a sum of steps
             while k >= 0:
@@ -211,9 +216,10 @@ class BatchKinematics:
                     cols[jt.col] = w
                 suffix = _vadd(suffix, chain.step[k])
                 k = jt.parent
-            zero = _cvec(np.zeros(3))
-            for c in range(self.nq):
-                col = cols.get(c, zero)
+        zero = _cvec(np.zeros(3))
+        J_cols = [cols.get(c, zero) for c in range(self.nq)]
+        if jacobian:
+            for c, col in enumerate(J_cols):
                 outputs += [("J", (i, c), col[i]) for i in range(3)]
         if com:
             if not self.total_mass_kg > 0.0:
@@ -228,6 +234,7 @@ class BatchKinematics:
                         for i in range(3)]
         if statics:
             outputs += self._statics_outputs(g, chain)
+        outputs += scalar_outputs(g, p_ee, R_ee, J_cols, scalars)
         return _compile(g, outputs, self.nq)
 
     @property
@@ -295,6 +302,23 @@ class BatchKinematics:
             joint_axis_body=out["Aj"].transpose(2, 1, 0) if statics else None,
             gravity_Nm=out["G"].T if statics else None,
         )
+
+    def compute_into(self, Q: np.ndarray, out: dict[str, np.ndarray], jacobian: bool,
+                     com: bool, scalars: tuple[Scalar, ...] = (),
+                     scratch: list[np.ndarray] | None = None) -> None:
+        """FK of ``Q`` (m, nq) rad written into preallocated component-major arrays, in
+        this thread, allocating nothing: ``out["p"]`` (3, m) m, ``out["J"]`` (3, nq, m)
+        m/rad with ``jacobian``, ``out["C"]`` (3, m) m with ``com``, and one (m,) array
+        per :class:`Scalar` under its name; no rotation. ``scratch``: at least
+        :meth:`scratch_rows` arrays of m floats (allocated when None). The numbers are
+        those of :meth:`compute` with the same outputs; ``Q`` is not checked."""
+        plan = self._plan(jacobian, com, False, False, tuple(scalars))
+        _run(plan, [Q[:, k] for k in range(self.nq)], out, scratch)
+
+    def scratch_rows(self, jacobian: bool, com: bool, scalars: tuple[Scalar, ...] = ()
+                     ) -> int:
+        """Scratch arrays :meth:`compute_into` needs for these outputs."""
+        return self._plan(jacobian, com, False, False, tuple(scalars)).n_scratch
 
     def positions(self, Q) -> np.ndarray:
         """End-effector origins ``p_ee_body`` (N,3) of ``Q`` (N, nq), m."""

@@ -1,8 +1,9 @@
 """One workspace analysis: reach, X-Z section, volume, application space, CoG, manipulability.
 
 :func:`analyse_workspace` runs the whole chain on one :class:`Robot` and returns a frozen
-:class:`WorkspaceResult` (``to_dict()`` for JSON; the geometry, meshes and sample arrays
-ride along for figures and files but stay out of the JSON). SI units, body frame.
+:class:`~amdesign.workspace.result.WorkspaceResult` (``to_dict()`` for JSON; the geometry,
+mesh and sample arrays ride along for figures and files but stay out of the JSON, the
+latter two made on first use). SI units, body frame.
 """
 
 from __future__ import annotations
@@ -10,11 +11,9 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
-import trimesh
 
 from amdesign.errors import AmdesignError
 from amdesign.kinematics.batch import BatchKinematics
@@ -33,17 +32,20 @@ from amdesign.workspace.geometry import (
     reach,
     refine_extremum,
     revolve_section,
+    revolved_volume,
     smallest,
     xz_section,
 )
 from amdesign.workspace.occupancy import (
     PIXEL_DIVISIONS,
+    VOXEL_DIVISIONS,
     CellAccumulator,
     pixel_region,
-    voxel_mesh,
     voxel_result,
+    voxel_volume,
 )
 from amdesign.workspace.projection import project_onto_cone
+from amdesign.workspace.result import WorkspaceResult
 from amdesign.workspace.summary import (
     ApplicationDiagnosis,
     ApplicationSpaceSummary,
@@ -52,35 +54,11 @@ from amdesign.workspace.summary import (
     WorkspaceSummary,
     empty_reason,
 )
-from amdesign.workspace.sweep import CHUNK, KEEP_SAMPLES, Sweep, run_sweep
+from amdesign.workspace.sweep import CHUNK, KEEP_SAMPLES, Sweep, kept_rows, run_sweep
 
 DEFAULT_SAMPLES = 200_000
 """Default sweep size: about a second of work for the default design on two cores."""
 STEPS = ("sweep", "reach", "section", "volume", "application space", "CoG shift")
-
-
-@dataclass(frozen=True)
-class WorkspaceResult:
-    """Everything ``amdesign workspace`` reports; see :meth:`to_dict` for the JSON.
-
-    ``Q``, ``P``, ``com`` and ``app_mask`` are the first ``summary.samples_kept`` samples
-    (all of them up to :data:`~amdesign.workspace.sweep.KEEP_SAMPLES`); ``app_configs``
-    every sampled application-space configuration."""
-
-    summary: WorkspaceSummary
-    section: object = field(repr=False)
-    app_section: object = field(repr=False)
-    mesh: trimesh.Trimesh = field(repr=False)
-    Q: np.ndarray = field(repr=False)
-    P: np.ndarray = field(repr=False)
-    com: np.ndarray = field(repr=False)
-    app_mask: np.ndarray = field(repr=False)
-    app_configs: np.ndarray = field(repr=False)
-    typical_config_rad: np.ndarray | None = field(repr=False)
-
-    def to_dict(self) -> dict:
-        """The JSON-ready summary (no NaN: missing values are None)."""
-        return self.summary.to_dict()
 
 
 def _bounds_dict(b: np.ndarray) -> dict | None:
@@ -91,17 +69,25 @@ def _bounds_dict(b: np.ndarray) -> dict | None:
 
 
 def _volume(robot: Robot, structure, section, sw: Sweep, notes: list[str]):
-    """(mesh, volume m³, method, Pappus volume or None) of the workspace."""
+    """(mesh builder, volume m³, method, Pappus volume or None) of the workspace."""
     if structure.kind == YAW_PLANAR:
         lo1, hi1 = float(robot.q_lower[0]), float(robot.q_upper[0])
-        mesh = revolve_section(section, structure.base_origin_m[:2], lo1, hi1)
+        axis = structure.base_origin_m[:2]
+
+        def mesh():
+            return revolve_section(section, axis, lo1, hi1)
+
         pappus = pappus_volume(section, float(structure.base_origin_m[0]), lo1, hi1)
         notes.append("structure yaw+planar: xz_area_m2 is the section in the body X-Z plane at "
                      "base yaw 0 with joints 2-3 swept; volume_m3 revolves it about the base "
                      "joint axis over the base joint's range.")
-        return (mesh, float(mesh.volume), "X-Z section revolved about the base joint axis "
-                "over its range (trimesh)", pappus)
-    mesh, vox_volume, pitch = voxel_result(sw.voxels)
+        return (mesh, revolved_volume(section, axis, lo1, hi1), "X-Z section revolved about "
+                "the base joint axis over its range (trimesh)", pappus)
+    vox_volume, pitch = voxel_volume(sw.voxels)
+
+    def mesh():
+        return voxel_result(sw.voxels)[0]
+
     notes.append(f"structure general ({structure.reason}): xz_area_m2 is the projection "
                  "of the workspace on the body X-Z plane; the revolve method does not apply.")
     if sw.rank >= 3:
@@ -128,14 +114,16 @@ def _app_volume(robot, structure, cons, app_section, app_res, rank) -> tuple[flo
         lo1, hi1 = float(robot.q_lower[0]), float(robot.q_upper[0])
         tol = cons.orientation_tolerance_rad
         a, b = max(lo1, -tol), min(hi1, tol)
-        app_mesh = revolve_section(app_section, structure.base_origin_m[:2], a, b) \
-            if (a < b and not app_section.is_empty) else trimesh.Trimesh()
-        return (float(app_mesh.volume) if not app_mesh.is_empty else 0.0,
+        vol = revolved_volume(app_section, structure.base_origin_m[:2], a, b) \
+            if (a < b and not app_section.is_empty) else 0.0
+        return (vol,
                 "application section revolved about the base axis over base yaw within "
                 "+-tolerance (an upper bound: off yaw 0 the cone couples yaw with pitch and "
                 "clearance/collision are not re-checked)")
     if rank >= 3 and app_res is not None and app_res.p_ee_body.shape[0] >= 50:
-        _, vol, pitch = voxel_mesh(app_res.p_ee_body)
+        acc = CellAccumulator(3, VOXEL_DIVISIONS)
+        acc.add(app_res.p_ee_body)
+        vol, pitch = voxel_volume(acc)
         return vol, f"voxels of the application-space points (pitch {pitch * 1000:.1f} mm)"
     return 0.0, "zero: a surface (rank < 3) or fewer than 50 points"
 
@@ -259,13 +247,21 @@ def analyse_workspace(
     yaw_planar = structure.kind == YAW_PLANAR
     sw = run_sweep(robot, engine, cons, samples, seed, sampler, structure.base_origin_m,
                    voxels=not yaw_planar, pixels=not yaw_planar and robot.nq > GRID_MAX_JOINTS,
-                   project=not yaw_planar and robot.nq >= 4, keep=keep, chunk=chunk)
-    Q, P, com = sw.kept("Q", robot.nq), sw.kept("P", 3), sw.kept("com", 3)
-    app_mask = np.concatenate(sw.app_mask)
+                   project=not yaw_planar and robot.nq >= 4, keep=keep, chunk=chunk,
+                   rows=False)
+    n_kept = min(int(samples), kept_rows(keep, robot.nq))
+
+    def kept_samples() -> tuple:
+        """The first n_kept samples swept again with their rows (see WorkspaceResult)."""
+        s = run_sweep(robot, engine, cons, n_kept, seed, sampler, structure.base_origin_m,
+                      voxels=False, pixels=False, keep=keep, chunk=chunk)
+        return (s.kept("Q", robot.nq), s.kept("P", 3), s.kept("com", 3),
+                s.app_mask[0] if s.app_mask else np.zeros(0, dtype=bool))
+
     sampled_app = sw.kept("app_configs", robot.nq)
     projected = project_onto_cone(robot, cons, sw.face_Q) if sw.face_Q is not None \
         else np.zeros((0, robot.nq))
-    notes += _kept_notes(sw, Q.shape[0], sampled_app.shape[0])
+    notes += _kept_notes(sw, n_kept, sampled_app.shape[0])
 
     tick("reach")
     rc = reach(robot, sw.ext_Q, sw.ext_P, structure.base_origin_m)
@@ -346,11 +342,11 @@ def analyse_workspace(
             "application-region grid" + (" and the samples projected onto the orientation "
                                          "cone" if projected.shape[0] else ""),
         ],
-        section_method=section_method, samples_kept=int(Q.shape[0]))
+        section_method=section_method, samples_kept=n_kept)
     if not math.isfinite(summary.xz_area_m2):
         raise AmdesignError("the X-Z section has no finite area")
-    return WorkspaceResult(summary, section, app_section, mesh, Q, P, com, app_mask,
-                           sampled_app, typical)
+    return WorkspaceResult(summary, section, app_section, mesh, kept_samples, sampled_app,
+                           typical)
 
 
 def section_polygons_xy(geom) -> list[np.ndarray]:

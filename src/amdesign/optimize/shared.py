@@ -1,0 +1,238 @@
+"""The pieces of one design evaluation, each computed once per robot and shared.
+
+One evaluation asks many analyses about the same robot: the application space (joint
+samples, the region grid), the CoG shift over the same samples, the servo selection, the
+torques, the force capacity and the contact pose over the application space, the
+verdict. Called one by one, each builds its own batched engine (a compiled plan per
+engine) and computes the same batch again. Here, per robot:
+
+- one :class:`~amdesign.kinematics.batch.BatchKinematics` plan (positions, rotations and
+  whole-vehicle CoM) serves the samples, the region grid and the thrust test; the CoM of
+  every sample comes out of the same pass and is the CoG shift's input;
+- one :class:`~amdesign.sizing.loads.BatchStatics` batch (Jacobian, gravity, joint
+  origins and axes at the load's attitude) over the application space serves the
+  selection model, the worst case, the capacity and the contact pose's margins.
+
+The functions called are the analyses' own (:class:`~amdesign.workspace.appspace.
+Constraints`, :func:`~amdesign.workspace.appspace.application_region`,
+:func:`~amdesign.sizing.loads.torque_set`, :func:`~amdesign.contact.pose_among`, ...), so
+the figures are theirs; :mod:`amdesign.optimize.reference` runs the same evaluation
+through the analyses' entry points and a test holds the two equal. SI units, rad.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, replace
+from functools import cached_property
+
+import numpy as np
+
+from amdesign.optimize.space import OptimizeOptions
+from amdesign.robot import Robot
+
+
+class _FkCom:
+    """A :class:`BatchKinematics` seen through one plan: every request computes positions,
+    rotations and CoM (the application-space code asks for FK alone, the thrust test for
+    the CoM; one compiled plan answers both, with the same numbers)."""
+
+    def __init__(self, kin) -> None:
+        self.kin = kin
+
+    def compute(self, Q, jacobian: bool = False, com: bool = False, statics: bool = False):
+        if jacobian or statics:
+            return self.kin.compute(Q, jacobian=jacobian, com=com, statics=statics)
+        return self.kin.compute(Q, jacobian=False, com=True)
+
+    def com(self, Q) -> np.ndarray:
+        return self.compute(Q).com_body
+
+
+@dataclass(frozen=True)
+class AppSpace:
+    """The application space of a robot: the seeded joint samples Q (N, nq) rad and the
+    whole-vehicle CoM there (N, 3) m, the configuration set ``size`` uses (sampled +
+    region grid, (M, nq) rad; the sampled ones first, ``n_sampled`` of them), the X-Z
+    application region (shapely, m) and the constraints it was computed with."""
+
+    Q: np.ndarray
+    com: np.ndarray
+    configs: np.ndarray
+    n_sampled: int
+    section: object
+    constraints: object
+    yaw_planar: bool
+
+
+@functools.lru_cache(maxsize=2)
+def _joint_samples(lower: tuple[float, ...], upper: tuple[float, ...], samples: int,
+                   seed: int) -> np.ndarray:
+    """:func:`~amdesign.sampling.joint_samples` (uniform), read-only and kept: every
+    candidate of a run has the same joint limits, samples and seed, so the same samples."""
+    from amdesign.sampling import joint_samples
+
+    Q = joint_samples(np.array(lower), np.array(upper), samples, seed, "uniform")
+    Q.flags.writeable = False
+    return Q
+
+
+def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
+                      like: AppSpace | None = None) -> AppSpace:
+    """``workspace``'s application space of ``robot`` for the options; ``engine`` gives
+    the joint origins for the collision pre-test (:mod:`.clearance`). ``like``: the space
+    of a robot with the same joints and limits (the design before its servos changed):
+    its samples and structure are this robot's too."""
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.optimize.clearance import PretestedConstraints
+    from amdesign.workspace.appspace import Constraints, application_region
+    from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
+
+    kin = _FkCom(BatchKinematics(robot, threads=1))
+    cons = replace(Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m),
+                   _kin=kin)
+    cons = PretestedConstraints.wrap(cons, engine.positions)
+    if like is None:
+        Q = _joint_samples(tuple(float(v) for v in robot.q_lower),
+                           tuple(float(v) for v in robot.q_upper), int(opts.samples),
+                           int(opts.seed))
+        yaw_planar = detect_structure(robot).kind == YAW_PLANAR
+    else:
+        Q, yaw_planar = like.Q, like.yaw_planar
+    res = kin.compute(Q)
+    sampled = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
+    region = application_region(robot, kin, cons, yaw_planar)
+    configs = np.vstack([sampled, region.configs]) if region.configs.size else sampled
+    return AppSpace(Q, res.com_body, configs, int(sampled.shape[0]), region.section, cons,
+                    yaw_planar)
+
+
+class StaticsEngine:
+    """One robot's batched statics at a load case's attitude (one compiled plan): the
+    joint origins of any batch, and :class:`Statics` over a configuration set."""
+
+    def __init__(self, robot: Robot, load) -> None:
+        from amdesign.sizing.loads import BatchStatics, gravity_vector
+
+        self.robot, self.load = robot, load
+        self.engine = BatchStatics(robot)
+        self.gravity = gravity_vector(self.engine, load)
+        """Gravity in body axes at the load's attitude, m/s²."""
+
+    def compute(self, Q: np.ndarray):
+        """:meth:`BatchStatics.compute` at the load's gravity."""
+        return self.engine.compute(Q, gravity=self.gravity)
+
+    def positions(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Joint origins (N, nj, 3) by joint id and end-effector origins (N, 3), m."""
+        b = self.compute(Q)
+        return b.joint_pos, b.ee_pos
+
+    def at(self, configs: np.ndarray) -> Statics:
+        return Statics(self, configs)
+
+
+class Statics:
+    """One robot's torques over its application-space configurations at a load case:
+    the batch is computed once (:attr:`batch`) and every figure reads it."""
+
+    def __init__(self, engine: StaticsEngine, configs: np.ndarray) -> None:
+        self.robot, self.load, self.configs = engine.robot, engine.load, configs
+        self.engine, self.gravity = engine.engine, engine.gravity
+        self._source = engine
+
+    @cached_property
+    def batch(self):
+        return self._source.compute(self.configs)
+
+    @cached_property
+    def torques(self):
+        from amdesign.sizing.loads import torque_set
+
+        return torque_set(self.batch, self.load)
+
+    def capacity(self, tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Force capacity per configuration (N) and its limiting joint index, servos rated
+        ``tau_max`` (N·m; non-finite: no limit) — ``size``'s ``capacity`` over the set."""
+        from amdesign.sizing.capacity import capacity_closed_form
+        from amdesign.sizing.loads import contact_levers, wall_normals
+
+        tau = np.where(np.isfinite(tau_max), tau_max, np.inf)
+        mu = self.load.mu if math.isfinite(self.load.mu) else 0.0
+        a, t = contact_levers(self.batch.J, wall_normals(self.batch, self.load))
+        return capacity_closed_form(a, t, mu, tau, self.batch.gravity)
+
+
+def contact_pose_of(robot: Robot, app: AppSpace, statics: Statics, opts: OptimizeOptions):
+    """:func:`amdesign.contact.contact_pose` of ``robot``, cached on it for the analyses
+    that follow. From ``app`` when it is the set the rule searches (its samples, seed,
+    tolerance and clearance; ``statics``' torques when its load is the task's), else by
+    the rule's own search."""
+    from amdesign.contact import CONTACT_SAMPLES, contact_pose, pose_among
+
+    task = robot.design.task
+    cons = app.constraints
+    same_set = (opts.samples == CONTACT_SAMPLES and opts.seed == 0
+                and cons.orientation_tolerance_rad == float(task.orientation_tolerance_rad)
+                and cons.clearance_m == float(task.clearance_m))
+    if not same_set:
+        return contact_pose(robot)
+    # the load case is the task's (make_load_case(robot)) when no other force was asked
+    task_load = opts.normal_force_N is None or opts.normal_force_N == task.force_N
+    total = statics.torques.total if task_load else None
+    return pose_among(robot, app.configs, total, remember=True, yaw_planar=app.yaw_planar)
+
+
+@functools.cache
+def _threadpools():
+    """The native thread pools, found once (threadpool_limits rescans the loaded
+    libraries on every call, ~0.4 ms)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
+def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3) -> float:
+    """``workspace``'s ``cog_shift_max_m`` (:func:`~amdesign.workspace.cog.cog_stats`):
+    the largest horizontal CoM shift over the samples ``Q`` (CoMs ``com`` (N, 3) m),
+    refined by SLSQP within the joint limits from the ``starts`` best samples, never below
+    the best sample, m. The starts are independent, so they are solved as one stacked
+    problem (their sum; its optimum is each start's own): one solver call instead of
+    ``starts``. Agrees with ``cog_stats`` to ~1e-11 relative (a test holds 1e-9)."""
+    from scipy.optimize import minimize
+
+    from amdesign.workspace.cog import com_and_jacobian, horizontal_shift
+    from amdesign.workspace.geometry import SLSQP_MAX_JOINTS, smallest
+
+    if Q.shape[0] == 0:
+        return math.nan
+    c0 = robot.platform_com_m[:2]
+    s = horizontal_shift(com, robot.platform_com_m)
+    best = float(s[int(np.argmax(s))])
+    S = Q[smallest(-s, starts)]
+    k, n = S.shape
+    if k * n > 3 * SLSQP_MAX_JOINTS:  # long chains: the analysis's own refinement
+        from amdesign.workspace.cog import cog_stats
+
+        return float(cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m)
+
+    def neg_shift_sq(x):
+        v, g = 0.0, np.empty_like(x)
+        for j in range(k):
+            c, Jc = com_and_jacobian(robot, x[j * n:(j + 1) * n])
+            d = c[:2] - c0
+            v -= float(d @ d)
+            g[j * n:(j + 1) * n] = -2.0 * (d @ Jc[:2])
+        return v, g
+
+    lo, hi = np.tile(robot.q_lower, k), np.tile(robot.q_upper, k)
+    with _threadpools().limit(limits=1, user_api="blas"):
+        res = minimize(neg_shift_sq, S.ravel(), jac=True, method="SLSQP",
+                       bounds=list(zip(lo, hi, strict=True)),
+                       options={"maxiter": 200, "ftol": 1e-16})
+    x = np.clip(res.x, lo, hi)
+    for j in range(k):
+        c, _ = com_and_jacobian(robot, x[j * n:(j + 1) * n])
+        best = max(best, float(np.hypot(*(c[:2] - c0))))
+    return best

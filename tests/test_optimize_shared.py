@@ -1,0 +1,108 @@
+"""The optimiser's evaluation (every piece computed once, :mod:`amdesign.optimize.shared`)
+against the reference path (the analyses' entry points one after the other,
+:mod:`amdesign.optimize.reference`): the same evaluation, figure for figure."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from amdesign.contact import contact_pose
+from amdesign.design import default_design
+from amdesign.optimize.evaluation import evaluate_design
+from amdesign.optimize.reference import evaluate_design_reference
+from amdesign.optimize.shared import StaticsEngine, application_space, contact_pose_of
+from amdesign.optimize.space import OptimizeOptions
+from amdesign.robot import robot_from_design
+from amdesign.sizing.loads import make_load_case
+
+LIGHT_TASK = {"force_N": 3.0, "friction_coefficient": 0.2, "clearance_m": 0.0}
+
+
+def _diff(a, b, path="$"):
+    """Paths where two evaluation documents differ (floats to 1e-9 relative, as the golden
+    documents: the CoG refinement solves its starts stacked, ~1e-11 from one by one)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return [d for k in sorted(set(a) | set(b)) for d in _diff(a.get(k), b.get(k),
+                                                                  f"{path}.{k}")]
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        return [d for i, (x, y) in enumerate(zip(a, b, strict=True))
+                for d in _diff(x, y, f"{path}[{i}]")]
+    if isinstance(a, float) and isinstance(b, float):
+        return [] if math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15) else [path]
+    return [] if a == b else [path]
+
+
+@pytest.mark.parametrize("task, samples, seed, lengths", [
+    # the default task: no catalogue servo holds it, the selection fails (one robot)
+    (None, 20_000, 0, [0.06, 0.30, 0.21]),
+    # a light task: servos are selected, the as-built robot has its own space and pose
+    (LIGHT_TASK, 20_000, 0, [0.06, 0.25, 0.25]),
+    # other samples and seed: the contact pose comes from its own search
+    (LIGHT_TASK, 1500, 3, [0.06, 0.35, 0.15]),
+    # no application space at all: the error is the same
+    (None, 1500, 0, [0.06, 0.10, 0.11]),
+])
+def test_evaluation_equals_the_reference_path(task, samples, seed, lengths):
+    design = default_design() if task is None else default_design().with_task(**task)
+    opts = OptimizeOptions(samples=samples, seed=seed)
+    fast = evaluate_design(design, lengths, opts).to_dict()
+    ref = evaluate_design_reference(design, lengths, opts).to_dict()
+    assert _diff(ref, fast) == []
+    assert fast["violations"] == ref["violations"]
+
+
+def test_contact_pose_from_the_shared_space_is_the_rule_s():
+    robot = robot_from_design(default_design().with_task(**LIGHT_TASK))
+    opts = OptimizeOptions(samples=20_000, seed=0)
+    engine = StaticsEngine(robot, make_load_case(robot))
+    app = application_space(robot, opts, engine)
+    shared = contact_pose_of(robot, app, engine.at(app.configs), opts)
+    fresh = robot_from_design(robot.design)  # no cached pose
+    assert shared == contact_pose(fresh)
+    assert contact_pose(robot) is shared  # cached for the analyses that follow
+
+
+def test_capsule_pretest_never_clears_a_collision():
+    """The pre-test is conservative: over seeded configurations of the whole joint box
+    (many of them hitting the vehicle) no configuration it clears collides in coal, and
+    the masks with and without it agree."""
+    import numpy as np
+
+    from amdesign.optimize.clearance import PretestedConstraints
+    from amdesign.workspace.appspace import Constraints
+
+    robot = robot_from_design(default_design().with_lengths([0.06, 0.12, 0.14]))
+    engine = StaticsEngine(robot, make_load_case(robot))
+    cons = Constraints.of(robot, clearance_m=0.0, orientation_tolerance_rad=math.pi)
+    pre = PretestedConstraints.wrap(cons, engine.positions)
+    assert isinstance(pre, PretestedConstraints)
+    Q = np.random.default_rng(5).uniform(robot.q_lower, robot.q_upper, (3000, robot.nq))
+    joint_pos, ee_pos = engine.positions(Q)
+    clear = pre.capsules.clear(joint_pos, ee_pos)
+    hits = np.array([cons.checker.collides(q) for q in Q])
+    assert hits.sum() > 100 and clear.sum() > 100  # both kinds are there
+    assert not np.any(clear & hits)
+    b = engine.compute(Q)
+    assert np.array_equal(pre.mask(Q, b.ee_pos, b.ee_rot), cons.mask(Q, b.ee_pos, b.ee_rot))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_stacked_cog_refinement_equals_the_analysis(seed):
+    """cog_shift_max (the starts solved as one problem) against cog_stats (one by one) on
+    seeded random link lengths."""
+    import numpy as np
+
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.optimize.shared import cog_shift_max
+    from amdesign.workspace.cog import cog_stats
+
+    rng = np.random.default_rng(seed)
+    lengths = [0.06, float(rng.uniform(0.15, 0.45)), float(rng.uniform(0.11, 0.30))]
+    robot = robot_from_design(default_design().with_lengths(lengths))
+    Q = rng.uniform(robot.q_lower, robot.q_upper, (4000, robot.nq))
+    com = BatchKinematics(robot, threads=1).compute(Q, jacobian=False, com=True).com_body
+    ref = cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m
+    assert cog_shift_max(robot, Q, com) == pytest.approx(ref, rel=1e-9)
+    assert ref > float(np.max(np.hypot(*(com[:, :2] - robot.platform_com_m[:2]).T)))
