@@ -131,3 +131,57 @@ def test_the_step_follows_the_plant_and_does_not_change_the_result(strong, monke
     # the peak demand is at the first touch, whose instant falls at a different point of
     # the 4 ms control period with each step (1 ms: 10.00 N, 2 ms: 10.12 N, 4 ms: 9.99 N)
     assert res4.rotor_thrust_max_N == pytest.approx(res2.rotor_thrust_max_N, rel=0.02)
+
+
+def test_hold_is_damped_linearised(strong):
+    """The closed loop linearised about the 8.5 N hold (one control period of plant and
+    controller, central differences): every mode below 30 rad/s has ζ > 0.15 (the pitch
+    about the tool at ~5 rad/s had ζ = 0.04 with the earlier kd_f = 6, ki_f = 9)."""
+    from amdesign.fullsystem import scenario as sc_mod
+    from amdesign.fullsystem.integrate import rk4_step_array
+    from amdesign.fullsystem.scenario_run import _Run
+
+    captured = {}
+
+    def capture(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat, start=None,
+                static=None, touchdown=None):
+        captured.update(sc=sc, wb=wb, plant=plant, ctrl=ctrl, y=y, wall=wall, tip=start[1])
+        return None
+
+    original = sc_mod._loop
+    sc_mod._loop = capture
+    try:
+        run_scenario(strong, Scenario(start_in_contact=True, hold_s=1.0, retract_s=0.0))
+    finally:
+        sc_mod._loop = original
+    c = captured
+    plant, ctrl = c["plant"], c["ctrl"]
+    step = plant.stable_step()
+    every = round(1.0 / (ctrl.g.control_rate_hz * step))
+    Tc = every * step
+
+    def period(z):
+        y = z[:-1].copy()
+        run = _Run(c["sc"], c["wb"], plant, ctrl, c["wall"], 8.5, 2.5, 0.2)
+        run.phase, run.tip_touch, run.F_touch = 3, c["tip"].copy(), 8.5
+        run.touch = run.first_touch = 0.0
+        run.start, run.force_integral = "equilibrium", z[-1]
+        plant.rhs(y, True)
+        q, v, _ = plant.split(y)
+        plant.T_cmd, _ = run.control(0.0, Tc, q, v, plant.last)
+        for _ in range(every):
+            y = rk4_step_array(plant.rhs, y, step)
+        y[3:7] /= np.linalg.norm(y[3:7])
+        return np.concatenate([y, [run.force_integral]])
+
+    z = np.concatenate([c["y"], [0.0]])
+    for _ in range(300):  # settle onto the discrete fixed point
+        z = period(z)
+    n, eps = z.size, 1e-7
+    A = np.column_stack([(period(z + e) - period(z - e)) / (2 * eps)
+                         for e in np.eye(n) * eps])
+    s = np.log(np.linalg.eigvals(A).astype(complex)) / Tc
+    slow = s[(np.abs(s) > 0.5) & (np.abs(s) < 30.0) & (s.imag > 0.1)]
+    assert slow.size > 0
+    zeta = -slow.real / np.abs(slow)
+    assert float(zeta.min()) > 0.15

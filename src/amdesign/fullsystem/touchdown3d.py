@@ -24,6 +24,17 @@ The summary is the scenario's (:class:`.scenario_result.Scenario3DResult`, ``sta
 judged (the planar models do not judge it either; a 3 s touch-down asks whether the vehicle
 survives the contact, not whether it has settled). Thrust demands are per rotor (the planar
 models' are per side: a side is two rotors of an X layout).
+
+Against the planar x–z–θ model (arm locked, μ = 0): driven by the planar run's thrusts,
+the 3-D body follows the planar plant (a test: CoM within 0.5 mm, pitch 2 mrad, force
+0.5 % over 0.3 s). The closed loops differ because the controllers do: the planar IO
+linearisation decouples x and θ exactly and brakes case A's 1 rad/s at 14 rad/s about the
+CoM, the 3-D cascade steers the thrust vector through a geometric attitude loop whose
+contact gains blend in over 0.8 s. On the default design (force law, case A) the pitch at
+0.1 / 0.3 s is 0.150 / 0.191 rad (planar 0.129 / 0.087), the force 2.96 / 4.26 N (2.62 /
+2.66 N). With friction the tool also sticks: at case A's touch-down the tip runs down the
+wall at 0.47 m/s (θ̇0 times the 0.44 m lever), which the frictionless planar models never
+see.
 """
 
 from __future__ import annotations
