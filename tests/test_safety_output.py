@@ -293,8 +293,12 @@ def test_case10_the_worker_pool_stops_at_once():
         time.sleep(0.05)
     assert all(not p.is_alive() for p in processes)
     assert time.monotonic() - started < 10.0
-    # the queued ones never ran (the pool hands one task beyond its workers ahead)
-    assert sum(f.cancelled() for f in futures) >= len(futures) - 3
+    # no task ran to its end: each is cancelled (queued) or failed (its worker ended). The
+    # pool's manager thread settles them after the stop, cancelling or failing a queued one
+    # depending on whether it sees the shutdown or the ended workers first: wait for it.
+    while not all(f.done() for f in futures) and time.monotonic() - started < 10.0:
+        time.sleep(0.05)
+    assert all(f.done() and (f.cancelled() or f.exception() is not None) for f in futures)
 
 
 # --- case 14: the Markdown report shows raw HTML, never runs it ---------------------------
