@@ -117,12 +117,23 @@ def main() -> None:
     ap.add_argument("--skip-dask", action="store_true")
     ap.add_argument("--skip-refine", action="store_true")
     ap.add_argument("--skip-grid", action="store_true")
+    ap.add_argument("--skip-light", action="store_true",
+                    help="skip target 2 on the light task (--force 3 --mu 0.2 --clearance 0)")
     args = ap.parse_args()
     design = default_design()
     opts = OptimizeOptions(samples=args.samples)
     os.environ.update({"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"})
     print(f"cores: {os.cpu_count()}, {args.samples} samples per design")
+    print("default task (no catalogue servo holds it: the selection is proven infeasible "
+          "and skipped)")
     evaluation_ratio(design, opts, args.repeat)
+    if not args.skip_light:
+        from amdesign.cli.options import TaskArgs
+
+        print("light task --force 3 --mu 0.2 --clearance 0 (servos are found: the as-built "
+              "design is evaluated again)")
+        evaluation_ratio(TaskArgs(force_N=3.0, mu=0.2, clearance_m=0.0).apply(design), opts,
+                         args.repeat)
     space = design_space(design, args.grid)
     print(f"target 3: grid {args.grid} x {args.grid} (load average {os.getloadavg()[0]:.1f}; "
           "target <= 10 s on 2 cores)")
