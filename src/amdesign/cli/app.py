@@ -101,6 +101,10 @@ FLAGS = {
     "press_s": "--press",
     "hold_s": "--hold",
     "retract_s": "--retract",
+    "x0": "--x0",
+    "xdot0": "--xdot0",
+    "theta0": "--theta0",
+    "thetadot0": "--thetadot0",
 }
 """The flag that sets each library quantity (:class:`~amdesign.errors.InvalidValue`)."""
 

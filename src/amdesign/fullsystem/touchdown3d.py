@@ -39,6 +39,7 @@ see.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, replace
 
@@ -61,7 +62,8 @@ from amdesign.robot import Robot
 
 def check_initial(initial: InitialState) -> InitialState:
     """Finite values and a pitch within (−π/2, π/2) rad (InvalidValue names the field)."""
-    for name, value in initial.to_dict().items():
+    for field in dataclasses.fields(initial):  # the raw values: to_dict makes NaN None
+        name, value = field.name, getattr(initial, field.name)
         if not math.isfinite(value):
             raise InvalidValue(name, value, "must be a finite number")
     if not abs(initial.theta0) < 0.5 * math.pi:
