@@ -31,7 +31,7 @@ from amdesign.cli.options import (
     parse_config,
 )
 from amdesign.cli.progress import progress
-from amdesign.cli.tables import table
+from amdesign.cli.simulate3d_out import simulate_3d, table_of, verdict_text
 from amdesign.cli.verdict_out import finish, print_findings
 from amdesign.contact import contact_pose
 from amdesign.errors import AmdesignError
@@ -39,35 +39,20 @@ from amdesign.formatting import number
 from amdesign.fullsystem.cases import CASE_A, InitialState, check_run
 from amdesign.fullsystem.control import check_controller
 from amdesign.fullsystem.figures import (
-    scenario_figure,
     series_csv,
     simulation_figure,
     sweep_figure,
     transition_figure,
 )
-from amdesign.fullsystem.keyframes import keyframes_figure
 from amdesign.fullsystem.params import model_notes, planar_params
-from amdesign.fullsystem.scenario import Scenario, run_scenario
 from amdesign.fullsystem.settling import settling_text
 from amdesign.fullsystem.simulate import check_model, simulate
 from amdesign.fullsystem.sweep import parse_ranges, parse_variables, run_sweep
-from amdesign.fullsystem.touchdown3d import run_touchdown
 from amdesign.fullsystem.transition import simulate_transition
 from amdesign.io import write_files
 from amdesign.verdict import contact_servos, findings
 
 Num = Annotated[float, typer.Option()]
-
-
-def _fmt(v) -> str:
-    return v if isinstance(v, str) else number(v, 4)
-
-
-def _table(title: str, rows: dict):
-    t = table(title, ("quantity", "value"))
-    for k, v in rows.items():
-        t.add_row(escape(k), escape(_fmt(v)))
-    return t
 
 
 @app.command("simulate")
@@ -154,18 +139,8 @@ def simulate_command(
     if model == "3d":
         robot = build_robot(design, lengths, urdf, ee_frame, task)
         q = parse_config(config, robot, degrees) if config is not None else None
-        # the 3-D default is the library's (Scenario.controller): the force loop, since
-        # the paper's law settles too slowly in 3-D to reach the force in the hold
-        law = Scenario.controller if controller is None else controller
-        check_controller(law)
-        if start == "touchdown":
-            _run_3d(robot, q, None, json_output, out, touchdown=(
-                InitialState(x0, xdot0, theta0, thetadot0), 3.0 if duration is None
-                else duration, law, force))
-            return
-        sc = Scenario(hover_s=_or(hover, 1.0), press_s=_or(press, 2.0), hold_s=_or(hold, 4.0),
-                      retract_s=_or(retract, 2.0), controller=law, desired_force_N=force)
-        _run_3d(robot, q, sc.check(), json_output, out)
+        simulate_3d(robot, q, start, controller, InitialState(x0, xdot0, theta0, thetadot0),
+                    duration, (hover, press, hold, retract), force, json_output, out, strict)
         return
     controller = "paper" if controller is None else controller
     noise, seed, grid = _or(noise, 0.3), _or(seed, 0), _or(grid, 50)
@@ -229,7 +204,7 @@ def simulate_command(
         print_json(doc)
         finish(items, strict)
         return
-    console.print(_table(title, rows))
+    console.print(table_of(title, rows))
     for path in written:
         console.print(f"wrote {escape(path)}", highlight=False, soft_wrap=True)
     print_findings(items)
@@ -271,10 +246,6 @@ def _check_applies(model: str, start: str | None, given: set[str]) -> str:
     return start
 
 
-def _verdict(feasible: bool, causes: list) -> str:
-    return "feasible" if feasible else "infeasible: " + ", ".join(causes)
-
-
 def _sweep_output(res, grid: int, folder: Path | None, written: list[str]):
     """JSON, files and table rows of a feasibility sweep."""
     if folder is not None:
@@ -307,7 +278,7 @@ def _transition_output(res, folder: Path | None, written: list[str]):
             "transition.csv": series_csv(res.series), "transition.png": transition_figure(res)})]
     rows = {
         "model": res.model,
-        "verdict": _verdict(res.feasible, res.causes),
+        "verdict": verdict_text(res.feasible, res.causes),
         "switch times [s]": ", ".join(f"{t:.3f}" for t in res.switch_times_s) or "none",
         "mode switches": res.mode_switches,
         "trigger toggles": res.trigger_toggles,
@@ -327,7 +298,7 @@ def _contact_output(res, folder: Path | None, written: list[str]):
             "simulation.csv": series_csv(res.series), "simulation.png": simulation_figure(res)})]
     st = res.settling_time_s
     rows = {
-        "verdict": _verdict(res.feasible, res.causes),
+        "verdict": verdict_text(res.feasible, res.causes),
         "max altitude error [m]": res.max_altitude_error_m,
         "max thrust demand [N]": res.max_thrust_demand_N,
         "min thrust demand [N]": res.min_thrust_demand_N,
@@ -347,48 +318,3 @@ def _contact_output(res, folder: Path | None, written: list[str]):
             f"{number(res.energy['initial'], 4)} / {number(res.energy['final'], 4)}",
     }
     return {"mode": "contact", **res.to_dict()}, "Contact simulation", rows
-
-
-def _run_3d(robot, q, scenario: Scenario | None, json_output: bool, out,
-            touchdown=None) -> None:
-    """`--model 3d`: the whole-body scenario, or with ``touchdown`` = (InitialState,
-    duration, law, force) the touch-down run; JSON summary, CSV and figures."""
-    if touchdown is not None:
-        state, dur, law, force = touchdown
-        res = run_touchdown(robot, state, dur, law, force, q)
-        head = {"mode": "touchdown-3d", "duration_s": dur}
-        title = f"3-D touch-down (θ0 {state.theta0:.3g} rad, θ̇0 {state.thetadot0:.3g} rad/s)"
-    else:
-        res = run_scenario(robot, scenario, q)
-        head = {"mode": "scenario-3d", "scenario": scenario.__dict__}
-        title = "3-D scenario"
-    doc = {"robot": robot.name, "task": robot.design.task.to_dict(), **head, **res.to_dict()}
-    written: list[str] = []
-    if out is not None:
-        folder = Path(out)
-        written += [str(p) for p in write_files(folder, {
-            "scenario3d.csv": series_csv(res.series), "scenario3d.png": scenario_figure(res),
-            "keyframes3d.png": keyframes_figure(robot, res)})]
-        doc["files"] = written
-    if json_output:
-        print_json(doc)
-        return
-    console.print(_table(f"{title} — {robot.name} ({res.rotor_source})", {
-        "verdict": _verdict(res.feasible, res.causes),
-        "ruled out by the statics": (", ".join(res.static_causes) or "nothing") + (
-            f" (holds {res.static_holdable_force_N:.2f} N)"
-            if res.static_holdable_force_N is not None else ""),
-        "rotor thrust max / min / limit [N]":
-            f"{res.rotor_thrust_max_N:.3f} / {res.rotor_thrust_min_N:.3f} / "
-            f"{res.rotor_thrust_limit_N:.3f}",
-        "final normal force / desired [N]":
-            f"{res.final_normal_force_N:.3f} / {res.desired_force_N:.3f}",
-        "servo torque max [N·m]": ", ".join(f"{v:.3f}" for v in res.servo_torque_max_Nm),
-        "servo rating [N·m]": ", ".join(f"{v:.3f}" for v in res.servo_torque_limit_Nm),
-        "slip / distance [m]": f"{res.slip} / {res.slip_distance_m:.4f}",
-        "skid at the touch [m]": res.touch_slip_distance_m,
-        "max altitude error [m]": res.max_altitude_error_m,
-        "energy [J]": res.energy_J,
-    }))
-    for path in written:
-        console.print(f"wrote {escape(path)}", highlight=False, soft_wrap=True)
