@@ -47,10 +47,10 @@ def implied_height_error_m(params: PlanarParams, series: dict) -> float:
     return float(np.max(np.abs(z)))
 
 
-def _touchdown_row(robot: Robot, case_name: str, case) -> tuple[list, dict]:
+def _touchdown_row(robot: Robot, case_name: str, case, q_contact) -> tuple[list, dict]:
     """The 3-D touch-down of a case: table row and data (thrusts per rotor; height: the
     tool tip's, which the verdict judges, and the CoM's, the planar models' quantity)."""
-    r = run_touchdown(robot, case)
+    r = run_touchdown(robot, case, q_contact=q_contact)
     data = {"max_thrust_demand_N": r.rotor_thrust_max_N,
             "min_thrust_demand_N": r.rotor_thrust_min_N, "thrust_per": "rotor",
             "max_altitude_error_m": r.max_altitude_error_m,
@@ -82,7 +82,8 @@ def _models_table(robot: Robot, params: PlanarParams, res3d) -> tuple[Table, dic
             rows.append([f"case {case_name}", model, cell(r.max_thrust_demand_N),
                          cell(r.min_thrust_demand_N), f"{cell(r.thrust_limit_N)} per side",
                          height, _verdict(r.feasible, r.causes)])
-        row, data[f"case_{case_name.lower()}_3d"] = _touchdown_row(robot, case_name, case)
+        row, data[f"case_{case_name.lower()}_3d"] = _touchdown_row(robot, case_name, case,
+                                                                     params.config_rad)
         rows.append(row)
     rows.append(["3-D scenario", "3d", cell(res3d.rotor_thrust_max_N),
                  cell(res3d.rotor_thrust_min_N), f"{cell(res3d.rotor_thrust_limit_N)} per rotor",
@@ -119,7 +120,7 @@ def fullsystem_section(robot: Robot, params: PlanarParams, folder: Path
     figs = folder / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    res3d = run_scenario(robot)
+    res3d = run_scenario(robot, q_contact=params.config_rad)
     wall_s = time.perf_counter() - t0
     atomic_write_bytes(figs / "scenario3d.png", scenario_figure(res3d))
     atomic_write_bytes(figs / "keyframes3d.png", keyframes_figure(robot, res3d))
