@@ -14,6 +14,8 @@ import numpy as np
 from amdesign.errors import AmdesignError, InvalidValue
 
 SAMPLERS = ("uniform", "sobol")
+SOBOL_MAX = 2**30
+"""Most points scipy's Sobol sequence gives (its 30-bit direction numbers)."""
 
 
 def check_seed(seed: int, name: str = "seed") -> int:
@@ -34,7 +36,7 @@ def joint_sample_block(
     nq) receives them when given. Radians or metres per joint."""
     lower = np.asarray(lower, dtype=float).reshape(-1)
     upper = np.asarray(upper, dtype=float).reshape(-1)
-    _check(max(1, count), method)
+    _check(max(1, start + count), method)
     nq = lower.size
     if out is None:
         out = np.empty((count, nq))
@@ -73,11 +75,20 @@ def block_within_limits(lower, upper) -> bool:
     return bool(np.all(top <= upper + 1e-12))
 
 
+def check_sample_count(n, method: str) -> None:
+    """``n`` samples of ``method`` can be drawn: a positive whole number, a known sampler,
+    at most :data:`SOBOL_MAX` for Sobol (InvalidValue / AmdesignError otherwise)."""
+    _check(n, method)
+
+
 def _check(n, method: str) -> None:
     if isinstance(n, bool) or int(n) != n or n < 1:
         raise AmdesignError(f"samples = {n}: must be a positive whole number")
     if method not in SAMPLERS:
         raise AmdesignError(f"sampler = '{method}': allowed are {', '.join(SAMPLERS)}")
+    if method == "sobol" and n > SOBOL_MAX:
+        raise InvalidValue("samples", n, f"the Sobol sequence has at most 2^30 = {SOBOL_MAX} "
+                           "points; use fewer samples or the uniform sampler")
 
 
 def memory_limit_bytes() -> tuple[int, str]:

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from amdesign.sampling import joint_sample_block
+from amdesign.sampling import check_sample_count, joint_sample_block
 from amdesign.workspace.appspace import Constraints
 from amdesign.workspace.geometry import positional_rank
 from amdesign.workspace.occupancy import PIXEL_DIVISIONS, VOXEL_DIVISIONS, CellAccumulator
@@ -44,6 +44,7 @@ from amdesign.workspace.sweep_block import (
     BlockResult,
     SweepSpec,
     kernel_rows,
+    release_buffers,
     run_block,
 )
 
@@ -229,6 +230,7 @@ def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler
     """Sweep ``samples`` seeded joint samples of ``robot`` (see the module docstring) in
     blocks of about ``chunk`` samples on ``engine.threads`` threads. ``rows=False`` keeps
     no sample rows (only the application-space configurations, the first ``keep``)."""
+    check_sample_count(samples, sampler)  # before any work: a Sobol count over 2^30 fails
     samples = int(samples)
     block = block_size(chunk, robot.nq)
     keep = kept_rows(keep, robot.nq)
@@ -250,6 +252,7 @@ def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler
     if workers <= 1:
         for s in starts_:
             merger.add(run_block(spec, s, min(block, samples - s), *merger.thresholds()))
+        release_buffers()
     else:
         with ThreadPoolExecutor(max_workers=workers) as pool:
             pending: deque = deque()

@@ -174,6 +174,12 @@ def _buffers(spec: SweepSpec) -> _Buffers:
     return buf[1]
 
 
+def release_buffers() -> None:
+    """Drop this thread's block buffers (and the spec they hold, with its kept rows): the
+    serial sweep runs its blocks in the caller's thread, which outlives the sweep."""
+    _local.buffers = None
+
+
 def select(values: np.ndarray, sign: float, k: int, threshold: float) -> np.ndarray:
     """Local indices of the (at most) ``k`` best of ``values`` (smallest of sign·value),
     ties to the lower index, among those strictly better than ``threshold`` (a value of
