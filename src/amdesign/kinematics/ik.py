@@ -315,6 +315,11 @@ def _dls(
     return best_q, best_e
 
 
+def _at_a_limit(robot: Robot, q: np.ndarray, tol: float = 1e-9) -> bool:
+    """Some joint of ``q`` on its lower or upper limit (rad or m, within ``tol``)."""
+    return bool(np.any((q <= robot.q_lower + tol) | (q >= robot.q_upper - tol)))
+
+
 def _bounded_polish(robot: Robot, T: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, float]:
     """Bounded least squares from ``q`` (scipy's dogbox): (q, residual m).
 
@@ -366,7 +371,7 @@ def numeric_ik(
     best = math.inf
     for q0 in starts:
         q, e = _dls(robot, T, np.array(q0, dtype=float), iters, damping)
-        if e >= SOLUTION_TOL:
+        if e >= SOLUTION_TOL and _at_a_limit(robot, q):
             q_p, e_p = _bounded_polish(robot, T, q)
             if e_p < e:
                 q, e = q_p, e_p
