@@ -3,6 +3,7 @@ planar x–z–θ model with the arm locked and a frictionless wall."""
 
 from __future__ import annotations
 
+import helpers
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -89,3 +90,32 @@ def test_touchdown_summary_and_refusals(strong):
         run_touchdown(strong, InitialState(theta0=1.6), duration_s=0.2)
     with pytest.raises(InvalidValue, match="duration_s"):
         run_touchdown(strong, CASE_A, duration_s=0.0)
+
+
+# --- found in review: non-finite states, --strict, the wall, the Sobol bound ---------------
+
+
+@pytest.mark.parametrize("flag", ["--x0", "--xdot0", "--theta0", "--thetadot0"])
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+def test_touchdown_non_finite_state_is_one_line(flag, value):
+    res = helpers.invoke("simulate", "--model", "3d", "--start", "touchdown", flag, value)
+    helpers.one_line_error(res, flag, "finite", stage_log=True)
+
+
+def test_3d_strict_exits_1_on_an_infeasible_run():
+    """The default design's servos cannot hold the task (servo_torque): a FAIL finding."""
+    args = ["simulate", "--model", "3d", "--start", "touchdown", "--duration", "0.2", "--json"]
+    doc = helpers.ok_json(helpers.invoke(*args))
+    assert [f["level"] for f in doc["findings"]] == ["OK" if doc["feasible"] else "FAIL"]
+    assert not doc["feasible"]
+    assert helpers.invoke(*args, "--strict").exit_code == 1
+
+
+def test_3d_refuses_a_wall_it_does_not_simulate():
+    res = helpers.invoke("simulate", "--model", "3d", "--wall-normal", "0,1,0")
+    helpers.one_line_error(res, "--wall-normal", "1,0,0", stage_log=True)
+
+
+def test_sobol_beyond_its_points_is_refused_before_any_work():
+    res = helpers.invoke("workspace", "--sampler", "sobol", "--samples", str(2**30 + 1))
+    helpers.one_line_error(res, "--samples", "2^30", stage_log=True)
