@@ -125,7 +125,8 @@ def test_simulate_sweep(soft_design, tmp_path):
     (["simulate", "--controller", "pid"], "--controller"),
     (["simulate", "--sweep", "yaw,theta0"], "unknown variable"),
     (["simulate", "--sweep", "theta0"], "two different"),
-    (["simulate", "--sweep", "theta0,x0", "--ranges", "1:0,0:1"], "lo < hi"),
+    (["simulate", "--model", "paper", "--sweep", "theta0,x0", "--ranges", "1:0,0:1"],
+     "lo < hi"),
     (["simulate", "--ranges", "0:1,0:1"], "--ranges goes with --sweep"),
     (["simulate", "--from-free-flight", "--sweep", "theta0,x0"], "cannot be combined"),
     (["simulate", "--config", "0,3,0"], "outside the joint limits"),
@@ -146,6 +147,9 @@ def test_bad_input_exits_nonzero_with_one_line(args, message):
     (["--model", "3d", "--sweep", "x0,theta0", "--noise", "0.1"], "--sweep, --noise"),
     (["--hover", "1"], "--hover"),  # a 3-D option on the planar default model
     (["--model", "paper", "--start", "touchdown"], "--start"),
+    (["--x0", "0.3"], "--x0"),  # the xz model is translation-invariant: only paper uses x0
+    (["--model", "3d", "--start", "touchdown", "--x0", "0.3"], "--x0"),
+    (["--sweep", "x0,theta0"], "--sweep x0"),
 ])
 def test_simulate_refuses_options_that_do_not_apply(args, names):
     """An option the chosen model and start would ignore is refused in one line."""

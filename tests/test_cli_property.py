@@ -126,7 +126,7 @@ commands = st.one_of(
     st.tuples(st.just("statics"), st.tuples(st.integers(-5, 120), positive, positive).map(
         lambda t: ["--points", str(t[0]), "--max-force", t[1], "--mu", t[2]])),
     st.tuples(st.just("simulate"), st.tuples(positive, plausible, plausible, positive).map(
-        lambda t: ["--duration", "0.2", "--force", t[0], "--x0", t[1], "--theta0", t[2],
+        lambda t: ["--duration", "0.2", "--force", t[0], "--xdot0", t[1], "--theta0", t[2],
                    "--thetadot0", t[3]])),
     st.tuples(st.just("workspace"), st.one_of(st.integers(1000, 1500), st.integers(-10, 1500))
               .map(lambda n: ["--samples", str(n)])),

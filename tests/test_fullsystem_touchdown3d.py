@@ -95,11 +95,22 @@ def test_touchdown_summary_and_refusals(strong):
 # --- found in review: non-finite states, --strict, the wall, the Sobol bound ---------------
 
 
-@pytest.mark.parametrize("flag", ["--x0", "--xdot0", "--theta0", "--thetadot0"])
+@pytest.mark.parametrize("flag", ["--xdot0", "--theta0", "--thetadot0"])
 @pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
 def test_touchdown_non_finite_state_is_one_line(flag, value):
     res = helpers.invoke("simulate", "--model", "3d", "--start", "touchdown", flag, value)
     helpers.one_line_error(res, flag, "finite", stage_log=True)
+
+
+@pytest.mark.parametrize("field", ["x0", "xdot0", "theta0", "thetadot0"])
+def test_touchdown_state_check_names_the_non_finite_field(field):
+    from dataclasses import replace
+
+    from amdesign.fullsystem.touchdown3d import check_initial
+
+    with pytest.raises(InvalidValue) as err:
+        check_initial(replace(CASE_A, **{field: float("nan")}))
+    assert err.value.quantity == field
 
 
 def test_3d_strict_exits_1_on_an_infeasible_run():

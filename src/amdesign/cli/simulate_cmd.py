@@ -67,7 +67,8 @@ def simulate_command(
         "--degrees", help="--config, --theta0 and --thetadot0 in degrees (default: radians).")
     ] = False,
     x0: Annotated[float | None, typer.Option(
-        "--x0", help=f"Initial x [m] (default {CASE_A.x0:g}).")] = None,
+        "--x0", help=f"Initial x [m] (default {CASE_A.x0:g}); --model paper only (the "
+        "other models place the wall where the tool touches).")] = None,
     xdot0: Annotated[float | None, typer.Option(
         "--xdot0", help=f"Initial ẋ [m/s] (default {CASE_A.xdot0:g}).")] = None,
     theta0: Annotated[float | None, typer.Option(
@@ -157,6 +158,8 @@ def simulate_command(
     dur = duration if duration is not None else (6.0 if from_free_flight else 3.0)
     check_run(dur, 1)
     variables = parse_variables(sweep) if sweep is not None else None
+    if variables is not None and "x0" in variables and model != "paper":
+        raise AmdesignError(f"--sweep x0: {X0_ONLY_PAPER}")
     rng = parse_ranges(ranges, variables) if (ranges is not None and variables) else None
     if ranges is not None and variables is None:
         raise AmdesignError("--ranges goes with --sweep")
@@ -215,6 +218,9 @@ SCENARIO_OPTIONS = ("--hover", "--press", "--hold", "--retract")
 TOUCHDOWN_OPTIONS = ("--x0", "--xdot0", "--theta0", "--thetadot0", "--duration")
 PLANAR_OPTIONS = ("--from-free-flight", "--sweep", "--grid", "--ranges", "--noise", "--seed")
 STARTS = ("scenario", "touchdown")
+X0_ONLY_PAPER = ("only --model paper depends on it: the xz and 3-D models place the wall "
+                 "where the tool touches at t = 0, so the touch-down position does not "
+                 "change their runs")
 
 
 def _or(value, default):
@@ -230,6 +236,8 @@ def _check_applies(model: str, start: str | None, given: set[str]) -> str:
         if bad:
             raise AmdesignError(f"{', '.join(bad)}: {why}")
 
+    if model != "paper":
+        refuse(("--x0",), X0_ONLY_PAPER)
     if model != "3d":
         refuse(("--start", *SCENARIO_OPTIONS), f"only with --model 3d (the planar {model} "
                "model starts from the touch-down state)")
