@@ -105,7 +105,7 @@ def simulate_command(
     ] = "xz",
     start: Annotated[str | None, typer.Option(
         "--start", help="3d: scenario (hover, approach, press, hold, retract; default) or "
-        "touchdown (from --x0/--xdot0/--theta0/--thetadot0, as the planar models).")] = None,
+        "touchdown (from --xdot0/--theta0/--thetadot0, as the planar models).")] = None,
     hover: Annotated[float | None, typer.Option(
         "--hover", help="3d scenario: hover time [s] (1).")] = None,
     press: Annotated[float | None, typer.Option(
