@@ -223,7 +223,9 @@ def evaluate_design(design: Design, lengths, opts: OptimizeOptions) -> Evaluatio
 def assemble(L: list[float], size: Sized | None, fig: Figures, app, error: str | None,
              fails: list[str] | None, req: Requirements) -> Evaluation:
     """The :class:`Evaluation` from an evaluation's pieces (``None`` where a step did not
-    run; ``fails``: the verdict's FAIL messages, a constraint too)."""
+    run; ``fails``: the verdict's FAIL messages, a constraint too). ``size`` is read for
+    ``servos``, ``selected`` and ``joint_torque_Nm`` only, so the reference path's sizing
+    serves too (:mod:`amdesign.optimize.reference`)."""
     cons, why = check_feasibility(fig, req)
     if fails is not None:  # the verdict the report states is the constraint too
         cons["verdict"] = not fails

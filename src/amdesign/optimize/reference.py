@@ -17,8 +17,8 @@ import numpy as np
 
 from amdesign.design import Design
 from amdesign.errors import AmdesignError
-from amdesign.optimize.evaluation import Evaluation, band_coverage, requirements
-from amdesign.optimize.feasibility import Figures, check_feasibility, shortfalls
+from amdesign.optimize.evaluation import Evaluation, assemble, band_coverage, requirements
+from amdesign.optimize.feasibility import Figures
 from amdesign.optimize.space import OptimizeOptions
 from amdesign.robot import Robot, robot_from_design
 
@@ -136,7 +136,7 @@ def evaluate_design_reference(design: Design, lengths, opts: OptimizeOptions) ->
     robot = robot_from_design(design.with_lengths(L))
     load = make_load_case(robot, opts.normal_force_N)
     req = requirements(design, opts)
-    fig, size, app, zr, error = Figures(), None, None, None, None
+    fig, size, app, error = Figures(), None, None, None
     try:
         app = application_space(robot, opts)
         if app.configs.shape[0] == 0:
@@ -148,7 +148,6 @@ def evaluate_design_reference(design: Design, lengths, opts: OptimizeOptions) ->
         size, app, load = _size(robot, app, load, opts)
         built = size.built
         section = app.section
-        zr = None if section.is_empty else [float(section.bounds[1]), float(section.bounds[3])]
         fig = Figures(servo_selection_ok=size.selection_ok, arm_mass_kg=float(built.arm_mass_kg),
                       force_capacity_min_N=size.force_capacity_min_N,
                       cog_shift_max_m=cog_shift(built, app.Q),
@@ -167,28 +166,7 @@ def evaluate_design_reference(design: Design, lengths, opts: OptimizeOptions) ->
     except AmdesignError as err:
         error = str(err)
         fails = None
-    cons, why = check_feasibility(fig, req)
-    if fails is not None:  # the verdict the report states is the constraint too
-        cons["verdict"] = not fails
-        why += fails
-    if error is not None:
-        cons["analysis"] = False
-        why.append(error)
-    return Evaluation(
-        lengths=L, servos=size.servos if size else None,
-        servos_selected=bool(size and size.selected),
-        max_torque_Nm=max(size.joint_torque_Nm) if size else None,
-        joint_torque_Nm=size.joint_torque_Nm if size else None,
-        arm_mass_kg=fig.arm_mass_kg, cog_shift_max_m=fig.cog_shift_max_m,
-        application_area_m2=fig.application_area_m2, application_z_range_m=zr,
-        force_capacity_min_N=fig.force_capacity_min_N,
-        max_static_force_N=fig.max_static_force_N, statics_limiting=fig.statics_limiting,
-        simulate_feasible=fig.simulate_feasible,
-        simulate_max_thrust_demand_N=fig.simulate_max_thrust_demand_N,
-        size_configurations=int(app.configs.shape[0]) if app is not None else 0,
-        constraints=cons, violations=why, feasible=bool(cons) and all(cons.values()),
-        error=error, shortfalls=shortfalls(fig, req),
-    )
+    return assemble(L, size, fig, app, error, fails, req)
 
 
 def _verdict_fails(built: Robot, load, app: AppSpace, opts: OptimizeOptions, statics, sim,
