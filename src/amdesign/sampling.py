@@ -36,7 +36,7 @@ def joint_sample_block(
     nq) receives them when given. Radians or metres per joint."""
     lower = np.asarray(lower, dtype=float).reshape(-1)
     upper = np.asarray(upper, dtype=float).reshape(-1)
-    _check(max(1, start + count), method)
+    check_sample_count(max(1, start + count), method)
     nq = lower.size
     if out is None:
         out = np.empty((count, nq))
@@ -78,10 +78,6 @@ def block_within_limits(lower, upper) -> bool:
 def check_sample_count(n, method: str) -> None:
     """``n`` samples of ``method`` can be drawn: a positive whole number, a known sampler,
     at most :data:`SOBOL_MAX` for Sobol (InvalidValue / AmdesignError otherwise)."""
-    _check(n, method)
-
-
-def _check(n, method: str) -> None:
     if isinstance(n, bool) or int(n) != n or n < 1:
         raise AmdesignError(f"samples = {n}: must be a positive whole number")
     if method not in SAMPLERS:
@@ -151,7 +147,7 @@ def joint_samples(
     """
     lower = np.asarray(lower, dtype=float).reshape(-1)
     upper = np.asarray(upper, dtype=float).reshape(-1)
-    _check(n, method)
+    check_sample_count(n, method)
     n = int(n)
     per = batch_bytes_per_sample(lower.size) if bytes_per_sample is None else bytes_per_sample
     check_memory(n, per, "samples")
