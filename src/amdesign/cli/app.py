@@ -105,6 +105,7 @@ FLAGS = {
     "xdot0": "--xdot0",
     "theta0": "--theta0",
     "thetadot0": "--thetadot0",
+    "wall_normal": "--wall-normal",
 }
 """The flag that sets each library quantity (:class:`~amdesign.errors.InvalidValue`)."""
 

@@ -5,15 +5,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 from rich.markup import escape
 
 from amdesign.cli.app import console, print_json
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_findings
-from amdesign.errors import AmdesignError
 from amdesign.formatting import number
 from amdesign.fullsystem.cases import InitialState
+from amdesign.fullsystem.contact3d import check_wall_normal
 from amdesign.fullsystem.control import check_controller
 from amdesign.fullsystem.figures import scenario_figure, series_csv
 from amdesign.fullsystem.keyframes import keyframes_figure
@@ -47,7 +46,7 @@ def simulate_3d(robot, q, start: str, controller: str | None, state: InitialStat
     ``duration`` s (3 s by default), else the scenario with ``phases`` = (hover, press,
     hold, retract) s (None: 1, 2, 4, 2 s); ``q`` the contact configuration (rad, None: the
     contact pose); ``force`` N (None: the task's)."""
-    _check_wall_3d(robot)
+    check_wall_normal(robot.design.task.wall_normal)  # the 3-D runs' wall is ahead, +x
     # the 3-D default is the library's (Scenario.controller): the force loop, since the
     # paper's law settles too slowly in 3-D to reach the force in the hold
     law = Scenario.controller if controller is None else controller
@@ -61,16 +60,6 @@ def simulate_3d(robot, q, start: str, controller: str | None, state: InitialStat
     sc = Scenario(hover_s=hover, press_s=press, hold_s=hold, retract_s=retract,
                   controller=law, desired_force_N=force)
     _run_3d(robot, q, sc.check(), json_output, out, strict)
-
-
-def _check_wall_3d(robot) -> None:
-    """The 3-D model's wall faces the vehicle's +x; a task with another wall normal would
-    be simulated against the wrong wall, so it is refused in one line."""
-    n = np.asarray(robot.design.task.wall_normal, dtype=float)
-    n = n / np.linalg.norm(n)
-    if not np.allclose(n, (1.0, 0.0, 0.0), rtol=0.0, atol=1e-9):
-        raise AmdesignError(f"--wall-normal {','.join(f'{v:g}' for v in n)}: --model 3d "
-                            "simulates a wall ahead of the vehicle (normal 1,0,0) only")
 
 
 def _finding_3d(res, mode: str) -> Finding:

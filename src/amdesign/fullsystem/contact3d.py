@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from amdesign.errors import InvalidValue
 from amdesign.fullsystem.plant import STOP_STIFFNESS_FACTOR
 
 WALL_STIFFNESS_N_PER_M = 2.0e4
@@ -41,6 +42,23 @@ PAD_STIFFNESS_N_PER_M = 2000.0
 
 PAD_DAMPING_N_S_PER_M = 5.0
 """Lateral damping c_t of the tool pad, N·s/m."""
+
+
+
+WALL_NORMAL = np.array([1.0, 0.0, 0.0])
+"""The 3-D runs' wall normal (world frame): the wall ahead of the vehicle, +x."""
+
+
+def check_wall_normal(normal) -> np.ndarray:
+    """The task's wall normal, if it is the 3-D runs' (:data:`WALL_NORMAL`, any length);
+    InvalidValue otherwise: the runs would press on another wall than the task's."""
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    if not np.allclose(n, WALL_NORMAL, rtol=0.0, atol=1e-9):
+        raise InvalidValue("wall_normal", ",".join(f"{v:g}" for v in n),
+                           "the 3-D model simulates a wall ahead of the vehicle (normal "
+                           "1,0,0) only")
+    return WALL_NORMAL.copy()
 
 
 @dataclass(frozen=True)

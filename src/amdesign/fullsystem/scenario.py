@@ -38,7 +38,7 @@ import pinocchio as pin
 
 from amdesign.contact import contact_pose
 from amdesign.errors import InvalidValue
-from amdesign.fullsystem.contact3d import Wall
+from amdesign.fullsystem.contact3d import WALL_NORMAL, Wall
 from amdesign.fullsystem.control3d import Controller3D, Gains3D
 from amdesign.fullsystem.equilibrium3d import Equilibrium3D, deflected_equilibrium
 from amdesign.fullsystem.integrate import rk4_step_array
@@ -131,7 +131,7 @@ def run_scenario(robot: Robot, scenario: Scenario | None = None, q_contact=None,
     q0 = wb.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], q_c)
     pin.framesForwardKinematics(wb.model, wb.data, q0)
     tip0 = np.array(wb.data.oMf[wb.ee_frame_id].translation)
-    n = np.array([1.0, 0.0, 0.0])
+    n = WALL_NORMAL.copy()
     wall = Wall(point_m=tip0 + sc.gap_m * n, normal=n, stiffness_N_per_m=ee.stiffness_N_per_m,
                 preload_N=ee.preload_N, damping_N_s_per_m=ee.damping_N_s_per_m,
                 travel_m=ee.travel_m, friction_coefficient=task.friction_coefficient)

@@ -49,7 +49,7 @@ import pinocchio as pin
 from amdesign.contact import contact_pose
 from amdesign.errors import InvalidValue
 from amdesign.fullsystem.cases import CASE_A, InitialState, check_run
-from amdesign.fullsystem.contact3d import Wall
+from amdesign.fullsystem.contact3d import WALL_NORMAL, Wall
 from amdesign.fullsystem.control3d import Controller3D, Gains3D
 from amdesign.fullsystem.plant3d import Plant3D
 from amdesign.fullsystem.precheck3d import static_check
@@ -148,7 +148,7 @@ def touchdown_start(robot: Robot, initial: InitialState = CASE_A, duration_s: fl
     tip = np.array(pin.updateFramePlacement(wb.model, wb.data, wb.ee_frame_id).translation)
     v_tip = np.array(pin.getFrameVelocity(wb.model, wb.data, wb.ee_frame_id,
                                           pin.LOCAL_WORLD_ALIGNED).linear)
-    n = np.array([1.0, 0.0, 0.0])
+    n = WALL_NORMAL.copy()
     trigger = float(task.trigger_force_N)
     wall = Wall(point_m=tip, normal=n, stiffness_N_per_m=ee.stiffness_N_per_m,
                 preload_N=ee.preload_N, damping_N_s_per_m=ee.damping_N_s_per_m,
