@@ -24,10 +24,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 import shapely
-from scipy.optimize import minimize
-from threadpoolctl import ThreadpoolController
 
 from amdesign.robot import Robot
+from amdesign.workspace.box_newton import minimize_in_box
 from amdesign.workspace.cells import cells_union  # noqa: F401  (re-exported)
 from amdesign.workspace.occupancy import voxel_mesh  # noqa: F401  (re-exported)
 
@@ -41,7 +40,13 @@ SECTION_CELLS = 64
 GENERAL_CELL_BUDGET = 4096
 """Total cells of the joint-space grid used for the X-Z projection of a general chain."""
 SLSQP_MAX_JOINTS = 12
-"""Extremum refinement uses SLSQP up to this many joints and L-BFGS-B above."""
+"""Extremum refinement uses the projected Newton method (:mod:`.box_newton`) up to this
+many joints and scipy's L-BFGS-B above (the optimiser's stacked CoG refinement,
+:mod:`amdesign.optimize.shared`, uses SLSQP up to it)."""
+TIE_RTOL = 1e-14
+"""Starts whose refined values differ by less than this (relative) reach the same optimum
+to rounding: the earlier start (the better sample) is kept, so a rounding difference
+does not pick the configuration along a direction the value does not depend on."""
 SECTIONS_PER_TURN = 128
 """Angular facets per full turn of a revolved mesh."""
 
@@ -135,32 +140,47 @@ def smallest(values: np.ndarray, k: int) -> np.ndarray:
 
 
 @functools.cache
-def _threadpools() -> ThreadpoolController:
+def _threadpools():
     """The native thread pools, found once (scanning the loaded libraries costs ~4 ms;
-    the refinements ask ten times per analysis)."""
+    the refinements ask ten times per analysis). threadpoolctl is imported here: only
+    long chains need it."""
+    from threadpoolctl import ThreadpoolController
+
     return ThreadpoolController()
 
 
-def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float, np.ndarray]:
-    """Minimise ``fun_grad`` (value, gradient) from each start within bounds (SLSQP).
+def _lbfgsb(fun_grad, q0: np.ndarray, bounds: list) -> np.ndarray:
+    """L-BFGS-B from ``q0`` (long chains, where a dense Hessian costs n gradients)."""
+    from scipy.optimize import minimize  # ~0.3 s to import: only long chains need it
 
-    SLSQP rather than L-BFGS-B: the same optimum here, and L-BFGS-B's workspace setup
-    costs ~0.1 s per call once the process holds large arrays."""
-    best_v, best_q = math.inf, None
-    bounds = list(zip(lower, upper, strict=True))
-    # SLSQP's dense QP grows as n^3: long chains take the bound-constrained quasi-Newton
-    method = "SLSQP" if len(bounds) <= SLSQP_MAX_JOINTS else "L-BFGS-B"
-    opts = {"maxiter": 200, "ftol": 1e-16} if method == "SLSQP" else \
-        {"maxiter": 200, "ftol": 1e-15, "gtol": 1e-12}
-    # one BLAS thread: the optimisers' small dense algebra only waits on a second thread
+    # one BLAS thread: the optimiser's small dense algebra only waits on a second thread
     # (3x slower on a 50-joint chain on two shared cores), and the result is the same
     with _threadpools().limit(limits=1, user_api="blas"):
-        for q0 in q_starts:
-            res = minimize(fun_grad, q0, jac=True, method=method, bounds=bounds, options=opts)
-            q = np.clip(res.x, lower, upper)
+        return minimize(fun_grad, q0, jac=True, method="L-BFGS-B", bounds=bounds,
+                        options={"maxiter": 200, "ftol": 1e-15, "gtol": 1e-12}).x
+
+
+def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float, np.ndarray]:
+    """Minimise ``fun_grad`` (value, gradient) from each start within bounds: the best
+    (value, q) over the starts, the earlier on a tie (:data:`TIE_RTOL`).
+
+    Up to :data:`SLSQP_MAX_JOINTS` joints by the projected Newton method
+    (:func:`~amdesign.workspace.box_newton.minimize_in_box`: the same optima as SLSQP
+    with ``ftol`` 1e-16 from the same starts, a test holds it, without importing
+    scipy.optimize), above by L-BFGS-B."""
+    lower = np.asarray(lower, dtype=float)
+    upper = np.asarray(upper, dtype=float)
+    best_v, best_q = math.inf, None
+    long_chain = lower.size > SLSQP_MAX_JOINTS
+    bounds = list(zip(lower, upper, strict=True))
+    for q0 in q_starts:
+        if long_chain:
+            q = np.clip(_lbfgsb(fun_grad, q0, bounds), lower, upper)
             v = fun_grad(q)[0]
-            if v < best_v:
-                best_v, best_q = v, q
+        else:
+            v, q = minimize_in_box(fun_grad, q0, lower, upper)
+        if best_q is None or v < best_v - TIE_RTOL * abs(best_v):
+            best_v, best_q = v, q
     return best_v, best_q
 
 
