@@ -18,10 +18,13 @@ whole CLI process is printed in wall and CPU time with the CLI's peak RSS, which
 stay below 1 GB at any sample count (the sweep is streamed in blocks).
 
 Run: ``PYTHONPATH=src python benchmarks/bench_workspace.py [--samples 1000000 10000000]
-[--repeat 3] [--full-loop]``. Each CLI process is timed ``--repeat`` times (a busy machine
-shows in single runs): best and median wall time, the CPU time (user + system, all
-threads) and peak RSS of that process (os.wait4). The load average is printed before and
-after. ``--full-loop`` also runs the loop above (all the sweep's tests per sample).
+[--repeat 3] [--full-loop] [--no-bytecode]``. Each CLI process is timed ``--repeat``
+times (a busy machine shows in single runs): best and median wall time, the best and
+median CPU time (user + system, all threads) and peak RSS of that process (os.wait4). The
+children run with Python's bytecode cache (``__pycache__``, as an installed package has
+it: a warm-up run writes it), also when this shell sets ``PYTHONDONTWRITEBYTECODE``;
+``--no-bytecode`` keeps that variable. The load average is printed before and after.
+``--full-loop`` also runs the loop above (all the sweep's tests per sample).
 """
 
 from __future__ import annotations
@@ -91,15 +94,18 @@ def bare_loop(samples: int, seed: int) -> tuple[float, float]:
     return time.perf_counter() - t, time.process_time() - c
 
 
+ENV = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+"""The children's environment (see the module docstring for the bytecode cache)."""
+
+
 def run_cli(samples: int, seed: int) -> tuple[float, float, float, str]:
     """Wall time (s), CPU time (s, user + system, all threads) and peak RSS (MB) of one
     `amdesign workspace --samples N --json` process, and its output (os.wait4: this
     child's own usage, not the maximum over earlier children)."""
-    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
     cmd = [sys.executable, "-c", "from amdesign.cli import app; app()", "workspace",
            "--samples", str(samples), "--seed", str(seed), "--json"]
     t = time.perf_counter()
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+    proc = subprocess.Popen(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                             text=True)
     out = proc.stdout.read()
     _, status, usage = os.wait4(proc.pid, 0)
@@ -117,7 +123,14 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--full-loop", action="store_true")
+    ap.add_argument("--no-bytecode", action="store_true",
+                    help="run the children with PYTHONDONTWRITEBYTECODE=1")
     args = ap.parse_args()
+    if args.no_bytecode:
+        ENV["PYTHONDONTWRITEBYTECODE"] = "1"
+    else:
+        ENV.pop("PYTHONDONTWRITEBYTECODE", None)
+    run_cli(1000, args.seed)  # warm-up: writes the bytecode cache
     print(f"load average before         : {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     n_loop = args.loop_samples or min(max(args.samples), 1_000_000)
     loop_wall, loop_cpu = bare_loop(n_loop, args.seed)
@@ -127,16 +140,19 @@ def main() -> None:
         runs = [run_cli(n, args.seed)[:3] for _ in range(max(1, args.repeat))]
         best = min(runs)  # by wall time
         med = sorted(runs)[len(runs) // 2]
+        cpu = sorted(r[1] for r in runs)
+        cpu_best, cpu_med = cpu[0], cpu[len(cpu) // 2]
         bare_w, bare_c = loop_wall * n / n_loop, loop_cpu * n / n_loop
         rss = max(r[2] for r in runs)
         print(f"--- samples {n}")
         print(f"amdesign workspace (process): wall best {best[0]:.2f} s, median {med[0]:.2f} s "
-              f"of {[round(r[0], 2) for r in runs]}; CPU {best[1]:.2f} s (best run)")
+              f"of {[round(r[0], 2) for r in runs]}; CPU best {cpu_best:.2f} s, median "
+              f"{cpu_med:.2f} s of {[round(r[1], 2) for r in runs]}")
         print(f"peak RSS of the CLI          : {rss:.0f} MB (limit 1024 MB)")
         print(f"bare loop, scaled            : {bare_w:.2f} s wall, {bare_c:.2f} s CPU")
         print(f"ratio bare loop / CLI        : {bare_w / best[0]:.1f} x wall (best), "
-              f"{bare_w / med[0]:.1f} x (median), {bare_c / best[1]:.1f} x CPU; "
-              "target >= 8 x")
+              f"{bare_w / med[0]:.1f} x (median); {bare_c / cpu_best:.1f} x CPU (best), "
+              f"{bare_c / cpu_med:.1f} x (median); target >= 8 x")
     if args.full_loop:
         t = time.perf_counter()
         loop = plain_loop(n_loop, args.seed)

@@ -58,6 +58,9 @@ KEEP_SAMPLES = 1_000_000
 """Samples kept whole for figures and the sample file (for a 3-joint arm; longer chains
 keep as many bytes: fewer rows); beyond, only reductions."""
 RANK_SAMPLES = 2000
+ACCEPT_BATCH = 65_536
+"""Candidates (rows passing the cheap tests) whose thrust and collision tests run as one
+batch: bounded memory, one thrust-test call for many blocks."""
 MAX_THREADS = 8
 """Most sweep threads (each holds one block's buffers, ~16 MB for a 3-joint arm): memory
 stays bounded on a many-core machine, where numpy's short calls scale poorly anyway."""
@@ -136,6 +139,8 @@ class _Merger:
         self.face = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros((0, spec.engine.nq)))
         self.w_sums: list[float] = []
         self.n_app = 0
+        self.pending: list[tuple] = []  # candidates whose thrust and collision tests wait
+        self.n_pending = 0
         n = 0 if spec.kept_Q is None else spec.kept_Q.shape[0]
         self.app_mask = np.zeros(n, dtype=bool)
         if n:
@@ -151,33 +156,41 @@ class _Merger:
         face = float(self.face[0][fk - 1]) if fk and self.face[0].size >= fk else math.inf
         return thr, face
 
-    def _accept(self, b: BlockResult) -> np.ndarray:
-        """The candidates' final answer: thrusts, then collisions (as Constraints.mask)."""
-        cons = self.cons
-        thrust = cons.thrust_ok(b.cand_P, b.cand_com)
+    def _accept(self) -> None:
+        """The pending candidates' final answer, in sample order: thrusts, then collisions
+        (as Constraints.mask), one batch for many blocks (the thrust test's cost is mostly
+        per call); then the counts, the kept rows' flags and the application configs."""
+        if not self.pending:
+            return
+        parts, self.pending, self.n_pending = self.pending, [], 0
+        index, Q, P, com = (np.concatenate(a) for a in zip(*parts, strict=True))
+        cons, sw, spec = self.cons, self.sw, self.spec
+        thrust = cons.thrust_ok(P, com)
         ok = thrust.copy()
         for i in np.flatnonzero(ok):
-            if cons.checker.collides(b.cand_Q[i]):
+            if cons.checker.collides(Q[i]):
                 ok[i] = False
-        n_cand, n_thrust = b.cand_index.size, int(np.count_nonzero(thrust))
-        n_ok = int(np.count_nonzero(ok))
-        _merge_counts(self.sw.counts, dict(b.counts, thrust_failed=n_cand - n_thrust,
-                                           collision_failed=n_thrust - n_ok, accepted=n_ok))
-        return ok
+        n_thrust, n_ok = int(np.count_nonzero(thrust)), int(np.count_nonzero(ok))
+        _merge_counts(sw.counts, dict(thrust_failed=index.size - n_thrust,
+                                      collision_failed=n_thrust - n_ok, accepted=n_ok))
+        sel = index < self.app_mask.size
+        self.app_mask[index[sel]] = ok[sel]
+        room = spec.keep - self.n_app
+        if room > 0 and n_ok:
+            acc = Q[ok][:room]
+            sw.app_configs.append(acc)
+            self.n_app += acc.shape[0]
 
     def add(self, b: BlockResult) -> None:
         sw, spec = self.sw, self.spec
-        ok = self._accept(b)
+        _merge_counts(sw.counts, b.counts)
+        if b.cand_index.size:
+            self.pending.append((b.cand_index, b.cand_Q, b.cand_P, b.cand_com))
+            self.n_pending += b.cand_index.size
+            if self.n_pending >= ACCEPT_BATCH:
+                self._accept()
         sw.w_min = min(sw.w_min, b.w_min)
         self.w_sums += b.w_sums
-        if b.kept:
-            sel = b.cand_index < b.start + b.kept
-            self.app_mask[b.cand_index[sel]] = ok[sel]
-        room = spec.keep - self.n_app
-        if room > 0 and ok.any():
-            acc = b.cand_Q[ok][:room]
-            sw.app_configs.append(acc)
-            self.n_app += acc.shape[0]
         self.rows.update(b.rows)
         self.best = [(k0, i0) if not k1.size else  # most blocks beat no kept row
                      _best_k(np.concatenate([k0, k1]), np.concatenate([i0, i1]), spec.starts)
@@ -191,8 +204,13 @@ class _Merger:
 
     def finish(self) -> None:
         sw = self.sw
+        self._accept()
+        for k in ("thrust_failed", "collision_failed", "accepted"):
+            sw.counts.setdefault(k, 0)
         sw.w_sum = math.fsum(self.w_sums)
-        index = np.unique(np.concatenate([i for _, i in self.best]))
+        # sorted distinct indices (np.unique would import numpy.ma: ~7 ms of a run)
+        index = np.array(sorted({int(i) for _, idx in self.best for i in idx}),
+                         dtype=np.int64)
         sw.ext_index = index
         sw.ext_Q = np.array([self.rows[i][0] for i in index])
         sw.ext_P = np.array([self.rows[i][1] for i in index])
