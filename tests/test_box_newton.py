@@ -125,3 +125,13 @@ def test_a_six_joint_chains_refinements_reach_slsqps_values(tmp_path):
         v_new, _ = minimize_in_box(fun_grad, q0, r.q_lower, r.q_upper)
         assert v_new <= v_old + 1e-13 * abs(v_old) + 1e-18
         assert math.isclose(v_new, v_old, rel_tol=1e-12, abs_tol=1e-18)
+
+
+def test_a_scalar_gradient_and_a_nan_gradient_are_results_not_crashes():
+    # one variable whose gradient comes as a 0-d array (a one-joint Jacobian row)
+    f, x = minimize_in_box(lambda x: (float((x[0] - 0.3) ** 2), np.float64(2 * (x[0] - 0.3))),
+                           [1.0], [-1.0], [1.0])
+    assert x == pytest.approx([0.3], abs=1e-12)
+    # no slope to follow (a CoM of massless links): the start is returned as it is
+    f, x = minimize_in_box(lambda x: (0.0, np.full(2, np.nan)), [0.1, 0.2], [0, 0], [1, 1])
+    assert f == 0.0 and list(x) == [0.1, 0.2]

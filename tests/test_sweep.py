@@ -2,12 +2,14 @@
 the same answer as the whole sample array, and memory that does not grow with the count."""
 
 import math
+import os
 import tracemalloc
 
 import numpy as np
 import pytest
 from chains import SIX_DOF, chain_urdf
 
+from amdesign.errors import AmdesignError
 from amdesign.kinematics.batch import BatchKinematics
 from amdesign.robot import load_robot
 from amdesign.sampling import joint_samples
@@ -17,6 +19,7 @@ from amdesign.workspace.geometry import detect_structure
 from amdesign.workspace.occupancy import CellAccumulator
 from amdesign.workspace.sweep import run_sweep
 from amdesign.workspace.sweep_block import select
+from amdesign.workspace.sweep_fork import MIN_BLOCKS_PER_WORKER, fork_available
 
 
 @pytest.fixture(scope="module")
@@ -26,12 +29,13 @@ def six(tmp_path_factory):
     return load_robot(path, "tip")
 
 
-def _sweep(robot, n, threads, chunk, keep=1_000_000, general=False, attitude="contact"):
+def _sweep(robot, n, threads, chunk, keep=1_000_000, general=False, attitude="contact",
+           rows=True):
     cons = Constraints.of(robot, attitude=attitude)
     origin = detect_structure(robot).base_origin_m
     return run_sweep(robot, BatchKinematics(robot, threads=threads), cons, n, 5, "uniform",
                      origin, voxels=general, pixels=general, project=general, keep=keep,
-                     chunk=chunk)
+                     chunk=chunk, rows=rows)
 
 
 def _same(a, b) -> None:
@@ -39,8 +43,9 @@ def _same(a, b) -> None:
     assert a.samples == b.samples and a.rank == b.rank and a.counts == b.counts
     assert a.w_min == b.w_min and a.w_sum == b.w_sum
     for name in ("Q", "P", "com", "app_mask", "app_configs"):
-        assert np.array_equal(np.concatenate(getattr(a, name)),
-                              np.concatenate(getattr(b, name))), name
+        x, y = getattr(a, name), getattr(b, name)
+        assert len(x) == len(y) == 0 or np.array_equal(np.concatenate(x),
+                                                       np.concatenate(y)), name
     for name in ("ext_index", "ext_Q", "ext_P", "ext_com", "face_Q", "face_cos"):
         x, y = getattr(a, name), getattr(b, name)
         assert (x is None and y is None) or np.array_equal(x, y), name
@@ -62,6 +67,52 @@ def test_blocks_and_threads_do_not_change_a_general_sweep(six):
     many = _sweep(six, 3000, threads=2, chunk=1024, general=True, attitude="level")
     _same(one, many)
     assert one.face_Q.shape[0] > 0 and not one.voxels.empty
+
+
+@pytest.mark.skipif(not fork_available(), reason="the sweep forks on Linux only")
+@pytest.mark.parametrize("workers", [2, 3])
+def test_forked_workers_do_not_change_the_sweep(default_robot, six, workers, monkeypatch):
+    """A sweep that keeps no rows forks (enough blocks per worker): the same answer as one
+    block in this process, for the default arm and a general chain (voxels, pixels, the
+    projection's rows); the children are reaped."""
+    forks = []
+    real_fork = os.fork
+    monkeypatch.setattr(os, "fork", lambda: forks.append(1) or real_fork())
+    n = MIN_BLOCKS_PER_WORKER * workers * 1024 + 700  # a last, shorter block
+    one = _sweep(default_robot, n, threads=1, chunk=1 << 20, rows=False)
+    many = _sweep(default_robot, n, threads=workers, chunk=1024, rows=False)
+    assert len(forks) == workers - 1
+    _same(one, many)
+    assert one.counts["accepted"] > 0
+    one = _sweep(six, n, threads=1, chunk=1 << 20, general=True, attitude="level", rows=False)
+    many = _sweep(six, n, threads=workers, chunk=1024, general=True, attitude="level",
+                  rows=False)
+    assert len(forks) == 2 * (workers - 1)
+    _same(one, many)
+    assert one.face_Q.shape[0] > 0 and not one.voxels.empty
+    with pytest.raises(ChildProcessError):
+        os.waitpid(-1, os.WNOHANG)  # no child left behind
+
+
+def test_a_failing_worker_is_one_clear_error(default_robot, monkeypatch):
+    """A child that dies without its last block (here: killed by its first block) is an
+    AmdesignError naming the worker, not a hang."""
+    if not fork_available():
+        pytest.skip("the sweep forks on Linux only")
+    import amdesign.workspace.sweep_fork as sf
+
+    real = sf.run_block
+    parent = os.getpid()
+
+    def dying(spec, start, *a):
+        if os.getpid() != parent:
+            os._exit(3)
+        return real(spec, start, *a)
+
+    monkeypatch.setattr(sf, "run_block", dying)
+    with pytest.raises(AmdesignError, match="worker process ended"):
+        _sweep(default_robot, MIN_BLOCKS_PER_WORKER * 2 * 1024, threads=2, chunk=1024,
+               rows=False)
 
 
 def test_sweep_equals_the_whole_array(default_robot):

@@ -47,6 +47,12 @@ X_TOL = 1e-13
 """A step below this (absolute, in the variables' units, rad or m) ends the search."""
 
 
+def _eval(fun_grad: FunGrad, x: np.ndarray) -> tuple[float, np.ndarray]:
+    """(value, gradient shaped as x): a one-joint chain's Jacobian may come as a 0-d row."""
+    f, g = fun_grad(x)
+    return float(f), np.asarray(g, dtype=float).reshape(x.shape)
+
+
 def _binding(x: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray
              ) -> np.ndarray:
     """The variables held at a bound: on it, with the gradient pointing out of the box."""
@@ -65,7 +71,7 @@ def _hessian(fun_grad: FunGrad, x: np.ndarray, g: np.ndarray, free: np.ndarray,
             h = -h
         xh = x.copy()
         xh[j] += h
-        H[:, c] = (np.asarray(fun_grad(xh)[1], dtype=float)[idx] - g[idx]) / h
+        H[:, c] = (_eval(fun_grad, xh)[1][idx] - g[idx]) / h
     H = 0.5 * (H + H.T)
     # entries at the differences' noise level (~1e-10 of the gradient's scale) are zeros:
     # left in, they tilt a flat direction's eigenvector towards a sloped one, and the
@@ -95,10 +101,9 @@ def _line_search(fun_grad: FunGrad, x: np.ndarray, f: float, g: np.ndarray, d: n
         size = float(np.max(np.abs(dx)))
         if size == 0.0:
             return None
-        fn, gn = fun_grad(xn)
-        fn = float(fn)
+        fn, gn = _eval(fun_grad, xn)
         if math.isfinite(fn) and fn <= f + ARMIJO * min(0.0, float(g @ dx)):
-            return xn, fn, np.asarray(gn, dtype=float), size
+            return xn, fn, gn, size
         if size <= X_TOL:
             return None  # converged to rounding: a shorter step cannot do better
         alpha *= 0.5
@@ -113,13 +118,17 @@ def minimize_in_box(fun_grad: FunGrad, x0, lower, upper, max_iter: int = MAX_ITE
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
     x = np.clip(np.asarray(x0, dtype=float), lower, upper)
-    f, g = fun_grad(x)
-    f, g = float(f), np.asarray(g, dtype=float)
+    f, g = _eval(fun_grad, x)
     for _ in range(max_iter):
+        if not (math.isfinite(f) and np.all(np.isfinite(g))):
+            break  # no slope to follow (e.g. a CoM of massless links): the start stands
         free = ~_binding(x, g, lower, upper)
         if not free.any() or float(np.max(np.abs(g[free]))) <= G_TOL * (1.0 + abs(f)):
             break
-        newton = _direction(_hessian(fun_grad, x, g, free, lower, upper), g[free])
+        H = _hessian(fun_grad, x, g, free, lower, upper)
+        if not np.all(np.isfinite(H)):
+            break
+        newton = _direction(H, g[free])
         step = None
         for d_free in (newton, -g[free]):  # steepest descent if the projected step fails
             d = np.zeros_like(x)

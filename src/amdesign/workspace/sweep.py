@@ -47,6 +47,7 @@ from amdesign.workspace.sweep_block import (
     release_buffers,
     run_block,
 )
+from amdesign.workspace.sweep_fork import MIN_BLOCKS_PER_WORKER, fork_available, run_forked
 
 CHUNK = 65_536
 """Samples per block for a 3-joint arm (about 16 MB of buffers per thread; measured on two
@@ -182,7 +183,7 @@ class _Merger:
             self.n_app += acc.shape[0]
 
     def add(self, b: BlockResult) -> None:
-        sw, spec = self.sw, self.spec
+        sw = self.sw
         _merge_counts(sw.counts, b.counts)
         if b.cand_index.size:
             self.pending.append((b.cand_index, b.cand_Q, b.cand_P, b.cand_com))
@@ -192,6 +193,13 @@ class _Merger:
         sw.w_min = min(sw.w_min, b.w_min)
         self.w_sums += b.w_sums
         self.rows.update(b.rows)
+        self.track(b)
+        sw.samples += b.count
+
+    def track(self, b: BlockResult) -> None:
+        """Keep the best rows of each criterion (and the best-facing rows) of ``b``: what
+        :meth:`thresholds` reads."""
+        spec = self.spec
         self.best = [(k0, i0) if not k1.size else  # most blocks beat no kept row
                      _best_k(np.concatenate([k0, k1]), np.concatenate([i0, i1]), spec.starts)
                      for (k0, i0), (k1, i1) in zip(self.best, b.best, strict=True)]
@@ -200,7 +208,6 @@ class _Merger:
                                                                      strict=True))
             order = np.argsort(keys, kind="stable")[:spec.face_starts]
             self.face = (keys[order], idx[order], Qf[order])
-        sw.samples += b.count
 
     def finish(self) -> None:
         sw = self.sw
@@ -246,8 +253,10 @@ def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler
               starts: int = 3, keep: int = KEEP_SAMPLES, chunk: int = CHUNK,
               rows: bool = True) -> Sweep:
     """Sweep ``samples`` seeded joint samples of ``robot`` (see the module docstring) in
-    blocks of about ``chunk`` samples on ``engine.threads`` threads. ``rows=False`` keeps
-    no sample rows (only the application-space configurations, the first ``keep``)."""
+    blocks of about ``chunk`` samples on ``engine.threads`` threads — or, for a long
+    sweep that keeps no rows, as many processes (:mod:`.sweep_fork`; the same result).
+    ``rows=False`` keeps no sample rows (only the application-space configurations, the
+    first ``keep``)."""
     check_sample_count(samples, sampler)  # before any work: a Sobol count over 2^30 fails
     samples = int(samples)
     block = block_size(chunk, robot.nq)
@@ -267,7 +276,11 @@ def run_sweep(robot, engine, cons: Constraints, samples: int, seed: int, sampler
     merger = _Merger(sw, cons, spec)
     starts_ = range(0, samples, block)
     workers = min(engine.threads, MAX_THREADS, len(starts_))
-    if workers <= 1:
+    if workers > 1 and not n_keep and fork_available() \
+            and len(starts_) >= MIN_BLOCKS_PER_WORKER * workers:
+        run_forked(spec, samples, block, workers, merger,
+                   lambda: _Merger(Sweep(), cons, spec))
+    elif workers <= 1:
         for s in starts_:
             merger.add(run_block(spec, s, min(block, samples - s), *merger.thresholds()))
         release_buffers()
