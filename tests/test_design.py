@@ -36,6 +36,23 @@ def test_default_is_the_paper_system():
     assert d.platform.rotor_pair_separation_m == pytest.approx(0.65 * math.cos(math.pi / 4))
 
 
+def test_default_read_without_validation_equals_the_validated_file():
+    """default_design() builds the models from the embedded TOML without pydantic's
+    validation (start-up); it must be the validated design, value and type (an int where
+    the model reads a float would show in the JSON as 1, not 1.0)."""
+    import json
+    import tomllib
+
+    from amdesign.data import read_text
+
+    validated = design_from_dict(tomllib.loads(read_text("default_design.toml")))
+    fast = default_design()
+    assert fast == validated
+    assert json.dumps(fast.model_dump()) == json.dumps(validated.model_dump())
+    assert type(fast.platform) is type(validated.platform) and fast.robot is None
+    assert load_design(None) is fast  # frozen, so shared
+
+
 def test_load_design_from_file_equals_default(tmp_path, default_toml):
     path = tmp_path / "d.toml"
     path.write_text(default_toml)

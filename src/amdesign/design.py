@@ -8,10 +8,11 @@ fields and bad values raise :class:`~amdesign.errors.DesignError` naming the fie
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_args
 
 from pydantic import (
     BaseModel,
@@ -53,7 +54,9 @@ class _Strict(BaseModel):
     # strict: no coercion (true is not 1 kg, "0.06" is not a number, 4.0 is not a count);
     # an integer is still accepted where a float is asked for. A TOML array is a list:
     # declare list[...] fields (strict mode refuses a list for a tuple field).
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    # defer_build: a model's validator is built at its first validation, not at import (~20
+    # ms for the six models): the default design is read without one (`default_design`)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, defer_build=True)
 
 
 class Platform(_Strict):
@@ -333,36 +336,54 @@ def design_from_dict(data: dict, source: str = "design") -> Design:
 def load_design(path: str | Path | None = None) -> Design:
     """Read and validate a design TOML file; ``None`` gives the embedded default."""
     if path is None:
-        text = read_data("default_design.toml")
-        source = "default design"
-    else:
-        p = Path(path)
-        if not p.is_file():
-            raise DesignError(f"design file '{p}' does not exist")
-        source = str(p)
-        from amdesign.io import note_input
+        return default_design()
+    p = Path(path)
+    if not p.is_file():
+        raise DesignError(f"design file '{p}' does not exist")
+    source = str(p)
+    from amdesign.io import note_input
 
-        note_input(p)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except UnicodeDecodeError:
-            raise DesignError(f"{source}: not a UTF-8 text file (a design is TOML)") from None
-        except OSError as err:
-            raise DesignError(f"{source}: cannot be read: {err.strerror}") from None
+    note_input(p)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise DesignError(f"{source}: not a UTF-8 text file (a design is TOML)") from None
+    except OSError as err:
+        raise DesignError(f"{source}: cannot be read: {err.strerror}") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise DesignError(f"{source}: not valid TOML: {err}") from None
-    if path is not None and "robot" in data:
-        default = tomllib.loads(
-            read_data("default_design.toml"))
+    if "robot" in data:
+        default = tomllib.loads(read_data("default_design.toml"))
         data = fill_from_default(data, default, Path(path).parent, source)
     return design_from_dict(data, source=source)
 
 
+def _construct(cls: type[BaseModel], data: dict) -> BaseModel:
+    """``cls`` from trusted ``data`` without validation: each nested table becomes the
+    model its field names (pydantic's ``model_construct`` does not descend)."""
+    values = {}
+    for name, value in data.items():
+        if isinstance(value, dict):
+            annotation = cls.model_fields[name].annotation
+            model = next(a for a in (annotation, *get_args(annotation))
+                         if isinstance(a, type) and issubclass(a, BaseModel))
+            value = _construct(model, value)
+        values[name] = value
+    return cls.model_construct(**values)
+
+
+@functools.cache
 def default_design() -> Design:
-    """The paper's reference design (DJI Matrice 100 with the 327 g RRR arm)."""
-    return load_design(None)
+    """The paper's reference design (DJI Matrice 100 with the 327 g RRR arm).
+
+    Read from the embedded TOML without pydantic's validation: building the validators is
+    most of the start-up of ``amdesign fk`` beyond Pinocchio's import. The embedded file
+    is trusted, and a test holds this design equal, value and type, to the validated
+    ``design_from_dict`` of the same file. The design is frozen, so one object is shared.
+    """
+    return _construct(Design, tomllib.loads(read_data("default_design.toml")))
 
 
 def parse_lengths(text: str) -> list[float]:

@@ -57,7 +57,7 @@ class RobotSource(BaseModel):
     ``mount_rpy_rad`` (m, rad, body frame) — its end-effector frame, the tool axis in that
     frame (unit vector), and what the file borrowed."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, defer_build=True)  # see design._Strict
 
     urdf: Annotated[str, Field(min_length=1)] | None = None
     arm_urdf: Annotated[str, Field(min_length=1)] | None = None
