@@ -8,8 +8,9 @@ falls on both sides alike), median of ``--repeat`` runs each:
 - ``amdesign fk --config 0,0,0``, ``amdesign dh``, ``amdesign ik --target 0.4,0,0`` on the
   default design against ``python -c "import pinocchio"`` (target: ratio <= 2).
 
-Also lists which heavy libraries each command imported (trimesh, yourdfpy, shapely,
-matplotlib, cvxpy, dask, jinja2, scipy). The children run with Python's bytecode cache
+Also lists which heavy libraries each command imported (typer, which the fast path of
+fk/dh/ik does without; trimesh, yourdfpy, shapely, matplotlib, cvxpy, dask, jinja2,
+scipy). The children run with Python's bytecode cache
 (``__pycache__``, as an installed package has it: the warm-up run writes it), also when
 this shell sets ``PYTHONDONTWRITEBYTECODE``; ``--no-bytecode`` measures with that variable
 set (every module compiled from source on every run, as in a sandbox that forbids the
@@ -50,7 +51,8 @@ def bye(name: str = "world") -> None:
 app()
 '''
 AMDESIGN = "import sys; from amdesign.cli import main; sys.argv[0] = 'amdesign'; main()"
-HEAVY = ("trimesh", "yourdfpy", "shapely", "matplotlib", "cvxpy", "dask", "jinja2", "scipy")
+HEAVY = ("typer", "trimesh", "yourdfpy", "shapely", "matplotlib", "cvxpy", "dask", "jinja2",
+         "scipy")
 PROBE = ("import sys, runpy, atexit; sys.argv = ['amdesign'] + sys.argv[1:]; "
          "atexit.register(lambda: print(' '.join(m for m in {heavy!r} if m in sys.modules), "
          "file=sys.stderr)); from amdesign.cli import main; main()")

@@ -96,7 +96,7 @@ def run_cli(samples: int, seed: int) -> tuple[float, float, float, str]:
     `amdesign workspace --samples N --json` process, and its output (os.wait4: this
     child's own usage, not the maximum over earlier children)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
-    cmd = [sys.executable, "-c", "from amdesign.cli import app; app()", "workspace",
+    cmd = [sys.executable, "-c", "from amdesign.cli.app import app; app()", "workspace",
            "--samples", str(samples), "--seed", str(seed), "--json"]
     t = time.perf_counter()
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,

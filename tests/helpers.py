@@ -21,7 +21,8 @@ import pytest
 from click.testing import Result
 from typer.testing import CliRunner
 
-from amdesign.cli import app, main
+from amdesign.cli import main
+from amdesign.cli.app import app
 
 runner = CliRunner()
 

@@ -14,7 +14,7 @@ import pytest
 from chains import ONE, RPR, SIX_DOF, chain_urdf, long_chain
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.design import default_design
 from amdesign.errors import FrameNotFound, UrdfError
 from amdesign.robot import example_robot_urdf, load_robot, robot_from_design

@@ -9,7 +9,7 @@ import pytest
 from helpers import invoke as run
 from helpers import one_line_error as _one_line_error
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 
 COMMITTED = Path(__file__).resolve().parents[1] / "urdf" / "m100_rrr.urdf"
 

@@ -11,7 +11,7 @@ import pytest
 from helpers import ok_json as _json
 from helpers import runner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 
 
 @pytest.fixture(scope="module")

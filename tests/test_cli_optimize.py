@@ -7,7 +7,7 @@ import json
 import pytest
 from helpers import runner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 
 SMALL = ["optimize", "--grid", "2", "--samples", "1500", "--workers", "1",
          "--l2", "0.28,0.34", "--l3", "0.18,0.22", "--no-refine"]

@@ -7,7 +7,7 @@ import json
 import pytest
 from helpers import runner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.robot import example_robot_urdf
 
 PAPER = ["size", "--config", "0,35,-15", "--degrees"]
@@ -133,7 +133,7 @@ def test_json_stdout_is_clean_at_fd_level():
     src = str(Path(__file__).resolve().parents[1] / "src")
     env = {**os.environ, "PYTHONPATH": src}
     proc = subprocess.run(
-        [sys.executable, "-c", "from amdesign.cli import app; app()", "size", "--config",
+        [sys.executable, "-c", "from amdesign.cli.app import app; app()", "size", "--config",
          "0,35,-15", "--degrees", "--select", "--force", "1.5", "--json"],
         capture_output=True, text=True, env=env, timeout=120,
     )

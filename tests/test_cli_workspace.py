@@ -7,7 +7,7 @@ import pytest
 import trimesh
 from helpers import runner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.robot import example_robot_urdf
 
 BORINOT = str(example_robot_urdf("borinot_description/urdf/borinot_flying_arm_2.urdf"))

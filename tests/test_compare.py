@@ -9,7 +9,7 @@ from importlib import resources
 import pytest
 from helpers import runner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.report.compare import KEY_NUMBERS, _slugs
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from helpers import runner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 
 GOLDEN = Path(__file__).parent / "data" / "golden"
 COMMANDS = {

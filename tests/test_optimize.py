@@ -210,7 +210,7 @@ def test_best_matches_cli_figures(small_run, design, tmp_path):
 
     from typer.testing import CliRunner
 
-    from amdesign.cli import app
+    from amdesign.cli.app import app
 
     best = small_run.recommended
     path = tmp_path / "best.toml"
@@ -237,7 +237,7 @@ def test_recommended_design_passes_its_report(small_run, design, tmp_path):
     pick), and the written design has its own name, so its report has its own folder."""
     from typer.testing import CliRunner
 
-    from amdesign.cli import app
+    from amdesign.cli.app import app
     from amdesign.design import load_design
     from amdesign.optimize.figures import write_all
 

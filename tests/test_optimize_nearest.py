@@ -9,7 +9,7 @@ import math
 import pytest
 from helpers import runner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.optimize.evaluation import Evaluation
 from amdesign.optimize.feasibility import Figures, Requirements, shortfalls
 from amdesign.optimize.result import nearest_to_feasible, total_shortfall

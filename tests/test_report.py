@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.errors import AmdesignError
 from amdesign.fullsystem.params import planar_params
 from amdesign.fullsystem.simulate import CASE_A, CASE_B, simulate

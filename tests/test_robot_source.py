@@ -10,7 +10,7 @@ import pytest
 from chains import SIX_DOF, chain_urdf
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.design import load_design
 from amdesign.errors import DesignError
 from amdesign.robot import example_robot_urdf, robot_from_design

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.design import default_design, design_from_dict
 from amdesign.errors import AmdesignError, DesignError, UrdfError
 from amdesign.numbers import parse_number

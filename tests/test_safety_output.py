@@ -18,7 +18,7 @@ import helpers
 import pytest
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.errors import AmdesignError
 from amdesign.io import (
     atomic_write_text,

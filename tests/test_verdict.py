@@ -12,7 +12,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.verdict import FAIL, OK, WARN, Finding, findings, has_fail
 
 runner = CliRunner()

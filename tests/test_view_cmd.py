@@ -13,7 +13,7 @@ import urllib.request
 
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.report.live import LOOPBACK
 
 

@@ -10,7 +10,7 @@ import stat
 import pytest
 from typer.testing import CliRunner
 
-from amdesign.cli import app
+from amdesign.cli.app import app
 from amdesign.cli.report_cmd import _pdf_step
 from amdesign.errors import AmdesignError
 from amdesign.report.chromium import find_chromium

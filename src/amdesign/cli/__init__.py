@@ -1,10 +1,13 @@
 """The `amdesign` command line: a thin typer layer over the library.
 
-Each command lives in its own module and registers itself on :data:`app`; the root
-group (:mod:`amdesign.cli.lazy`) imports a command's module when that command is used,
-so ``amdesign --help`` and ``amdesign fk`` import only what they need.
+Each command lives in its own module and registers itself on the typer application
+(:data:`amdesign.cli.app.app`); the root group (:mod:`amdesign.cli.lazy`) imports a
+command's module when that command is used, so ``amdesign --help`` and ``amdesign fk``
+import only what they need. The console entry point, :func:`main`
+(:mod:`amdesign.cli.entry`), imports typer only when the kinematics fast path
+(:mod:`amdesign.cli.fast`) does not take the command line.
 """
 
-from amdesign.cli.app import app, main
+from amdesign.cli.entry import main
 
-__all__ = ["app", "main"]
+__all__ = ["main"]

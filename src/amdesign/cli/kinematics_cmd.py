@@ -1,15 +1,19 @@
-"""`amdesign dh`, `amdesign fk`, `amdesign ik`: the arm's kinematics on the command line."""
+"""`amdesign dh`, `amdesign fk`, `amdesign ik`: the arm's kinematics on the command line.
+
+The typer registrations (options and help); the bodies are
+:mod:`amdesign.cli.kinematics_out`, which the fast path (:mod:`amdesign.cli.fast`) runs
+without typer. The options declared here are the ones the fast path parses; a test holds
+the two lists equal.
+"""
 
 from __future__ import annotations
 
-import math
 from typing import Annotated
 
-import numpy as np
 import typer
-from rich.markup import escape
 
-from amdesign.cli.app import app, console, fail, handle_errors, print_json
+from amdesign.cli.app import app, handle_errors
+from amdesign.cli.kinematics_out import dh_output, fk_output, ik_output
 from amdesign.cli.options import (
     DegreesOpt,
     DesignOpt,
@@ -17,22 +21,7 @@ from amdesign.cli.options import (
     JsonOpt,
     LengthsOpt,
     UrdfOpt,
-    build_robot,
-    parse_config,
-    parse_xyz,
 )
-from amdesign.cli.tables import table
-from amdesign.formatting import fixed, number
-from amdesign.kinematics.fk import fk, jacobian
-from amdesign.results import jsonable
-
-
-def _matrix_table(title: str, M: np.ndarray):
-    t = table(title, [str(k) for k in range(M.shape[1])], show_header=False,
-              label_column=False)
-    for row in M:
-        t.add_row(*(fixed(v, 6) for v in row))
-    return t
 
 
 @app.command("dh")
@@ -45,26 +34,7 @@ def dh_command(
     json_output: JsonOpt = False,
 ) -> None:
     """Standard DH table (theta = q + offset) with the base and tool transforms."""
-    from amdesign.kinematics.dh import dh_table  # here: `fk` does not need it (start-up)
-
-    robot = build_robot(design, lengths, urdf, ee_frame)
-    table_ = dh_table(robot)
-    if json_output:
-        print_json(table_.to_dict())
-        return
-    out = table(f"DH table of {robot.name}: A = Rz(q + offset)·Tz(d)·Tx(a)·Rx(α); the link "
-                "length a is the 'r' of the JSON", ("i", "joint", "a (r) [m]", "d [m]", "α [rad]",
-                                                    "α [deg]", "θ offset [deg]"),
-                left=("joint",))
-    for i, row in enumerate(table_.rows, start=1):
-        out.add_row(
-            str(i), escape(row.joint), number(row.r, 6), number(row.d, 6), fixed(row.alpha, 6),
-            fixed(math.degrees(row.alpha), 3), fixed(math.degrees(row.theta_offset), 3),
-        )
-    console.print(out)
-    console.print(_matrix_table("base: body → DH frame 0", table_.base))
-    console.print(_matrix_table(f"tool: DH frame {len(table_.rows)} → {robot.ee_frame}",
-                                table_.tool))
+    dh_output(design, lengths, urdf, ee_frame, json_output)
 
 
 @app.command("fk")
@@ -81,42 +51,7 @@ def fk_command(
     json_output: JsonOpt = False,
 ) -> None:
     """End-effector pose in the body frame and its Jacobian (LOCAL_WORLD_ALIGNED)."""
-    robot = build_robot(design, lengths, urdf, ee_frame)
-    q = parse_config(config, robot, degrees)
-    M = fk(robot, q)
-    J = np.asarray(jacobian(robot, q)).reshape(6, -1)  # (6,) from Pinocchio when nv = 1
-    within = robot.within_limits(q)
-    if json_output:
-        print_json(
-            jsonable(
-                {
-                    "joints": robot.joint_names,
-                    "q": q,
-                    "within_limits": within,
-                    "frame": robot.ee_frame,
-                    "position": np.array(M.translation),
-                    "rotation": np.array(M.rotation),
-                    "jacobian": J,
-                    "jacobian_frame": "LOCAL_WORLD_ALIGNED",
-                }
-            )
-        )
-        return
-    pos = table(f"{robot.ee_frame} in the body frame", ("joint", "q [rad]", "q [deg]"))
-    for name, v in zip(robot.joint_names, q, strict=True):
-        pos.add_row(escape(name), fixed(v, 6), fixed(math.degrees(v), 3))
-    console.print(pos)
-    if not within:
-        console.print("[yellow]warning:[/] the configuration is outside the joint limits")
-    x, y, z = np.array(M.translation)
-    console.print(escape(f"position [m]: x = {fixed(x, 6)}, y = {fixed(y, 6)}, "
-                         f"z = {fixed(z, 6)}"), highlight=False)
-    console.print(_matrix_table("rotation R_ee_body", np.array(M.rotation)))
-    jt = table("Jacobian J_ee_world (LOCAL_WORLD_ALIGNED): rows vx vy vz [m/rad], "
-               "wx wy wz [rad/rad]", ("row", *robot.joint_names))
-    for label, row in zip(("vx", "vy", "vz", "wx", "wy", "wz"), J, strict=True):
-        jt.add_row(label, *(fixed(v, 6) for v in row))
-    console.print(jt)
+    fk_output(config, degrees, design, lengths, urdf, ee_frame, json_output)
 
 
 @app.command("ik")
@@ -136,28 +71,4 @@ def ik_command(
     json_output: JsonOpt = False,
 ) -> None:
     """Every joint configuration that puts the tool tip on --target (within the limits)."""
-    robot = build_robot(design, lengths, urdf, ee_frame)
-    xyz = parse_xyz(target, "--target", "metres, e.g. 0.4,0,0.2")
-    from amdesign.kinematics.ik import solve_ik  # here: `fk` does not need it (start-up)
-
-    result = solve_ik(robot, xyz, seed=seed, method=method)
-    doc = {**result.to_dict(), "joints": robot.joint_names}
-    if not result.reachable:
-        x, y, z = result.target_m
-        message = f"--target ({x:g}, {y:g}, {z:g}) m is unreachable: {result.reason}"
-        if json_output:  # one document: the error, and the result that explains it
-            print_json({"error": message, **doc})
-        raise fail(message, json_output=False)
-    if json_output:
-        print_json(doc)
-        return
-    where = ", ".join(f"{v:g}" for v in result.target_m)
-    t = table(f"IK of ({where}) m, {result.method}; joint angles [deg]",
-              ("#", "branch", *robot.joint_names, "residual [m]"), left=("branch",))
-    for i, sol in enumerate(result.solutions, start=1):
-        label = sol.branch if result.method == "numeric" else f"yaw {sol.yaw_index}, {sol.branch}"
-        t.add_row(str(i), escape(label), *(fixed(math.degrees(v), 3) for v in sol.q),
-                  f"{sol.residual_m:.2e}")
-    console.print(t)
-    if result.singular:
-        console.print(f"[yellow]singular:[/] {result.singular}")
+    ik_output(target, method, seed, design, lengths, urdf, ee_frame, json_output)

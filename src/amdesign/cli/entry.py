@@ -1,0 +1,64 @@
+"""The console entry point, ``amdesign``: the fast path first, then typer.
+
+:func:`main` turns SIGTERM and SIGHUP into the same clean stop as Ctrl-C (temporary
+output is removed), runs a plain ``fk``/``dh``/``ik`` call on the fast path
+(:mod:`amdesign.cli.fast`) and every other command line through the typer application
+(:func:`amdesign.cli.app.main_typer`), and exits with the code. Nothing here imports
+typer before it is needed.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from typing import Any
+
+
+def main() -> None:
+    """Run the command line ``sys.argv`` and exit with its code.
+
+    Usage errors are one line, ``error: <what is wrong> (see '<command> --help')``, exit
+    code 2; library errors one line, exit 1; an interrupt exit 130. A plain call of
+    ``fk``, ``dh`` or ``ik`` runs on the fast path, which gives the same output.
+    """
+    _stop_cleanly_on(signal.SIGTERM, signal.SIGHUP)
+    from amdesign.cli.edge import INTERRUPTED, fail, oserror_message
+    from amdesign.cli.fast import run_fast
+
+    try:
+        code = run_fast(sys.argv[1:])
+    except KeyboardInterrupt:
+        code = fail(INTERRUPTED, 130, json_output="--json" in sys.argv[1:]).code
+    except OSError as err:  # stdout itself failed (a full disk, /dev/full, a closed pipe)
+        code = fail(oserror_message(err), 1, json_output=False).code
+    if code is None:
+        from amdesign.cli.app import main_typer
+
+        code = main_typer()
+    _exit(code)
+
+
+def _exit(code: int) -> None:
+    """Exit with ``code``. When stdout cannot take its last bytes (a full disk, a closed
+    pipe), it is pointed at /dev/null so that the flush at exit prints no 'Exception
+    ignored' lines."""
+    try:
+        sys.stdout.flush()
+    except OSError:
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+    sys.exit(code)
+
+
+def _stop_cleanly_on(*signums: int) -> None:
+    """Make these signals stop the command as Ctrl-C does (``finally`` blocks run)."""
+
+    def handler(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    for signum in signums:
+        signal.signal(signum, handler)

@@ -1,0 +1,136 @@
+"""How the command line's ``--design``, ``--lengths``, ``--urdf``, ``--ee-frame``,
+``--config`` and ``--target`` become a Robot, a configuration and a point, without typer
+(the kinematics fast path, :mod:`amdesign.cli.fast`, uses them too)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from rich.markup import escape
+
+from amdesign.cli.edge import note_on_success
+from amdesign.design import Design, load_design, parse_lengths
+from amdesign.errors import AmdesignError, ConfigurationError
+from amdesign.numbers import parse_number
+from amdesign.robot import Robot, load_robot, robot_from_design
+
+if TYPE_CHECKING:
+    from amdesign.cli.options import TaskArgs
+
+
+def resolve_design(design: Path | None, lengths: str | None) -> Design:
+    """The design from ``--design`` (or the default) with ``--lengths`` applied."""
+    d = load_design(design)
+    if lengths is not None:
+        d = d.with_lengths(parse_lengths(lengths))
+    return d
+
+
+def build_robot(
+    design: Path | None = None,
+    lengths: str | None = None,
+    urdf: Path | None = None,
+    ee_frame: str | None = None,
+    task: TaskArgs | None = None,
+) -> Robot:
+    """Build the Robot the user asked for: from a URDF (+ frame) or from a design (which
+    may itself point at a URDF with ``[robot]``; ``--ee-frame`` then overrides its frame),
+    with the task overrides ``task`` applied to the design's ``[task]``. A bare URDF says
+    on stderr, in one line, which platform limits and task it borrowed."""
+    if urdf is not None:
+        if ee_frame is None:
+            raise AmdesignError("--urdf needs --ee-frame NAME, the end-effector frame in that URDF")
+        if lengths is not None:
+            raise AmdesignError("--lengths applies to designs, not to --urdf; drop one of them")
+        d = load_design(design)
+        where = f"design file {design}" if design is not None else "the default design"
+        d = task.apply(d) if task else d
+        t = d.task
+        note = (f"{Path(urdf).name}: platform limits ({d.platform.name}: max take-off "
+                f"{d.platform.max_takeoff_mass_kg:g} kg, thrust limit "
+                f"{d.platform.thrust_limit_N:g} N per side) and task (force {t.force_N:g} N, "
+                f"friction {t.friction_coefficient:g}, clearance {t.clearance_m:g} m) "
+                f"borrowed from {where} '{d.name}'; a design file with [robot] sets them")
+        robot = load_robot(urdf, ee_frame, design=d, from_design=False, source_note=note)
+        note_on_success(note)
+        return robot
+    d = resolve_design(design, lengths)
+    if ee_frame is not None:
+        if d.robot is None:
+            raise AmdesignError("--ee-frame goes with --urdf or a design with [robot]; a "
+                                "generated design's end-effector frame is 'ee'")
+        d = d.model_copy(update={"robot": d.robot.model_copy(update={"ee_frame": ee_frame})})
+    return robot_from_design(task.apply(d) if task else d)
+
+
+# --- joint configurations from the command line ----------------------------------------
+
+
+def parse_config(text: str, robot: Robot, degrees: bool = False) -> np.ndarray:
+    """Parse ``--config q1,q2,...`` into a configuration (rad) of ``robot``.
+
+    The count must equal the robot's joint count, every value must be a finite number,
+    and ``degrees`` converts from degrees once, here. Raises ConfigurationError. Values
+    read as radians that look like degrees (:func:`degrees_hint`) are an error naming
+    ``--degrees`` when they are outside the joint limits, and a hint on stderr otherwise.
+    """
+    unit = "degrees" if degrees else "radians"
+    names = ", ".join(robot.joint_names)
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = [parse_number(p) for p in parts]
+    except ValueError:
+        raise ConfigurationError(
+            f"--config '{text}': expected {robot.nq} comma-separated numbers in {unit} "
+            f"({names})"
+        ) from None
+    if len(values) != robot.nq:
+        raise ConfigurationError(
+            f"--config '{text}': expected {robot.nq} joint values ({names}), got {len(values)}"
+        )
+    for name, v in zip(robot.joint_names, values, strict=True):
+        if not math.isfinite(v):
+            raise ConfigurationError(
+                f"--config: {name} = {v} is not allowed; joint values must be finite {unit}"
+            )
+    q = np.array(values, dtype=float)
+    hint = None if degrees else degrees_hint(q, robot)
+    if hint is not None and not robot.within_limits(q):
+        raise ConfigurationError(f"--config '{text}' is outside the joint limits read as "
+                                 f"radians {hint}")
+    if hint is not None:
+        from amdesign.cli.edge import err_console
+        from amdesign.cli.progress import quiet
+
+        if not quiet():
+            err_console.print(f"[yellow]hint:[/] {escape('--config is read in radians ' + hint)}",
+                              highlight=False)
+    return np.radians(q) if degrees else q
+
+
+def degrees_hint(q_rad: np.ndarray, robot: Robot) -> str | None:
+    """A hint when ``--config`` values given in radians look like degrees: a value beyond
+    a full turn, or outside the joint limits as radians but inside them as degrees."""
+    turn = bool(np.any(np.abs(q_rad) > 2 * math.pi))
+    limits = (not robot.within_limits(q_rad)) and robot.within_limits(np.radians(q_rad))
+    if not (turn or limits):
+        return None
+    big = float(q_rad[int(np.argmax(np.abs(q_rad)))])
+    return f"({big:g} rad = {math.degrees(big):.0f}°); add --degrees if the values are degrees"
+
+
+def parse_xyz(text: str, option: str, unit: str) -> np.ndarray:
+    """``x,y,z`` from the CLI: three finite numbers (``unit`` says what, for the message)."""
+    try:
+        values = [parse_number(v) for v in text.split(",")]
+    except ValueError:
+        raise AmdesignError(f"{option} '{text}': expected three numbers x,y,z in {unit}") from None
+    if len(values) != 3:
+        raise AmdesignError(f"{option} '{text}': expected 3 values x,y,z, got {len(values)}")
+    for name, v in zip("xyz", values, strict=True):
+        if not math.isfinite(v):
+            raise AmdesignError(f"{option}: {name} = {v} is not allowed; use finite numbers")
+    return np.array(values)

@@ -1,0 +1,145 @@
+"""The kinematics fast path (`amdesign.cli.fast`): the same output as typer, without typer.
+
+The console entry point runs a plain ``fk``/``dh``/``ik`` call on the fast path and every
+other command line through typer. Here each command line runs both ways, in-process,
+and the exit code, stdout and stderr must be equal; the fast path's option table must
+be the typer commands' options; what it does not recognise goes to typer.
+"""
+
+from __future__ import annotations
+
+import inspect
+import signal
+import subprocess
+import sys
+import typing
+from pathlib import Path
+
+import pytest
+from helpers import invoke_main, runner
+
+from amdesign.cli import fast
+from amdesign.cli.app import main_typer
+
+COMMITTED = Path(__file__).resolve().parents[1] / "urdf" / "m100_rrr.urdf"
+
+
+def _through_typer(args: list[str]) -> tuple[int, str, str]:
+    """``amdesign ARGS`` through typer alone; (exit code, stdout, stderr)."""
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
+    argv = sys.argv
+    with runner.isolation() as (out, err, _):
+        sys.argv = ["amdesign", *args]
+        try:
+            code = main_typer()
+        finally:
+            sys.argv = argv
+            for s, h in handlers.items():
+                signal.signal(s, h)
+        return code, out.getvalue().decode(), err.getvalue().decode()
+
+
+def _design_file(tmp_path: Path) -> Path:
+    from amdesign.data import read_text
+
+    path = tmp_path / "mine.toml"
+    path.write_text(read_text("default_design.toml").replace('"m100-rrr"', '"mine"'))
+    return path
+
+
+PLAIN = [
+    # successes
+    ["fk", "--config", "0,0,0"],
+    ["fk", "--config=0.1,0.2,-0.3", "--json"],
+    ["fk", "--config", "10,20,30", "--degrees"],
+    ["fk", "--config", "2,0,0"],  # read as radians, within the limits: a hint on stderr
+    ["fk", "--config", "0.1,0,0", "--lengths", "0.06,0.3,0.2", "--json"],
+    ["fk", "--config", "1,2", "--config", "0,0,0"],  # the last one counts, as in click
+    ["fk", "--json", "--json", "--config", "0,0,0"],
+    ["fk", "--urdf", str(COMMITTED), "--ee-frame", "ee", "--config", "0,0.3,0"],
+    ["dh"],
+    ["dh", "--json"],
+    ["dh", "--lengths=0.05,0.25,0.15"],
+    ["ik", "--target", "0.4,0,0.2"],
+    ["ik", "--target", "0.4,0,0.2", "--method", "numeric", "--seed", "3", "--json"],
+    ["ik", "--target", "0.3,0.1,0.1", "--seed=+2"],
+    # library errors: one line, exit 1
+    ["fk", "--config", "1,2"],
+    ["fk", "--config", "--json"],  # click takes "--json" as the value of --config
+    ["fk", "--config", "-0.5,0,0", "--json"],
+    ["fk", "--config", "0,0,0", "--design", "/nonexistent/design.toml"],
+    ["fk", "--config", "0,0,0", "--urdf", str(COMMITTED)],
+    ["fk", "--config", "0,0,0", "--lengths", "0,0.3,0.2"],
+    ["fk", "--config", "90,0,0"],  # degrees read as radians, outside the limits
+    ["dh", "--ee-frame", "tip"],
+    ["ik", "--target", "9,9,9"],
+    ["ik", "--target", "9,9,9", "--json"],
+    ["ik", "--target", "0.4,0,0.2", "--method", "magic"],
+    ["ik", "--target", "0.4,0,0.2", "--seed", "-1"],
+]
+
+NOT_PLAIN = [
+    [], ["fk"], ["fk", "--help"], ["fk", "--config"], ["fk", "--cfg", "0"],
+    ["fk", "--json=1", "--config", "0,0,0"], ["fk", "--config", "0,0,0", "extra"],
+    ["fk", "--config", "0,0,0", "--design="], ["-q", "fk", "--config", "0,0,0"],
+    ["ik", "--target", "0.4,0,0.2", "--seed", "1_0"], ["ik", "--seed", "1"],
+    ["ik", "--target", "0.4,0,0.2", "--seed", "٣"], ["fk", "--config", "0,0,0", "-q"],
+    ["size"], ["workspace", "--samples", "10"], ["dh", "--", "--json"],
+]
+
+
+@pytest.mark.parametrize("args", PLAIN, ids=" ".join)
+def test_fast_path_prints_what_typer_prints(args):
+    assert fast.recognise(args) is not None
+    assert invoke_main(args) == _through_typer(args)
+
+
+def test_fast_path_with_a_design_file_prints_what_typer_prints(tmp_path):
+    args = ["fk", "--config", "0,0.2,0", "--design", str(_design_file(tmp_path))]
+    assert fast.recognise(args) is not None
+    code, out, err = invoke_main(args)
+    assert (code, out, err) == _through_typer(args) and code == 0
+
+
+@pytest.mark.parametrize("args", NOT_PLAIN, ids=lambda a: " ".join(a) or "(none)")
+def test_what_is_not_a_plain_call_goes_to_typer(args):
+    assert fast.recognise(args) is None
+
+
+def _kind(hint: typing.Any) -> str:
+    base = typing.get_args(hint)[0]
+    types_ = {a for a in typing.get_args(base) if a is not type(None)} or {base}
+    (only,) = types_
+    return {bool: "flag", int: "int", str: "str", Path: "path"}[only]
+
+
+@pytest.mark.parametrize("name", sorted(fast.SPEC))
+def test_fast_options_are_the_typer_commands_options(name):
+    """Every option of the typer command, with the body's parameter and its kind, and no
+    other: an option added to the command and not here would go to typer (slow, still
+    right); one here and not in the command would be accepted where typer refuses it."""
+    from amdesign.cli.lazy import load_command
+
+    command = load_command(name)
+    hints = typing.get_type_hints(inspect.unwrap(command.callback), include_extras=True)
+    typer_opts = {}
+    for param in command.params:
+        (opt,) = param.opts
+        typer_opts[opt] = (param.name, _kind(hints[param.name]))
+        required = param.name in fast._REQUIRED[name]
+        assert bool(param.required) == required, opt
+        if not required and _kind(hints[param.name]) != "flag":
+            assert param.default == fast._DEFAULTS[name].get(param.name), opt
+    assert typer_opts == fast.SPEC[name]
+
+
+def test_fast_path_imports_no_typer():
+    code = ("import sys, atexit; sys.argv = ['amdesign', 'fk', '--config', '0,0,0']; "
+            "atexit.register(lambda: print(sorted(m for m in ('typer', 'click', 'trimesh', "
+            "'yourdfpy', 'scipy') if m in sys.modules), file=sys.stderr)); "
+            "from amdesign.cli import main; main()")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr.strip().splitlines()[-1] == "[]"
+    assert "position [m]: x = 0.525000" in res.stdout
