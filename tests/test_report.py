@@ -91,6 +91,9 @@ def test_report_json_round_trips(default_report):
     folder, doc = default_report
     on_disk = json.loads((folder / "report.json").read_text())
     assert on_disk == json.loads(json.dumps(jsonable(doc.to_dict())))
+    # the name and the design section's numbers under keys of their own
+    assert on_disk["design_name"] == "m100-rrr"
+    assert set(on_disk["design"]) >= {"mass_budget", "dh"}
 
 
 def test_report_agrees_with_the_analyses(default_report, default_robot):

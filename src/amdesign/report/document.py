@@ -59,10 +59,12 @@ class ReportDocument:
     files: list[str]
 
     def to_dict(self) -> dict:
-        """JSON-ready: the numbers (``data``), the findings and the files written."""
+        """JSON-ready: the numbers (``data``, by section: ``design`` is the design
+        section's), the findings and the files written; the design's name is
+        ``design_name``."""
         return {
             "title": self.title,
-            "design": self.design,
+            "design_name": self.design,
             "findings": [jsonable(f) for f in self.findings],
             "sections": [s.id for s in self.sections],
             "files": list(self.files),
