@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 from helpers import invoke_main, runner
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
 
 from amdesign.cli import fast
 from amdesign.cli.app import main_typer
@@ -143,3 +145,37 @@ def test_fast_path_imports_no_typer():
     assert res.returncode == 0, res.stderr
     assert res.stderr.strip().splitlines()[-1] == "[]"
     assert "position [m]: x = 0.525000" in res.stdout
+
+
+_TOKENS = ["--config", "--target", "--degrees", "--json", "--lengths", "--method", "--seed",
+           "--design", "--urdf", "--ee-frame", "--help", "-q", "--", "--config=0,0,0",
+           "--seed=1", "--json=1", "--lengths=0.06,0.3,0.2"]
+_VALUES = ["0,0,0", "0.1,-0.2,0.3", "-0.5,0,0", "10,20,30", "0.4,0,0.2", "9,9,9", "1,2", "",
+           "1_0", "٣", "3", "-1", "+2", "auto", "numeric", "analytic", "magic", "ee", "tip",
+           "0.06,0.32,0.205", "0,0.3,0.2", str(COMMITTED), "/nonexistent.toml", "nan,0,0"]
+
+
+def _item(command: str):
+    """One option of ``command`` as the user may type it: ``--name value``, ``--name=value``
+    or a flag (with a value the recogniser must refuse now and then), or a stray token."""
+    options = sorted(fast.SPEC[command])
+    value = st.sampled_from(_VALUES)
+    spaced = st.tuples(st.sampled_from(options), value).map(list)
+    joined = st.tuples(st.sampled_from(options), value).map(lambda t: [f"{t[0]}={t[1]}"])
+    stray = st.sampled_from(_TOKENS + _VALUES).map(lambda t: [t])
+    return st.one_of(spaced, spaced, joined, stray)
+
+
+@settings(max_examples=120, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data(), command=st.sampled_from(sorted(fast.SPEC)))
+def test_any_command_line_gives_what_typer_gives(data, command):
+    """Random command lines of the command's options and values, plain or not: the entry
+    point (fast path or typer) gives typer's exit code, stdout and stderr."""
+    items = data.draw(st.lists(_item(command), max_size=4))
+    required = {"fk": "--config", "ik": "--target"}.get(command)
+    if required and data.draw(st.integers(0, 4)):  # mostly given, as a user would
+        items.insert(0, [required, data.draw(st.sampled_from(_VALUES))])
+    args = [command, *(token for item in items for token in item)]
+    event("fast path" if fast.recognise(args) is not None else "typer")
+    assert invoke_main(args) == _through_typer(args)
