@@ -11,11 +11,13 @@ It does not build the X-Z section, the revolved mesh or the application region (
 CLI does all of that on top), so the ratio is conservative.
 
 The issue's reference (issue 16, item 5) is the bare loop: ``framesForwardKinematics`` +
-``computeFrameJacobian`` per sample and nothing else; it is timed once on
-``--loop-samples`` samples (default: the largest count, at most 1,000,000) and scaled to
-each ``--samples`` count (its cost per sample is constant), and the ratio bare loop /
-whole CLI process is printed in wall and CPU time with the CLI's peak RSS, which must
-stay below 1 GB at any sample count (the sweep is streamed in blocks).
+``computeFrameJacobian`` per sample and nothing else; it is timed on ``--loop-samples``
+samples (default: the largest count, at most 300,000) before each round of CLI runs (so a
+load that comes and goes weighs on both alike) and scaled to each ``--samples`` count
+(its cost per sample is constant). The ratios bare loop / whole CLI process are printed
+best against best and median against median, in wall and in CPU time, with the CLI's
+peak RSS, which must stay below 1 GB at any sample count (the sweep is streamed in
+blocks).
 
 Run: ``PYTHONPATH=src python benchmarks/bench_workspace.py [--samples 1000000 10000000]
 [--repeat 3] [--full-loop] [--no-bytecode]``. Each CLI process is timed ``--repeat``
@@ -133,27 +135,34 @@ def main() -> None:
         ENV.pop("PYTHONDONTWRITEBYTECODE", None)
     run_cli(1000, args.seed)  # warm-up: writes the bytecode cache
     print(f"load average before         : {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    n_loop = args.loop_samples or min(max(args.samples), 1_000_000)
-    loop_wall, loop_cpu = bare_loop(n_loop, args.seed)
-    print(f"bare FK + Jacobian loop      : {loop_wall / n_loop * 1e6:.3f} us/sample wall, "
-          f"{loop_cpu / n_loop * 1e6:.3f} us CPU ({n_loop} samples timed, scaled below)")
+    n_loop = args.loop_samples or min(max(args.samples), 300_000)
+    bare: list[tuple[float, float]] = []  # per sample (wall, CPU), one before each round
+    runs: dict[int, list] = {n: [] for n in args.samples}
+    for _ in range(max(1, args.repeat)):  # rounds interleave the reference and the CLI
+        w, c = bare_loop(n_loop, args.seed)
+        bare.append((w / n_loop, c / n_loop))
+        for n in args.samples:
+            runs[n].append(run_cli(n, args.seed)[:3])
+    bw, bc = sorted(b[0] for b in bare), sorted(b[1] for b in bare)
+    bw_best, bw_med, bc_best, bc_med = bw[0], bw[len(bw) // 2], bc[0], bc[len(bc) // 2]
+    print(f"bare FK + Jacobian loop      : {bw_best * 1e6:.3f} us/sample wall best, "
+          f"{bw_med * 1e6:.3f} median; {bc_best * 1e6:.3f} us CPU best, {bc_med * 1e6:.3f} "
+          f"median ({n_loop} samples timed before each round, scaled below)")
     for n in args.samples:
-        runs = [run_cli(n, args.seed)[:3] for _ in range(max(1, args.repeat))]
-        best = min(runs)  # by wall time
-        med = sorted(runs)[len(runs) // 2]
-        cpu = sorted(r[1] for r in runs)
-        cpu_best, cpu_med = cpu[0], cpu[len(cpu) // 2]
-        bare_w, bare_c = loop_wall * n / n_loop, loop_cpu * n / n_loop
-        rss = max(r[2] for r in runs)
+        wall = sorted(r[0] for r in runs[n])
+        cpu = sorted(r[1] for r in runs[n])
+        w_best, w_med, c_best, c_med = wall[0], wall[len(wall) // 2], cpu[0], cpu[len(cpu) // 2]
+        rss = max(r[2] for r in runs[n])
         print(f"--- samples {n}")
-        print(f"amdesign workspace (process): wall best {best[0]:.2f} s, median {med[0]:.2f} s "
-              f"of {[round(r[0], 2) for r in runs]}; CPU best {cpu_best:.2f} s, median "
-              f"{cpu_med:.2f} s of {[round(r[1], 2) for r in runs]}")
+        print(f"amdesign workspace (process): wall best {w_best:.2f} s, median {w_med:.2f} s "
+              f"of {[round(r[0], 2) for r in runs[n]]}; CPU best {c_best:.2f} s, median "
+              f"{c_med:.2f} s of {[round(r[1], 2) for r in runs[n]]}")
         print(f"peak RSS of the CLI          : {rss:.0f} MB (limit 1024 MB)")
-        print(f"bare loop, scaled            : {bare_w:.2f} s wall, {bare_c:.2f} s CPU")
-        print(f"ratio bare loop / CLI        : {bare_w / best[0]:.1f} x wall (best), "
-              f"{bare_w / med[0]:.1f} x (median); {bare_c / cpu_best:.1f} x CPU (best), "
-              f"{bare_c / cpu_med:.1f} x (median); target >= 8 x")
+        print(f"bare loop, scaled            : {bw_best * n:.2f} s wall best, {bw_med * n:.2f} "
+              f"median; {bc_best * n:.2f} s CPU best, {bc_med * n:.2f} median")
+        print(f"ratio bare loop / CLI        : {bw_best * n / w_best:.1f} x wall (best/best), "
+              f"{bw_med * n / w_med:.1f} x (median/median); {bc_best * n / c_best:.1f} x CPU "
+              f"(best/best), {bc_med * n / c_med:.1f} x (median/median); target >= 8 x")
     if args.full_loop:
         t = time.perf_counter()
         loop = plain_loop(n_loop, args.seed)

@@ -46,6 +46,7 @@ def _child(spec: SweepSpec, samples: int, block: int, starts: range, fd: int,
     try:
         signal.signal(signal.SIGINT, signal.SIG_DFL)  # the parent reports an interrupt
         gc.disable()  # a collection would write to (and so copy) every shared object page
+        release_buffers()  # this process's own buffers and cells, not the parent's copy
         n_filled = len(spec.filled)
         with os.fdopen(fd, "wb") as out:
             for s in starts:
@@ -86,21 +87,28 @@ def run_forked(spec: SweepSpec, samples: int, block: int, workers: int, merger,
     appended to ``spec.filled``. ``make_tracker()`` gives a child its own threshold
     tracker (a fresh merger: ``thresholds()`` and ``track(block)``)."""
     starts = range(0, samples, block)
+    # the first block before the fork: its extremes give every child finite thresholds
+    # (a block with none returns and sorts whole rows: ~11 ms of CPU each)
+    first = run_block(spec, 0, min(block, samples), *merger.thresholds())
+    merger.add(first)
     children: list[tuple[int, object]] = []
     try:
         for w in range(1, workers):
             r, fd = os.pipe()
             tracker = make_tracker()
+            tracker.track(first)
             pid = os.fork()
             if pid == 0:  # the child
                 os.close(r)
                 for _, reader in children:
                     reader.close()
-                _child(spec, samples, block, starts[w::workers], fd, tracker)
+                _child(spec, samples, block, starts[w::workers], fd, tracker)  # j >= 1
             os.close(fd)
             children.append((pid, os.fdopen(r, "rb")))
         for j, s in enumerate(starts):
             w = j % workers
+            if j == 0:
+                continue  # merged above
             if w == 0:
                 merger.add(run_block(spec, s, min(block, samples - s),
                                      *merger.thresholds()))
