@@ -77,7 +77,14 @@ def test_forked_workers_do_not_change_the_sweep(default_robot, six, workers, mon
     projection's rows); the children are reaped."""
     forks = []
     real_fork = os.fork
-    monkeypatch.setattr(os, "fork", lambda: forks.append(1) or real_fork())
+
+    def fork():
+        pid = real_fork()
+        if pid:
+            forks.append(pid)
+        return pid
+
+    monkeypatch.setattr(os, "fork", fork)
     n = MIN_BLOCKS_PER_WORKER * workers * 1024 + 700  # a last, shorter block
     one = _sweep(default_robot, n, threads=1, chunk=1 << 20, rows=False)
     many = _sweep(default_robot, n, threads=workers, chunk=1024, rows=False)
@@ -90,8 +97,9 @@ def test_forked_workers_do_not_change_the_sweep(default_robot, six, workers, mon
     assert len(forks) == 2 * (workers - 1)
     _same(one, many)
     assert one.face_Q.shape[0] > 0 and not one.voxels.empty
-    with pytest.raises(ChildProcessError):
-        os.waitpid(-1, os.WNOHANG)  # no child left behind
+    for pid in forks:  # every child reaped: none left behind
+        with pytest.raises(ChildProcessError):
+            os.waitpid(pid, os.WNOHANG)
 
 
 def test_a_failing_worker_is_one_clear_error(default_robot, monkeypatch):
