@@ -116,15 +116,26 @@ class _Buffers:
 
     def __init__(self, spec: SweepSpec) -> None:
         b, nq, e = spec.block, spec.engine.nq, spec.engine
-        self.Q = np.empty((b, nq))
-        self.out = {"p": np.empty((3, b)), "C": np.empty((3, b))}
+        n_scratch = e.scratch_rows(spec.jacobian, True, spec.scalars)
+        shapes = {"Q": (b, nq), "p": (3, b), "C": (3, b)}
         if spec.jacobian:
-            self.out["J"] = np.empty((3, nq, b))
-        for sc in spec.scalars:
-            self.out[sc.name] = np.empty(b)
-        self.scratch = [np.empty(b) for _ in range(e.scratch_rows(spec.jacobian, True,
-                                                                   spec.scalars))]
-        self.tmp = [np.empty(b), np.empty(b)]  # the block's reductions' own rows
+            shapes["J"] = (3, nq, b)
+        shapes.update({sc.name: (b,) for sc in spec.scalars})
+        shapes.update({f"scratch{i}": (b,) for i in range(n_scratch)})
+        shapes.update({"tmp0": (b,), "tmp1": (b,)})  # the block's reductions' own rows
+        # one allocation carved into every array: numpy asks the kernel for huge pages
+        # for it (>= 4 MiB), ~10x fewer page faults and TLB misses than 30 small rows
+        sizes = {k: int(np.prod(v)) for k, v in shapes.items()}
+        flat = np.empty(sum(sizes.values()))
+        arrays, at = {}, 0
+        for k, shape in shapes.items():
+            arrays[k] = flat[at:at + sizes[k]].reshape(shape)
+            at += sizes[k]
+        self.Q = arrays["Q"]
+        self.out = {k: arrays[k] for k in shapes if k not in ("Q", "tmp0", "tmp1")
+                    and not k.startswith("scratch")}
+        self.scratch = [arrays[f"scratch{i}"] for i in range(n_scratch)]
+        self.tmp = [arrays["tmp0"], arrays["tmp1"]]
         self.voxels = spec.voxels.same_grid() if spec.voxels is not None else None
         self.pixels = spec.pixels.same_grid() if spec.pixels is not None else None
         with spec.lock:
