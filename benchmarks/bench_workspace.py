@@ -20,13 +20,14 @@ peak RSS, which must stay below 1 GB at any sample count (the sweep is streamed 
 blocks).
 
 Run: ``PYTHONPATH=src python benchmarks/bench_workspace.py [--samples 1000000 10000000]
-[--repeat 3] [--full-loop] [--no-bytecode]``. Each CLI process is timed ``--repeat``
-times (a busy machine shows in single runs): best and median wall time, the best and
-median CPU time (user + system, all threads) and peak RSS of that process (os.wait4). The
-children run with Python's bytecode cache (``__pycache__``, as an installed package has
-it: a warm-up run writes it), also when this shell sets ``PYTHONDONTWRITEBYTECODE``;
-``--no-bytecode`` keeps that variable. The load average is printed before and after.
-``--full-loop`` also runs the loop above (all the sweep's tests per sample).
+[--repeat 3] [--full-loop] [--no-bytecode] [--src OTHER/src]``. Each CLI process is
+timed ``--repeat`` times (a busy machine shows in single runs): best and median wall time,
+the best and median CPU time (user + system, all threads and child processes) and peak
+RSS of that process (os.wait4). The children run with Python's bytecode cache
+(``__pycache__``, as an installed package has it: a warm-up run writes it), also when this
+shell sets ``PYTHONDONTWRITEBYTECODE``; ``--no-bytecode`` keeps that variable. The load
+average is printed before and after. ``--full-loop`` also runs the loop above (all the
+sweep's tests per sample).
 """
 
 from __future__ import annotations
@@ -128,7 +129,11 @@ def main() -> None:
     ap.add_argument("--full-loop", action="store_true")
     ap.add_argument("--no-bytecode", action="store_true",
                     help="run the children with PYTHONDONTWRITEBYTECODE=1")
+    ap.add_argument("--src", type=Path, default=ROOT / "src",
+                    help="the source tree whose CLI is timed (another checkout's src, for a "
+                    "before/after comparison; set PYTHONPYCACHEPREFIX to keep its tree clean)")
     args = ap.parse_args()
+    ENV["PYTHONPATH"] = str(args.src.resolve())
     if args.no_bytecode:
         ENV["PYTHONDONTWRITEBYTECODE"] = "1"
     else:
