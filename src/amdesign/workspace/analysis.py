@@ -182,8 +182,8 @@ def _diagnosis(robot: Robot, cons, sw: Sweep) -> ApplicationDiagnosis:
 def refined_max_along(robot: Robot, Q: np.ndarray, P: np.ndarray, n: np.ndarray,
                       starts: int = 3) -> float:
     """The largest tool-tip extent along the unit direction ``n`` (body frame), m, within
-    the joint limits: SLSQP from the ``starts`` samples of ``Q`` (positions ``P``) that
-    reach furthest along it."""
+    the joint limits: :func:`refine_extremum` from the ``starts`` samples of ``Q``
+    (positions ``P``) that reach furthest along it."""
     import pinocchio as pin
 
     n = np.asarray(n, dtype=float)

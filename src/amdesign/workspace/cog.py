@@ -53,10 +53,11 @@ def cog_stats(robot: Robot, Q: np.ndarray, com: np.ndarray, refine: bool = True,
               starts: int = 3, shift_only: bool = False) -> CogStats:
     """CoG shift and CoM bounds over the configurations ``Q`` with CoMs ``com`` (N,3).
 
-    With ``refine`` each extremum is polished by SLSQP within the joint limits from the
-    ``starts`` best samples (whole-vehicle CoM by :meth:`Robot.com`), never worse than
-    the best sample. ``shift_only``: refine the shift, leave the bounds at the samples'
-    (the optimiser needs the shift only; the shift is the same either way).
+    With ``refine`` each extremum is polished within the joint limits
+    (:func:`~amdesign.workspace.geometry.refine_extremum`) from the ``starts`` best
+    samples (whole-vehicle CoM by :meth:`Robot.com`), never worse than the best sample.
+    ``shift_only``: refine the shift, leave the bounds at the samples' (the optimiser
+    needs the shift only; the shift is the same either way).
     """
     if Q.shape[0] == 0:
         return CogStats(math.nan, np.full(robot.nq, math.nan), np.full((3, 2), math.nan), False)

@@ -196,8 +196,9 @@ class Reach:
 
 def reach(robot: Robot, Q: np.ndarray, P: np.ndarray, origin: np.ndarray,
           starts: int = 3) -> Reach:
-    """Reach extrema over the samples ``Q`` (positions ``P``), each refined by SLSQP from
-    the ``starts`` best samples; the refined value never falls behind the sampled one."""
+    """Reach extrema over the samples ``Q`` (positions ``P``), each refined
+    (:func:`refine_extremum`) from the ``starts`` best samples; the refined value never
+    falls behind the sampled one."""
     d = np.linalg.norm(P - origin, axis=1)
     out = []
     for sign, idx in ((-1.0, smallest(-d, starts)), (1.0, smallest(d, starts))):
