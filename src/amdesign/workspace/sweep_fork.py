@@ -44,7 +44,8 @@ def _child(spec: SweepSpec, samples: int, block: int, starts: range, fd: int,
     """Compute ``starts``' blocks and send them down ``fd``; never returns."""
     code = 0
     try:
-        signal.signal(signal.SIGINT, signal.SIG_DFL)  # the parent reports an interrupt
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, signal.SIG_DFL)  # the parent reports an interrupt
         gc.disable()  # a collection would write to (and so copy) every shared object page
         release_buffers()  # this process's own buffers and cells, not the parent's copy
         n_filled = len(spec.filled)
