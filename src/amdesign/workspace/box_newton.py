@@ -10,13 +10,15 @@ analytic gradient; eigenvalues replaced by their magnitude, so the step always d
 and the step is projected back into the box and shortened until the value decreases
 (Armijo). It converges to the optimum to the last bits of the gradient — as SLSQP does
 (``ftol`` 1e-16) with the same starts — and does not import ``scipy.optimize``, which
-costs ~0.3 s of a workspace run (the whole sweep of 10⁶ samples costs less).
+costs ~0.3 s of a workspace run (the whole sweep of 10⁶ samples costs less). Long
+chains keep scipy's L-BFGS-B (:func:`lbfgsb_in_box`, imported on use).
 
 Units are those of the objective and its variables (here m, m² and rad).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
@@ -142,3 +144,25 @@ def minimize_in_box(fun_grad: FunGrad, x0, lower, upper, max_iter: int = MAX_ITE
         if size <= X_TOL:
             break
     return f, x
+
+
+@functools.cache
+def _threadpools():
+    """The native thread pools, found once (scanning the loaded libraries costs ~4 ms;
+    the refinements ask thirty times per analysis). threadpoolctl is imported here: only
+    long chains need it."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
+def lbfgsb_in_box(fun_grad: FunGrad, q0: np.ndarray, bounds: list) -> np.ndarray:
+    """scipy's L-BFGS-B from ``q0`` within ``bounds`` [(lo, hi), ...]: the minimiser (long
+    chains, where a dense Hessian costs n gradients)."""
+    from scipy.optimize import minimize  # ~0.3 s to import: only long chains need it
+
+    # one BLAS thread: the optimiser's small dense algebra only waits on a second thread
+    # (3x slower on a 50-joint chain on two shared cores), and the result is the same
+    with _threadpools().limit(limits=1, user_api="blas"):
+        return minimize(fun_grad, q0, jac=True, method="L-BFGS-B", bounds=bounds,
+                        options={"maxiter": 200, "ftol": 1e-15, "gtol": 1e-12}).x

@@ -16,7 +16,6 @@ each tiny cell's curved image by straight edges (second order in the cell size).
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -26,7 +25,7 @@ import pinocchio as pin
 import shapely
 
 from amdesign.robot import Robot
-from amdesign.workspace.box_newton import minimize_in_box
+from amdesign.workspace.box_newton import lbfgsb_in_box, minimize_in_box
 from amdesign.workspace.cells import cells_union  # noqa: F401  (re-exported)
 from amdesign.workspace.occupancy import voxel_mesh  # noqa: F401  (re-exported)
 
@@ -139,27 +138,6 @@ def smallest(values: np.ndarray, k: int) -> np.ndarray:
     return idx[np.argsort(values[idx], kind="stable")]
 
 
-@functools.cache
-def _threadpools():
-    """The native thread pools, found once (scanning the loaded libraries costs ~4 ms;
-    the refinements ask ten times per analysis). threadpoolctl is imported here: only
-    long chains need it."""
-    from threadpoolctl import ThreadpoolController
-
-    return ThreadpoolController()
-
-
-def _lbfgsb(fun_grad, q0: np.ndarray, bounds: list) -> np.ndarray:
-    """L-BFGS-B from ``q0`` (long chains, where a dense Hessian costs n gradients)."""
-    from scipy.optimize import minimize  # ~0.3 s to import: only long chains need it
-
-    # one BLAS thread: the optimiser's small dense algebra only waits on a second thread
-    # (3x slower on a 50-joint chain on two shared cores), and the result is the same
-    with _threadpools().limit(limits=1, user_api="blas"):
-        return minimize(fun_grad, q0, jac=True, method="L-BFGS-B", bounds=bounds,
-                        options={"maxiter": 200, "ftol": 1e-15, "gtol": 1e-12}).x
-
-
 def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float, np.ndarray]:
     """Minimise ``fun_grad`` (value, gradient) from each start within bounds: the best
     (value, q) over the starts, the earlier on a tie (:data:`TIE_RTOL`).
@@ -175,7 +153,7 @@ def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float
     bounds = list(zip(lower, upper, strict=True))
     for q0 in q_starts:
         if long_chain:
-            q = np.clip(_lbfgsb(fun_grad, q0, bounds), lower, upper)
+            q = np.clip(lbfgsb_in_box(fun_grad, q0, bounds), lower, upper)
             v = fun_grad(q)[0]
         else:
             v, q = minimize_in_box(fun_grad, q0, lower, upper)
