@@ -129,10 +129,12 @@ class BatchKinematics:
         self._plans: dict[tuple, _Plan] = {}
 
     def _plan(self, jacobian: bool, com: bool, statics: bool = False, rotation: bool = True,
-              scalars: tuple[Scalar, ...] = ()) -> _Plan:
-        key = (jacobian, com, statics, rotation, scalars)
+              scalars: tuple[Scalar, ...] = (), joints: bool = False) -> _Plan:
+        joints = joints and not statics  # the statics outputs hold the joint origins
+        key = (jacobian, com, statics, rotation, scalars) + ((True,) if joints else ())
         if key not in self._plans:
-            self._plans[key] = self._build_plan(jacobian, com, statics, rotation, scalars)
+            self._plans[key] = self._build_plan(jacobian, com, statics, rotation, scalars,
+                                                joints)
         return self._plans[key]
 
     def _statics_outputs(self, g: _Graph, chain: _Chain) -> list[tuple[str, tuple, _Lin]]:
@@ -181,7 +183,8 @@ class BatchKinematics:
         return outputs
 
     def _build_plan(self, jacobian: bool, com: bool, statics: bool = False,
-                    rotation: bool = True, scalars: tuple[Scalar, ...] = ()) -> _Plan:
+                    rotation: bool = True, scalars: tuple[Scalar, ...] = (),
+                    joints: bool = False) -> _Plan:
         g = _Graph(self.nq)
         chain = _Chain(g, self._joints)
         e = self._ee_joint
@@ -234,6 +237,9 @@ class BatchKinematics:
                         for i in range(3)]
         if statics:
             outputs += self._statics_outputs(g, chain)
+        elif joints:  # the joint origins alone (the FK computes them on the way)
+            outputs += [("Pj", (i, k), chain.p[k][i]) for k in range(len(self._joints))
+                        for i in range(3)]
         outputs += scalar_outputs(g, p_ee, R_ee, J_cols, scalars)
         return _compile(g, outputs, self.nq)
 
@@ -257,21 +263,24 @@ class BatchKinematics:
         return Q
 
     def compute(
-        self, Q, jacobian: bool = True, com: bool = False, statics: bool = False
+        self, Q, jacobian: bool = True, com: bool = False, statics: bool = False,
+        joints: bool = False,
     ) -> BatchResult:
         """FK (and optionally translational Jacobians, whole-vehicle CoM, and with
         ``statics`` the joint origins, axes and gravity torques) of ``Q`` (N, nq), rad.
+        ``joints``: the joint origins ``joint_pos_body`` alone (no axes, no gravity).
 
         The arrays are component-major in memory and returned as (N, ...) views, which
         keeps every write contiguous.
         """
         Q = np.ascontiguousarray(self._check(Q))
         n = Q.shape[0]
-        plan = self._plan(jacobian, com, statics)
+        plan = self._plan(jacobian, com, statics, joints=joints)
         out = {"p": np.empty((3, n)), "R": np.empty((3, 3, n))}
-        if statics:
-            nj = len(self._joints)
+        nj = len(self._joints)
+        if statics or joints:
             out["Pj"] = np.empty((3, nj, n))
+        if statics:
             out["Aj"] = np.empty((3, nj, n))
             out["G"] = np.empty((self.nq, n))
         if jacobian:
@@ -298,7 +307,7 @@ class BatchKinematics:
             R_ee_body=out["R"].transpose(2, 0, 1),
             J_ee_world=out["J"].transpose(2, 0, 1) if jacobian else None,
             com_body=out["C"].T if com else None,
-            joint_pos_body=out["Pj"].transpose(2, 1, 0) if statics else None,
+            joint_pos_body=out["Pj"].transpose(2, 1, 0) if statics or joints else None,
             joint_axis_body=out["Aj"].transpose(2, 1, 0) if statics else None,
             gravity_Nm=out["G"].T if statics else None,
         )

@@ -92,13 +92,15 @@ class Capsules:
                    np.array([c.min(axis=0) for c in boxes]),
                    np.array([c.max(axis=0) for c in boxes]))
 
-    def clear(self, joint_pos: np.ndarray, ee_pos: np.ndarray) -> np.ndarray:
+    def clear(self, joint_pos: np.ndarray, ee_pos: np.ndarray, first_id: int = 0
+              ) -> np.ndarray:
         """(N,) True where every capsule is apart from every box: joint origins
-        ``joint_pos`` (N, nj, 3) by Pinocchio joint id, end-effector origins (N, 3), m."""
+        ``joint_pos`` (N, nj, 3) by Pinocchio joint id (the first column is joint
+        ``first_id``), end-effector origins (N, 3), m."""
         ok = np.ones(joint_pos.shape[0], dtype=bool)
         for s, e, rho in zip(self.start, self.end, self.radius, strict=True):
-            a = joint_pos[:, s]
-            b = ee_pos if e < 0 else joint_pos[:, e]
+            a = joint_pos[:, s - first_id]
+            b = ee_pos if e < 0 else joint_pos[:, e - first_id]
             lo = np.minimum(a, b) - (rho + MARGIN_M)  # (N, 3)
             hi = np.maximum(a, b) + (rho + MARGIN_M)
             apart = (lo[:, None, :] > self.box_hi[None]) | (hi[:, None, :] < self.box_lo[None])
@@ -123,20 +125,38 @@ class PretestedConstraints(Constraints):
         fields = {k: getattr(cons, k) for k in cons.__dataclass_fields__}
         return cls(**fields, capsules=caps, positions=positions)
 
+    @classmethod
+    def like(cls, cons: Constraints, other: Constraints) -> Constraints:
+        """``cons`` with ``other``'s collision checker and pre-test: ``other`` is of a
+        robot with the same kinematics and collision geometry (masses alone differ)."""
+        fields = {k: getattr(cons, k) for k in cons.__dataclass_fields__}
+        fields["checker"] = other.checker
+        if not isinstance(other, PretestedConstraints):
+            return Constraints(**fields)
+        return cls(**fields, capsules=other.capsules, positions=other.positions)
+
     def mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray,
              com: np.ndarray | None = None) -> np.ndarray:
         """Every constraint, in the base class's order; coal only where the pre-test
         cannot clear a configuration. ``com`` (N, 3) m: the CoMs when known (the base
         class's thrust test from them, where it has one)."""
         ok = self.cheap_mask(Q, P, R)
+        # the batch P comes from: its CoMs and joint origins are there already
+        last = getattr(self._kin, "last", None)
+        batch = last if last is not None and last.p_ee_body is P else None
+        if com is None and batch is not None:
+            com = batch.com_body
         idx = np.flatnonzero(ok)
         if idx.size:
             ok[idx] = self.thrust_mask(Q[idx], P[idx]) if com is None \
                 else self.thrust_ok(P[idx], com[idx])
         idx = np.flatnonzero(ok)
         if idx.size:
-            joint_pos, ee_pos = self.positions(Q[idx])
-            for i in idx[~self.capsules.clear(joint_pos, ee_pos)]:
+            if batch is not None and batch.joint_pos_body is not None:
+                clear = self.capsules.clear(batch.joint_pos_body[idx], P[idx], first_id=1)
+            else:
+                clear = self.capsules.clear(*self.positions(Q[idx]))
+            for i in idx[~clear]:
                 if self.checker.collides(Q[i]):
                     ok[i] = False
         return ok

@@ -35,19 +35,32 @@ from amdesign.robot import Robot
 
 class _FkCom:
     """A :class:`BatchKinematics` seen through one plan: every request computes positions,
-    rotations and CoM (the application-space code asks for FK alone, the thrust test for
-    the CoM; one compiled plan answers both, with the same numbers)."""
+    rotations, CoM and joint origins (the application-space code asks for FK alone, the
+    thrust test for the CoM, the collision pre-test for the joint origins; one compiled
+    plan answers all, with the same numbers). The last batch is kept (:attr:`last`) so
+    that the mask of that batch reads its CoMs and joint origins instead of computing
+    them again. ``shift``: the CoM of a robot whose masses differ from ``kin``'s robot's
+    (:class:`~amdesign.optimize.mass_shift.MassShift`), same kinematics."""
 
-    def __init__(self, kin) -> None:
-        self.kin = kin
+    def __init__(self, kin, shift=None) -> None:
+        self.kin, self.shift = kin, shift
+        self.last = None
 
     def compute(self, Q, jacobian: bool = False, com: bool = False, statics: bool = False):
         if jacobian or statics:
             return self.kin.compute(Q, jacobian=jacobian, com=com, statics=statics)
-        return self.kin.compute(Q, jacobian=False, com=True)
+        res = self.kin.compute(Q, jacobian=False, com=True, joints=True)
+        if self.shift is not None:
+            res = replace(res, com_body=self.shift.com(res.com_body, res.joint_pos_body))
+        self.last = res
+        return res
 
     def com(self, Q) -> np.ndarray:
         return self.compute(Q).com_body
+
+    def with_shift(self, shift) -> _FkCom:
+        """The same plan for a robot with other masses (``shift``), same kinematics."""
+        return _FkCom(self.kin, shift)
 
 
 @dataclass(frozen=True)
@@ -55,15 +68,23 @@ class AppSpace:
     """The application space of a robot: the seeded joint samples Q (N, nq) rad and the
     whole-vehicle CoM there (N, 3) m, the configuration set ``size`` uses (sampled +
     region grid, (M, nq) rad; the sampled ones first, ``n_sampled`` of them), the X-Z
-    application region (shapely, m) and the constraints it was computed with."""
+    application region (shapely, m; united on first use) and the constraints it was
+    computed with; ``batch``: the samples' FK (positions, rotations, joint origins in the
+    body frame, m) and ``kin`` the plan, which a robot with the same kinematics reuses."""
 
     Q: np.ndarray
     com: np.ndarray
     configs: np.ndarray
     n_sampled: int
-    section: object
+    grid: object
     constraints: object
     yaw_planar: bool
+    batch: object = None
+    kin: object = None
+
+    @cached_property
+    def section(self):
+        return self.grid.section()
 
 
 @functools.lru_cache(maxsize=2)
@@ -81,18 +102,26 @@ def _joint_samples(lower: tuple[float, ...], upper: tuple[float, ...], samples: 
 def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
                       like: AppSpace | None = None) -> AppSpace:
     """``workspace``'s application space of ``robot`` for the options; ``engine`` gives
-    the joint origins for the collision pre-test (:mod:`.clearance`). ``like``: the space
-    of a robot with the same joints and limits (the design before its servos changed):
-    its samples and structure are this robot's too."""
+    the joint origins for the collision pre-test (:mod:`.clearance`) where the FK batch
+    does not. ``like``: the space of a robot with the same kinematics and collision
+    geometry whose masses alone differ (the design before its servos changed): its
+    samples, their FK, its plan and its collision pre-test are this robot's too, and
+    only what the masses change (the contact attitude, the CoMs, the thrust test, the
+    region at that attitude) is computed again."""
     from amdesign.kinematics.batch import BatchKinematics
     from amdesign.optimize.clearance import PretestedConstraints
-    from amdesign.workspace.appspace import Constraints, application_region
+    from amdesign.optimize.mass_shift import MassShift
+    from amdesign.workspace.appspace import Constraints, region_grid
     from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
 
-    kin = _FkCom(BatchKinematics(robot, threads=1))
-    cons = replace(Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m),
-                   _kin=kin)
-    cons = PretestedConstraints.wrap(cons, engine.positions)
+    cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m)
+    shift = None if like is None else MassShift.between(like.constraints.robot, robot)
+    if shift is None:
+        kin = _FkCom(BatchKinematics(robot, threads=1))
+        cons = PretestedConstraints.wrap(replace(cons, _kin=kin), engine.positions)
+    else:  # same kinematics and geometry: the design's plan, checker and capsules
+        kin = like.kin.with_shift(shift)
+        cons = PretestedConstraints.like(replace(cons, _kin=kin), like.constraints)
     if like is None:
         Q = _joint_samples(tuple(float(v) for v in robot.q_lower),
                            tuple(float(v) for v in robot.q_upper), int(opts.samples),
@@ -100,12 +129,17 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
         yaw_planar = detect_structure(robot).kind == YAW_PLANAR
     else:
         Q, yaw_planar = like.Q, like.yaw_planar
-    res = kin.compute(Q)
+    if shift is None:
+        res = kin.compute(Q)
+    else:
+        b = like.batch
+        res = replace(b, com_body=shift.com(b.com_body, b.joint_pos_body))
+        kin.last = res
     sampled = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
-    region = application_region(robot, kin, cons, yaw_planar)
-    configs = np.vstack([sampled, region.configs]) if region.configs.size else sampled
-    return AppSpace(Q, res.com_body, configs, int(sampled.shape[0]), region.section, cons,
-                    yaw_planar)
+    grid = region_grid(robot, kin, cons, yaw_planar)
+    configs = np.vstack([sampled, grid.configs]) if grid.configs.size else sampled
+    return AppSpace(Q, res.com_body, configs, int(sampled.shape[0]), grid, cons,
+                    yaw_planar, res, kin)
 
 
 class StaticsEngine:

@@ -363,10 +363,40 @@ def application_region(robot: Robot, engine, cons: Constraints, yaw_planar: bool
     whose joints all turn about body y: the same with the last joint solved. Any other
     chain: a grid over the whole joint box (``budget`` cells), projected on X-Z.
     """
-    import shapely  # lazy: `amdesign fk` imports this module's constants, not shapely
+    return region_grid(robot, engine, cons, yaw_planar, cells, band_cells, budget).region()
 
-    from amdesign.workspace.cells import cells_union
 
+@dataclass(frozen=True)
+class RegionGrid:
+    """:func:`application_region` before the union of its cells: per grid sheet the X-Z
+    images of the corners (*g, 2) m and which corners hold (*g,), and the valid corner
+    configurations (M, nq) rad with their ee positions (M, 3) m. :meth:`region` unites
+    the cells (the costly part, so a caller that needs only the configurations skips it)."""
+
+    sheets: tuple
+    configs: np.ndarray
+    positions: np.ndarray
+    method: str
+
+    def section(self):
+        """The X-Z region (shapely, m): the union of the valid cells of every sheet."""
+        import shapely
+
+        from amdesign.workspace.cells import cells_union
+
+        if not self.sheets:
+            return shapely.Polygon()
+        parts = [cells_union(P2, ok) for P2, ok in self.sheets]
+        return shapely.make_valid(shapely.union_all(parts))
+
+    def region(self) -> Region:
+        return Region(self.section(), self.configs, self.positions, self.method)
+
+
+def region_grid(robot: Robot, engine, cons: Constraints, yaw_planar: bool,
+                cells: int = 192, band_cells: int = 12, budget: int = 9216) -> RegionGrid:
+    """The grid of :func:`application_region` (same arguments) and its constraint mask,
+    without the union of the cells."""
     fixed = {0: 0.0} if yaw_planar else {}
     n_b, u = cons.wall_normal_body, cons.tool_axis_ee
     in_plane = abs(n_b[1]) < 1e-12 and np.allclose(u, WALL_NORMAL, atol=1e-12)
@@ -375,10 +405,9 @@ def application_region(robot: Robot, engine, cons: Constraints, yaw_planar: bool
     if sheets is not None:
         method = "pitch band grid (last joint solved for the tool pitch)"
     elif robot.nq > GRID_MAX_JOINTS:
-        empty = np.zeros((0, robot.nq))
-        return Region(shapely.Polygon(), empty, np.zeros((0, 3)),
-                      f"sampled configurations only (a joint-box grid over {robot.nq} joints "
-                      "is too coarse to resolve the region)")
+        return RegionGrid((), np.zeros((0, robot.nq)), np.zeros((0, 3)),
+                          f"sampled configurations only (a joint-box grid over {robot.nq} "
+                          "joints is too coarse to resolve the region)")
     else:
         n = max(2, int(budget ** (1.0 / robot.nq)))
         axes = [np.linspace(robot.q_lower[i], robot.q_upper[i], n + 1) for i in range(robot.nq)]
@@ -390,8 +419,7 @@ def application_region(robot: Robot, engine, cons: Constraints, yaw_planar: bool
         res = engine.compute(Q, jacobian=False)
         ok = cons.mask(Q, res.p_ee_body, res.R_ee_body)
         P = res.p_ee_body.reshape(G.shape[:-1] + (3,))
-        parts.append(cells_union(P[..., [0, 2]], ok.reshape(G.shape[:-1])))
+        parts.append((P[..., [0, 2]], ok.reshape(G.shape[:-1])))
         Qs.append(Q[ok])
         Ps.append(res.p_ee_body[ok])
-    section = shapely.make_valid(shapely.union_all(parts))
-    return Region(section, np.vstack(Qs), np.vstack(Ps), method)
+    return RegionGrid(tuple(parts), np.vstack(Qs), np.vstack(Ps), method)
