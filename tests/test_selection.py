@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from amdesign.robot import example_robot_urdf, load_robot
-from amdesign.servos import get_servo, load_catalogue
+from amdesign.servos import KGCM_TO_NM, get_servo, load_catalogue
 from amdesign.sizing.loads import (
     make_load_case,
     torques,
@@ -146,3 +146,49 @@ def test_skipped_milp_is_infeasible(robot, app_set):
     assert solve_selection(model, cat) == (None, 0, 0)
     every = [set(range(model.configs.shape[0]))] * 3
     assert _milp(model, cat, every) is None
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_enumeration_equals_highs(robot, app_set, seed, monkeypatch):
+    """Each round's enumeration (the default below ENUMERATE_MAX combinations) finds a
+    choice as light as HiGHS's on the same rounds, on seeded sub-catalogues and loads;
+    among equally light ones it takes the strongest."""
+    import amdesign.sizing.selection as selection
+
+    rng = np.random.default_rng(10 + seed)
+    cat = list(load_catalogue())
+    sub = [cat[i] for i in sorted(rng.choice(len(cat), size=12, replace=False))]
+    sub.append(get_servo("Dynamixel XM540-W270"))
+    load = make_load_case(robot, normal_force_N=float(rng.uniform(0.5, 1.5)),
+                          friction_force_N=float(rng.uniform(0.0, 0.9)))
+    model = selection_model(robot, app_set, load)
+    mass = np.array([s.mass_kg for s in sub])
+    tau = np.array([s.rated_torque_Nm for s in sub])
+    fast, _, _ = solve_selection(model, sub)
+    monkeypatch.setattr(selection, "ENUMERATE_MAX", 0)
+    highs, _, _ = solve_selection(model, sub)
+    assert (fast is None) == (highs is None)
+    if fast is not None:
+        assert mass[fast].sum() == pytest.approx(mass[highs].sum(), abs=1e-12)
+        assert np.all(tau[fast] >= model.required(mass[fast]) - 1e-9)
+        assert tau[fast].sum() >= tau[highs].sum() - 1e-12 or \
+            mass[fast].sum() < mass[highs].sum() - 1e-12
+
+
+def test_enumeration_breaks_ties_by_strength(robot, app_set):
+    """Two servos of equal mass: the stronger one is taken wherever either would do."""
+    from dataclasses import replace
+
+    strong = get_servo("Dynamixel XM540-W270")
+    twin = replace(strong, name="weaker twin", rated_torque_kgcm=0.9 * strong.rated_torque_Nm
+                   / KGCM_TO_NM)
+    assert twin.mass_kg == strong.mass_kg and twin.rated_torque_Nm < strong.rated_torque_Nm
+    light = get_servo("Dynamixel XL330-M288")
+    model = selection_model(robot, app_set, make_load_case(robot, normal_force_N=0.5,
+                                                           friction_force_N=0.1))
+    alone, _, _ = solve_selection(model, [twin, light])  # the twin would do somewhere
+    assert alone is not None and 0 in alone
+    for cat in ([twin, strong, light], [strong, twin, light]):
+        choice, _, _ = solve_selection(model, cat)
+        assert choice is not None
+        assert "weaker twin" not in [cat[k].name for k in choice]
