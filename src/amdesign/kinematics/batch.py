@@ -72,6 +72,9 @@ class BatchResult:
     joint_pos_body: np.ndarray | None = None
     joint_axis_body: np.ndarray | None = None
     gravity_Nm: np.ndarray | None = None
+    gravity_lever: np.ndarray | None = None
+    """With ``levers``: (N, nq, 3) m·kg, the gravity torque is ``−gravity_lever @ g`` for
+    any gravity g (3,) m/s² in body axes (instead of ``gravity_Nm`` at one g)."""
 
 
 class BatchKinematics:
@@ -129,16 +132,21 @@ class BatchKinematics:
         self._plans: dict[tuple, _Plan] = {}
 
     def _plan(self, jacobian: bool, com: bool, statics: bool = False, rotation: bool = True,
-              scalars: tuple[Scalar, ...] = (), joints: bool = False) -> _Plan:
+              scalars: tuple[Scalar, ...] = (), joints: bool = False, levers: bool = False
+              ) -> _Plan:
         joints = joints and not statics  # the statics outputs hold the joint origins
-        key = (jacobian, com, statics, rotation, scalars) + ((True,) if joints else ())
+        levers = levers and statics
+        key = (jacobian, com, statics, rotation, scalars) + ((True,) if joints else ()) \
+            + (("levers",) if levers else ())
         if key not in self._plans:
             self._plans[key] = self._build_plan(jacobian, com, statics, rotation, scalars,
-                                                joints)
+                                                joints, levers)
         return self._plans[key]
 
-    def _statics_outputs(self, g: _Graph, chain: _Chain) -> list[tuple[str, tuple, _Lin]]:
-        """Joint origins and axes, and the gravity torque of every joint.
+    def _statics_outputs(self, g: _Graph, chain: _Chain, levers: bool = False
+                         ) -> list[tuple[str, tuple, _Lin]]:
+        """Joint origins and axes, and the gravity torque of every joint (``levers``: the
+        vectors ``V_j`` with τ_j = −g · V_j instead, so that g is given at run time).
 
         Gravity: τ_j = −g · (w_j × (S_j − M_j p_j)) for a revolute joint and
         τ_j = −M_j (a_j · g) for a prismatic one, with M_j and S_j the mass and first mass
@@ -170,10 +178,16 @@ class BatchKinematics:
                     _lin_add(g.mul(w[2], v[0]), g.mul(w[0], v[2]), -1.0),
                     _lin_add(g.mul(w[0], v[1]), g.mul(w[1], v[0]), -1.0),
                 ]
+                if levers:
+                    outputs += [("V", (jt.col, i), cross[i]) for i in range(3)]
+                    continue
                 tau = _c(0.0)
                 for i in range(3):
                     if abs(gvec[i]) > 0.0:
                         tau = _lin_add(tau, cross[i], -float(gvec[i]))
+            elif levers:
+                outputs += [("V", (jt.col, i), _lin_scale(w[i], sub_m[k])) for i in range(3)]
+                continue
             else:
                 tau = _c(0.0)
                 for i in range(3):
@@ -184,7 +198,7 @@ class BatchKinematics:
 
     def _build_plan(self, jacobian: bool, com: bool, statics: bool = False,
                     rotation: bool = True, scalars: tuple[Scalar, ...] = (),
-                    joints: bool = False) -> _Plan:
+                    joints: bool = False, levers: bool = False) -> _Plan:
         g = _Graph(self.nq)
         chain = _Chain(g, self._joints)
         e = self._ee_joint
@@ -236,7 +250,7 @@ class BatchKinematics:
             outputs += [("C", (i,), _lin_scale(mc[i], 1.0 / self.total_mass_kg))
                         for i in range(3)]
         if statics:
-            outputs += self._statics_outputs(g, chain)
+            outputs += self._statics_outputs(g, chain, levers)
         elif joints:  # the joint origins alone (the FK computes them on the way)
             outputs += [("Pj", (i, k), chain.p[k][i]) for k in range(len(self._joints))
                         for i in range(3)]
@@ -264,25 +278,27 @@ class BatchKinematics:
 
     def compute(
         self, Q, jacobian: bool = True, com: bool = False, statics: bool = False,
-        joints: bool = False,
+        joints: bool = False, levers: bool = False,
     ) -> BatchResult:
         """FK (and optionally translational Jacobians, whole-vehicle CoM, and with
         ``statics`` the joint origins, axes and gravity torques) of ``Q`` (N, nq), rad.
-        ``joints``: the joint origins ``joint_pos_body`` alone (no axes, no gravity).
+        ``joints``: the joint origins ``joint_pos_body`` alone (no axes, no gravity);
+        ``levers`` (with ``statics``): ``gravity_lever`` instead of ``gravity_Nm``.
 
         The arrays are component-major in memory and returned as (N, ...) views, which
         keeps every write contiguous.
         """
         Q = np.ascontiguousarray(self._check(Q))
         n = Q.shape[0]
-        plan = self._plan(jacobian, com, statics, joints=joints)
+        levers = levers and statics
+        plan = self._plan(jacobian, com, statics, joints=joints, levers=levers)
         out = {"p": np.empty((3, n)), "R": np.empty((3, 3, n))}
         nj = len(self._joints)
         if statics or joints:
             out["Pj"] = np.empty((3, nj, n))
         if statics:
             out["Aj"] = np.empty((3, nj, n))
-            out["G"] = np.empty((self.nq, n))
+            out["V" if levers else "G"] = np.empty((self.nq, 3, n) if levers else (self.nq, n))
         if jacobian:
             out["J"] = np.empty((3, self.nq, n))
         if com:
@@ -309,7 +325,8 @@ class BatchKinematics:
             com_body=out["C"].T if com else None,
             joint_pos_body=out["Pj"].transpose(2, 1, 0) if statics or joints else None,
             joint_axis_body=out["Aj"].transpose(2, 1, 0) if statics else None,
-            gravity_Nm=out["G"].T if statics else None,
+            gravity_Nm=out["G"].T if statics and not levers else None,
+            gravity_lever=out["V"].transpose(2, 0, 1) if levers else None,
         )
 
     def compute_into(self, Q: np.ndarray, out: dict[str, np.ndarray], jacobian: bool,

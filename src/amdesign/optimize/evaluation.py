@@ -155,8 +155,11 @@ def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
     choice, _, _ = solve_selection(model, catalogue)
     built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
     if built is not robot:
+        from amdesign.optimize.mass_shift import MassShift
+
         load = make_load_case(built, opts.normal_force_N)
-        engine = StaticsEngine(built, load)
+        engine = StaticsEngine(built, load, like=app_engine,
+                               shift=MassShift.between(robot, built))
         app = application_space(built, opts, engine, like=app)
         if app.configs.shape[0] == 0:
             raise AmdesignError("empty application space of the as-built design")
@@ -267,7 +270,7 @@ def verdict_fails(size: Sized, pose, statics) -> list[str]:
 
     built, rating, w, st = size.built, size.rating, size.worst, size.statics
     q = np.asarray(pose.config_rad, dtype=float)
-    at = torque_set(st.engine.compute(q[None, :], gravity=st.gravity), size.load)
+    at = torque_set(st.compute(q[None, :]), size.load)
     rows = np.repeat(q[None, :], built.nq, axis=0)
     sizing = {
         "safety_factor": rating.safety_factor, "mode": "worst_case",

@@ -143,20 +143,49 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
 
 
 class StaticsEngine:
-    """One robot's batched statics at a load case's attitude (one compiled plan): the
-    joint origins of any batch, and :class:`Statics` over a configuration set."""
+    """One robot's batched statics at a load case's attitude: the joint origins of any
+    batch, and :class:`Statics` over a configuration set.
 
-    def __init__(self, robot: Robot, load) -> None:
+    One compiled plan gives the Jacobian, the joint origins and axes and the gravity
+    levers (the gravity torque is ``−V g`` for a gravity ``g`` given at run time), so a
+    robot whose masses alone differ (``like``: the design's engine; ``shift``: the
+    :class:`~amdesign.optimize.mass_shift.MassShift` to this robot) shares the plan: its
+    gravity torque is the design's at this attitude plus the servo point masses'
+    (:meth:`~amdesign.sizing.loads.BatchStatics.point_mass_gravity`), exact to rounding."""
+
+    def __init__(self, robot: Robot, load, like: StaticsEngine | None = None,
+                 shift=None) -> None:
+        from amdesign.kinematics.batch import BatchKinematics
         from amdesign.sizing.loads import BatchStatics, gravity_vector
 
         self.robot, self.load = robot, load
         self.engine = BatchStatics(robot)
         self.gravity = gravity_vector(self.engine, load)
         """Gravity in body axes at the load's attitude, m/s²."""
+        shared = like is not None and shift is not None
+        self._kin = like._kin if shared else BatchKinematics(robot, threads=1)
+        self._shift = shift if shared else None
 
     def compute(self, Q: np.ndarray):
-        """:meth:`BatchStatics.compute` at the load's gravity."""
-        return self.engine.compute(Q, gravity=self.gravity)
+        """:meth:`BatchStatics.compute` at the load's gravity (a
+        :class:`~amdesign.sizing.loads.StaticsBatch`)."""
+        from amdesign.sizing.loads import StaticsBatch
+
+        r = self._kin.compute(Q, jacobian=True, statics=True, levers=True)
+        n, nj = r.p_ee_body.shape[0], self.engine.nj
+        joint_pos, joint_axis = np.zeros((n, nj, 3)), np.zeros((n, nj, 3))
+        joint_pos[:, 1:] = r.joint_pos_body
+        joint_axis[:, 1:] = r.joint_axis_body
+        V = r.gravity_lever.transpose(1, 2, 0)  # (nq, 3, N), the plan's layout
+        gravity = -np.tensordot(self.gravity, V, axes=([0], [1])).T
+        b = StaticsBatch(q=np.asarray(Q, dtype=float).reshape(n, -1), joint_pos=joint_pos,
+                         joint_axis=joint_axis, ee_pos=r.p_ee_body, ee_rot=r.R_ee_body,
+                         J=r.J_ee_world, gravity=gravity)
+        if self._shift is not None and self._shift.joints:
+            ids = [k + 1 for k in self._shift.joints]
+            A = self.engine.point_mass_gravity(b, ids, gravity=self.gravity)
+            b.gravity += A @ np.asarray(self._shift.dm)
+        return b
 
     def positions(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint origins (N, nj, 3) by joint id and end-effector origins (N, 3), m."""
@@ -179,6 +208,10 @@ class Statics:
     @cached_property
     def batch(self):
         return self._source.compute(self.configs)
+
+    def compute(self, Q: np.ndarray):
+        """The engine's batch at other configurations ``Q`` (N, nq) rad, same load."""
+        return self._source.compute(Q)
 
     @cached_property
     def torques(self):
