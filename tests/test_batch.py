@@ -93,3 +93,31 @@ def test_det_scalar_is_the_manipulability(robot):
     eng.compute_into(Q, out, False, False, sc)
     w = manipulability(eng.compute(Q, jacobian=True).J_ee_world)
     np.testing.assert_allclose(np.abs(out["det"]), w, rtol=1e-12, atol=1e-18)
+
+
+def test_joint_origins_and_gravity_levers(robot):
+    """``joints`` gives the joint origins of the statics pass (Pinocchio's oMi) and leaves
+    the FK and CoM bits unchanged; ``levers`` gives V with −V g = Pinocchio's generalised
+    gravity for any g (two tilted gravity vectors)."""
+    rng = np.random.default_rng(11)
+    Q = rng.uniform(robot.q_lower, robot.q_upper, size=(200, robot.nq))
+    kin = BatchKinematics(robot, threads=1)
+    plain = kin.compute(Q, jacobian=False, com=True)
+    withj = kin.compute(Q, jacobian=False, com=True, joints=True)
+    assert np.array_equal(plain.p_ee_body, withj.p_ee_body)
+    assert np.array_equal(plain.R_ee_body, withj.R_ee_body)
+    assert np.array_equal(plain.com_body, withj.com_body)
+    lev = kin.compute(Q, jacobian=True, statics=True, levers=True)
+    assert lev.gravity_Nm is None
+    model = robot.model.copy()  # the shared robot's model keeps its gravity
+    data = model.createData()
+    for g in (np.array([0.0, 0.0, -9.81]), np.array([1.7, 0.4, -9.6])):
+        model.gravity.linear = g
+        for i in range(0, 200, 17):
+            pin.forwardKinematics(model, data, Q[i])
+            for j in range(1, model.njoints):
+                np.testing.assert_allclose(withj.joint_pos_body[i, j - 1],
+                                           data.oMi[j].translation, atol=1e-12)
+            np.testing.assert_allclose(-lev.gravity_lever[i] @ g,
+                                       pin.computeGeneralizedGravity(model, data, Q[i]),
+                                       atol=1e-11)

@@ -51,6 +51,14 @@ def test_evaluation_equals_the_reference_path(task, samples, seed, lengths):
     ref = evaluate_design_reference(design, lengths, opts).to_dict()
     assert _diff(ref, fast) == []
     assert fast["violations"] == ref["violations"]
+    if fast["servos_selected"]:  # the as-built mass moved the contact pitch: a case held
+        from amdesign.equilibrium import contact_attitude, pitch_of
+        from amdesign.sizing.selection import with_servos
+
+        robot = robot_from_design(design.with_lengths(lengths))
+        built = with_servos(robot, fast["servos"])
+        assert abs(pitch_of(contact_attitude(built)[0])
+                   - pitch_of(contact_attitude(robot)[0])) > 1e-4
 
 
 def test_contact_pose_from_the_shared_space_is_the_rule_s():
@@ -106,3 +114,32 @@ def test_stacked_cog_refinement_equals_the_analysis(seed):
     ref = cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m
     assert cog_shift_max(robot, Q, com) == pytest.approx(ref, rel=1e-9)
     assert ref > float(np.max(np.hypot(*(com[:, :2] - robot.platform_com_m[:2]).T)))
+
+
+def test_as_built_com_and_gravity_from_the_design_s_plan():
+    """The as-built robot (other servos) through the design's plans: its CoMs
+    (:class:`MassShift`) and its gravity torques at its own attitude (the shared statics
+    engine) equal its own batched engine's; a change that is not a servo swap is refused."""
+    import numpy as np
+
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.optimize.mass_shift import MassShift
+    from amdesign.sizing.loads import torques
+    from amdesign.sizing.selection import with_servos
+
+    design = robot_from_design(default_design().with_lengths([0.06, 0.27, 0.24]))
+    built = with_servos(design, ["Dynamixel XM540-W270", "Dynamixel MX-64AT",
+                                 "Dynamixel XM430-W350"])
+    shift = MassShift.between(design, built)
+    assert shift is not None and shift.joints == (1, 2)
+    Q = np.random.default_rng(4).uniform(design.q_lower, design.q_upper, (500, 3))
+    d = BatchKinematics(design, threads=1).compute(Q, jacobian=False, com=True, joints=True)
+    own = BatchKinematics(built, threads=1).com(Q)
+    np.testing.assert_allclose(shift.com(d.com_body, d.joint_pos_body), own, rtol=0, atol=1e-14)
+    load_b = make_load_case(built)
+    engine = StaticsEngine(built, load_b, like=StaticsEngine(design, make_load_case(design)),
+                           shift=shift)
+    np.testing.assert_allclose(engine.compute(Q).gravity, torques(built, Q, load_b).gravity,
+                               rtol=0, atol=1e-12)
+    longer = robot_from_design(default_design().with_lengths([0.06, 0.28, 0.24]))
+    assert MassShift.between(design, longer) is None
