@@ -174,3 +174,36 @@ def test_bulk_quadrilaterals_equal_geos_s():
     ref = shapely.polygons(Q)
     assert np.all(shapely.equals_exact(polys, ref, 0.0))
     assert np.array_equal(bad, ~shapely.is_valid(ref)) and 1000 < bad.sum() < 4000
+
+
+@pytest.mark.parametrize("lengths", [[0.06, 0.30, 0.21], [0.06, 0.41, 0.12]])
+def test_strip_union_equals_the_cell_by_cell_union(lengths, monkeypatch):
+    """cells_union's strips (runs of same-orientation cells) give the region the cells
+    give one by one, on the application-region grids of two designs (cells of both
+    orientations: the map folds where the elbow is straight)."""
+    import shapely
+
+    import amdesign.workspace.cells as cells
+    from amdesign.design import default_design
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.robot import robot_from_design
+    from amdesign.workspace.appspace import Constraints, region_grid
+
+    design = default_design().with_task(force_N=3.0, friction_coefficient=0.2, clearance_m=0.0)
+    robot = robot_from_design(design.with_lengths(lengths))
+    grid = region_grid(robot, BatchKinematics(robot), Constraints.of(robot), True)
+    taken = []
+    strips = cells._strip_union
+    monkeypatch.setattr(cells, "_strip_union", lambda *a: taken.append(strips(*a)) or taken[-1])
+    fast = grid.section()
+    monkeypatch.setattr(cells, "_strip_union", lambda *a: None)
+    slow = grid.section()
+    assert taken and all(t is not None for t in taken)
+    assert fast.area == pytest.approx(slow.area, rel=1e-12) and slow.area > 1e-3
+    assert shapely.symmetric_difference(fast, slow).area < 1e-12 * slow.area
+    P2, ok = grid.sheets[0]
+    x, y = P2[..., 0], P2[..., 1]
+    signed = (x[1:, :-1] - x[:-1, :-1]) * (y[:-1, 1:] - y[:-1, :-1]) \
+        - (y[1:, :-1] - y[:-1, :-1]) * (x[:-1, 1:] - x[:-1, :-1])
+    cell_ok = ok[:-1, :-1] & ok[1:, :-1] & ok[:-1, 1:] & ok[1:, 1:]
+    assert np.any(signed[cell_ok] > 0) and np.any(signed[cell_ok] < 0)  # both orientations

@@ -35,6 +35,10 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None):
     C = np.stack(corners, axis=-2)  # (*cells, corners, 2)
     if not ok.any():
         return shapely.Polygon()
+    if k == 2:
+        fast = _strip_union(P2, C, ok)
+        if fast is not None:
+            return fast
     # geometries only for the valid cells (the others are dropped anyway)
     valid_cells = ok.reshape(-1)
     Cv = C.reshape(-1, C.shape[-2], 2)[valid_cells]
@@ -106,4 +110,60 @@ def _coverage_union(quads: np.ndarray, polys: np.ndarray, areas: np.ndarray,
         parts.append(out)
     if not parts:
         return None
+    return shapely.make_valid(parts[0] if len(parts) == 1 else shapely.union_all(parts))
+
+
+def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
+    """The union of a 2-D grid's valid cells from *strips*, or None (then the caller unites
+    the cells one by one).
+
+    Along the grid's first axis, each run of consecutive valid cells that turn the same
+    way (no fold between them) is one polygon: its lower corners one way, its upper
+    corners back. The strips of one orientation tile without overlap, so GEOS's coverage
+    union joins them (tens of polygons instead of one per cell); each group is accepted
+    only when every strip is valid and the union is a valid region of the group's cells'
+    total area. Folded (self-intersecting) cells, or any doubt, return None.
+    """
+    Cv = C[ok]  # (M, 4, 2) the valid cells
+    e = Cv[:, [1, 2, 3, 0]] - Cv  # edges
+    f = e[:, [1, 2, 3, 0]]  # the next edge
+    turn = e[..., 0] * f[..., 1] - e[..., 1] * f[..., 0]
+    if not np.all(np.all(turn > 0.0, axis=1) | np.all(turn < 0.0, axis=1)):
+        return None  # a non-convex cell may be folded: the cell-by-cell union
+    x, y = Cv[..., 0], Cv[..., 1]
+    area2 = np.sum(x * y[:, [1, 2, 3, 0]] - x[:, [1, 2, 3, 0]] * y, axis=1)  # 2 x signed
+    sign = np.zeros(ok.shape, dtype=np.int8)
+    sign[ok] = np.sign(area2)
+    n0, n1 = P2.shape[0], P2.shape[1]
+    pad = np.zeros((1, sign.shape[1]), dtype=np.int8)
+    j_edge, i_edge = np.nonzero(np.diff(np.concatenate([pad, sign, pad]), axis=0).T)
+    idx, offsets, groups = [], [0], []
+    for k in range(j_edge.size - 1):
+        j, a, b = int(j_edge[k]), int(i_edge[k]), int(i_edge[k + 1])
+        if j_edge[k + 1] != j or sign[a, j] == 0:
+            continue
+        idx += [i * n1 + j for i in range(a, b + 1)]  # lower corners, then upper back
+        idx += [i * n1 + j + 1 for i in range(b, a - 1, -1)] + [a * n1 + j]
+        offsets.append(len(idx))
+        groups.append(int(sign[a, j]))
+    if not groups:
+        return None
+    coords = np.ascontiguousarray(P2.reshape(n0 * n1, 2)[idx])
+    strips = shapely.from_ragged_array(shapely.GeometryType.POLYGON, coords,
+                                       (np.array(offsets), np.arange(len(groups) + 1)))
+    if not np.all(shapely.is_valid(strips)):
+        return None
+    groups = np.array(groups)
+    parts = []
+    for g in (1, -1):
+        if not np.any(groups == g):
+            continue
+        try:
+            out = shapely.coverage_union_all(strips[groups == g])
+        except shapely.errors.GEOSException:
+            return None
+        total = 0.5 * float(np.sum(np.abs(area2[np.sign(area2) == g])))
+        if not shapely.is_valid(out) or abs(out.area - total) > 1e-9 * total:
+            return None
+        parts.append(out)
     return shapely.make_valid(parts[0] if len(parts) == 1 else shapely.union_all(parts))
