@@ -21,13 +21,14 @@ Lengths in m, body frame.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from amdesign.robot import Robot
-from amdesign.workspace.appspace import Constraints, root_collision_corners
+from amdesign.workspace.appspace import ANGLE_SLACK, Constraints, root_collision_corners
 
 MARGIN_M = 1e-6
 """Gap (m) a capsule and a box must keep along an axis to count as apart."""
@@ -134,6 +135,26 @@ class PretestedConstraints(Constraints):
         if not isinstance(other, PretestedConstraints):
             return Constraints(**fields)
         return cls(**fields, capsules=other.capsules, positions=other.positions)
+
+    def cheap_mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray) -> np.ndarray:
+        """The base class's limits, orientation and clearance, row by row on the batch's
+        component-major arrays (a tenth of the time of its (N, 3, 3) products; the same
+        tests, the cosine summed in another order: ~1e-16)."""
+        r = self.robot
+        ok = np.ones(Q.shape[0], dtype=bool)
+        for k in range(Q.shape[1]):
+            ok &= Q[:, k] >= r.q_lower[k] - 1e-12
+            ok &= Q[:, k] <= r.q_upper[k] + 1e-12
+        n, u = self.wall_normal_body, self.tool_axis_ee
+        Rc, Pc = np.moveaxis(R, 0, -1), P.T  # (3, 3, N), (3, N): views of the batch
+        cos = along = 0.0
+        for i in np.flatnonzero(n):
+            tool_i = sum(u[j] * Rc[i, j] for j in np.flatnonzero(u))  # (R u)_i
+            cos = cos + tool_i * n[i]
+            along = along + Pc[i] * n[i]
+        ok &= cos >= math.cos(self.orientation_tolerance_rad) - ANGLE_SLACK
+        ok &= along >= self.tip_min_m
+        return ok
 
     def mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray,
              com: np.ndarray | None = None) -> np.ndarray:
