@@ -143,3 +143,23 @@ def test_as_built_com_and_gravity_from_the_design_s_plan():
                                rtol=0, atol=1e-12)
     longer = robot_from_design(default_design().with_lengths([0.06, 0.28, 0.24]))
     assert MassShift.between(design, longer) is None
+
+
+def test_cross_axis_separation_by_hand():
+    """A segment passing diagonally over the edge (1, ·, 1) of a box: its bounding box
+    overlaps the box, and the axis d × e_y separates them by exactly the edge's distance
+    from the segment's line x + z = 2.5, |1 + 1 − 2.5| / √2 m."""
+    import numpy as np
+
+    from amdesign.optimize.clearance import _cross_axes_apart
+
+    lo, hi = np.array([[0.0, -1.0, 0.0]]), np.array([[1.0, 1.0, 1.0]])
+    a, b = np.array([[0.0, 0.0, 2.5]]), np.array([[2.5, 0.0, 0.0]])
+    # distance of the edge (1, ., 1) from the line x + z = 2.5: |1 + 1 - 2.5| / sqrt(2)
+    dist = 0.5 / np.sqrt(2.0)
+    assert _cross_axes_apart(a, b, lo, hi, dist - 1e-9)[0]
+    assert not _cross_axes_apart(a, b, lo, hi, dist + 1e-9)[0]
+    # the face axes alone cannot: in x and z the segment's extent covers the box's
+    xz = [0, 2]
+    assert np.all(np.minimum(a, b)[:, xz] <= lo[:, xz])
+    assert np.all(np.maximum(a, b)[:, xz] >= hi[:, xz])

@@ -97,16 +97,49 @@ class Capsules:
               ) -> np.ndarray:
         """(N,) True where every capsule is apart from every box: joint origins
         ``joint_pos`` (N, nj, 3) by Pinocchio joint id (the first column is joint
-        ``first_id``), end-effector origins (N, 3), m."""
-        ok = np.ones(joint_pos.shape[0], dtype=bool)
+        ``first_id``), end-effector origins (N, 3), m.
+
+        A capsule and a box are apart when, along some unit axis, the segment's and the
+        box's projections are more than the radius (plus :data:`MARGIN_M`) apart: the
+        body axes first (the capsule's bounding box misses the box), then, for the pairs
+        left, the axes d × e_k (d the segment's direction), along which the segment is
+        one point — a separating-axis test, conservative since a projection never
+        exceeds the distance."""
+        n = joint_pos.shape[0]
+        blocked = np.zeros(n, dtype=bool)
+        lo_b, hi_b = self.box_lo, self.box_hi  # (K, 3)
         for s, e, rho in zip(self.start, self.end, self.radius, strict=True):
             a = joint_pos[:, s - first_id]
             b = ee_pos if e < 0 else joint_pos[:, e - first_id]
-            lo = np.minimum(a, b) - (rho + MARGIN_M)  # (N, 3)
-            hi = np.maximum(a, b) + (rho + MARGIN_M)
-            apart = (lo[:, None, :] > self.box_hi[None]) | (hi[:, None, :] < self.box_lo[None])
-            ok &= np.all(np.any(apart, axis=2), axis=1)  # every box, along some axis
-        return ok
+            m = rho + MARGIN_M
+            lo, hi = np.minimum(a, b) - m, np.maximum(a, b) + m  # (N, 3)
+            apart = np.zeros((n, lo_b.shape[0]), dtype=bool)
+            for i in range(3):
+                apart |= lo[:, i, None] > hi_b[None, :, i]
+                apart |= hi[:, i, None] < lo_b[None, :, i]
+            rows, boxes = np.nonzero(~apart)
+            if rows.size:
+                sep = _cross_axes_apart(a[rows], b[rows], lo_b[boxes], hi_b[boxes], m)
+                blocked[rows[~sep]] = True
+        return ~blocked
+
+
+def _cross_axes_apart(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                      margin: float) -> np.ndarray:
+    """(P,) True where segment a-b (P, 3) and the box [lo, hi] (P, 3) are more than
+    ``margin`` (m) apart along one of the axes d × e_k (d = b − a): along such an axis
+    the segment projects to the point a·w, the box to c·w ± Σ|w_i| h_i."""
+    d = b - a
+    c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    sep = np.zeros(a.shape[0], dtype=bool)
+    for k in range(3):
+        w = np.zeros_like(d)  # d × e_k
+        i, j = (k + 1) % 3, (k + 2) % 3
+        w[:, i], w[:, j] = d[:, j], -d[:, i]
+        norm = np.sqrt(w[:, i] ** 2 + w[:, j] ** 2)
+        gap = np.abs(np.einsum("pi,pi->p", w, a - c)) - np.einsum("pi,pi->p", np.abs(w), h)
+        sep |= (norm > 1e-12) & (gap > margin * norm)
+    return sep
 
 
 @dataclass
