@@ -121,3 +121,21 @@ def test_joint_origins_and_gravity_levers(robot):
             np.testing.assert_allclose(-lev.gravity_lever[i] @ g,
                                        pin.computeGeneralizedGravity(model, data, Q[i]),
                                        atol=1e-11)
+
+
+def test_plans_prepared_from_one_chain_equal_their_own(robot):
+    """``prepare`` compiles several requests from one symbolic chain: the same numbers as
+    each request compiled on its own (to rounding)."""
+    Q = np.random.default_rng(12).uniform(robot.q_lower, robot.q_upper, size=(300, robot.nq))
+    fk = {"jacobian": False, "com": True, "joints": True}
+    st = {"jacobian": True, "statics": True, "levers": True}
+    shared = BatchKinematics(robot, threads=1)
+    shared.prepare(fk, st)
+    for req in (fk, st):
+        a, b = shared.compute(Q, **req), BatchKinematics(robot, threads=1).compute(Q, **req)
+        for name in ("p_ee_body", "R_ee_body", "J_ee_world", "com_body", "joint_pos_body",
+                     "joint_axis_body", "gravity_lever"):
+            x, y = getattr(a, name), getattr(b, name)
+            assert (x is None) == (y is None)
+            if x is not None:
+                np.testing.assert_allclose(x, y, rtol=0, atol=1e-14)

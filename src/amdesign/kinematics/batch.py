@@ -132,15 +132,17 @@ class BatchKinematics:
         self._plans: dict[tuple, _Plan] = {}
 
     def _plan(self, jacobian: bool, com: bool, statics: bool = False, rotation: bool = True,
-              scalars: tuple[Scalar, ...] = (), joints: bool = False, levers: bool = False
-              ) -> _Plan:
+              scalars: tuple[Scalar, ...] = (), joints: bool = False, levers: bool = False,
+              base=None) -> _Plan:
+        """The compiled plan of a request (``base``: the symbolic chain to compile it
+        from, when it is not compiled yet; see :meth:`prepare`)."""
         joints = joints and not statics  # the statics outputs hold the joint origins
         levers = levers and statics
         key = (jacobian, com, statics, rotation, scalars) + ((True,) if joints else ()) \
             + (("levers",) if levers else ())
         if key not in self._plans:
             self._plans[key] = self._build_plan(jacobian, com, statics, rotation, scalars,
-                                                joints, levers)
+                                                joints, levers, base)
         return self._plans[key]
 
     def _statics_outputs(self, g: _Graph, chain: _Chain, levers: bool = False
@@ -196,17 +198,31 @@ class BatchKinematics:
             outputs.append(("G", (jt.col,), tau))
         return outputs
 
-    def _build_plan(self, jacobian: bool, com: bool, statics: bool = False,
-                    rotation: bool = True, scalars: tuple[Scalar, ...] = (),
-                    joints: bool = False, levers: bool = False) -> _Plan:
+    def _chain(self) -> tuple:
+        """The symbolic chain (graph, chain, ee position and rotation) plans compile from."""
         g = _Graph(self.nq)
         chain = _Chain(g, self._joints)
         e = self._ee_joint
         if e < 0:
-            p_ee, R_ee = _cvec(self._ee_p), _cmat(self._ee_R)
-        else:
-            p_ee = chain._settle(_vadd(chain.p[e], chain.apply(e, _cvec(self._ee_p))))
-            R_ee = _matmul(g, chain.R(e), _cmat(self._ee_R))
+            return g, chain, _cvec(self._ee_p), _cmat(self._ee_R)
+        p_ee = chain._settle(_vadd(chain.p[e], chain.apply(e, _cvec(self._ee_p))))
+        return g, chain, p_ee, _matmul(g, chain.R(e), _cmat(self._ee_R))
+
+    def prepare(self, *requests: dict) -> None:
+        """Compile the plans of several :meth:`compute` requests (keyword dicts:
+        ``jacobian``, ``com``, ``statics``, ``joints``, ``levers``) from one symbolic chain,
+        written once for all of them (each plan keeps only the rows its outputs need)."""
+        base = self._chain()
+        for req in requests:
+            self._plan(req.get("jacobian", True), req.get("com", False),
+                       req.get("statics", False), joints=req.get("joints", False),
+                       levers=req.get("levers", False), base=base)
+
+    def _build_plan(self, jacobian: bool, com: bool, statics: bool = False,
+                    rotation: bool = True, scalars: tuple[Scalar, ...] = (),
+                    joints: bool = False, levers: bool = False, base=None) -> _Plan:
+        g, chain, p_ee, R_ee = self._chain() if base is None else base
+        e = self._ee_joint
         outputs: list[tuple[str, tuple, _Lin]] = []
         outputs += [("p", (i,), p_ee[i]) for i in range(3)]
         if rotation:

@@ -42,6 +42,9 @@ class _FkCom:
     them again. ``shift``: the CoM of a robot whose masses differ from ``kin``'s robot's
     (:class:`~amdesign.optimize.mass_shift.MassShift`), same kinematics."""
 
+    REQUEST = {"jacobian": False, "com": True, "joints": True}
+    """What every FK request computes."""
+
     def __init__(self, kin, shift=None) -> None:
         self.kin, self.shift = kin, shift
         self.last = None
@@ -49,7 +52,7 @@ class _FkCom:
     def compute(self, Q, jacobian: bool = False, com: bool = False, statics: bool = False):
         if jacobian or statics:
             return self.kin.compute(Q, jacobian=jacobian, com=com, statics=statics)
-        res = self.kin.compute(Q, jacobian=False, com=True, joints=True)
+        res = self.kin.compute(Q, **self.REQUEST)
         if self.shift is not None:
             res = replace(res, com_body=self.shift.com(res.com_body, res.joint_pos_body))
         self.last = res
@@ -117,7 +120,11 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
     cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m)
     shift = None if like is None else MassShift.between(like.constraints.robot, robot)
     if shift is None:
-        kin = _FkCom(BatchKinematics(robot, threads=1))
+        if engine.robot is robot:  # one symbolic chain for the FK and the statics plans
+            engine.kinematics.prepare(_FkCom.REQUEST, StaticsEngine.REQUEST)
+            kin = _FkCom(engine.kinematics)
+        else:
+            kin = _FkCom(BatchKinematics(robot, threads=1))
         cons = PretestedConstraints.wrap(replace(cons, _kin=kin), engine.positions)
     else:  # same kinematics and geometry: the design's plan, checker and capsules
         kin = like.kin.with_shift(shift)
@@ -163,15 +170,19 @@ class StaticsEngine:
         self.gravity = gravity_vector(self.engine, load)
         """Gravity in body axes at the load's attitude, m/s²."""
         shared = like is not None and shift is not None
-        self._kin = like._kin if shared else BatchKinematics(robot, threads=1)
+        self.kinematics = like.kinematics if shared else BatchKinematics(robot, threads=1)
+        """The batched engine of the plan (the design's, when ``like`` is given)."""
         self._shift = shift if shared else None
+
+    REQUEST = {"jacobian": True, "statics": True, "levers": True}
+    """What every statics batch computes."""
 
     def compute(self, Q: np.ndarray):
         """:meth:`BatchStatics.compute` at the load's gravity (a
         :class:`~amdesign.sizing.loads.StaticsBatch`)."""
         from amdesign.sizing.loads import StaticsBatch
 
-        r = self._kin.compute(Q, jacobian=True, statics=True, levers=True)
+        r = self.kinematics.compute(Q, **self.REQUEST)
         n, nj = r.p_ee_body.shape[0], self.engine.nj
         joint_pos, joint_axis = np.zeros((n, nj, 3)), np.zeros((n, nj, 3))
         joint_pos[:, 1:] = r.joint_pos_body
