@@ -286,9 +286,13 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
     if Q.shape[0] == 0:
         return math.nan
     c0 = robot.platform_com_m[:2]
-    s = horizontal_shift(com, robot.platform_com_m)
-    best = float(s[int(np.argmax(s))])
-    S = Q[smallest(-s, starts)]
+    # the squared shift orders the samples as the shift does (a hypot over every sample
+    # costs more than the rest); the best sample's own shift by the analysis's formula
+    dx, dy = com[:, 0] - c0[0], com[:, 1] - c0[1]
+    s2 = dx * dx + dy * dy
+    i_best = int(np.argmax(s2))
+    best = float(horizontal_shift(com[i_best:i_best + 1], robot.platform_com_m)[0])
+    S = Q[smallest(-s2, starts)]
     k, n = S.shape
     if k * n > 3 * SLSQP_MAX_JOINTS:  # long chains: the analysis's own refinement
         from amdesign.workspace.cog import cog_stats
