@@ -124,36 +124,42 @@ def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
     only when every strip is valid and the union is a valid region of the group's cells'
     total area. Folded (self-intersecting) cells, or any doubt, return None.
     """
-    Cv = C[ok]  # (M, 4, 2) the valid cells
-    e = Cv[:, [1, 2, 3, 0]] - Cv  # edges
-    f = e[:, [1, 2, 3, 0]]  # the next edge
-    turn = e[..., 0] * f[..., 1] - e[..., 1] * f[..., 0]
-    if not np.all(np.all(turn > 0.0, axis=1) | np.all(turn < 0.0, axis=1)):
+    x, y = C[..., 0], C[..., 1]  # (n0, n1, 4): the cells' corners, in ring order
+    cross = [x[..., k] * y[..., (k + 1) % 4] - x[..., (k + 1) % 4] * y[..., k]
+             for k in range(4)]
+    area2 = cross[0] + cross[1] + cross[2] + cross[3]  # twice the signed area
+    ex = [x[..., (k + 1) % 4] - x[..., k] for k in range(4)]  # edges
+    ey = [y[..., (k + 1) % 4] - y[..., k] for k in range(4)]
+    turn = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
+    convex = ((turn[0] > 0) & (turn[1] > 0) & (turn[2] > 0) & (turn[3] > 0)) \
+        | ((turn[0] < 0) & (turn[1] < 0) & (turn[2] < 0) & (turn[3] < 0))
+    if np.any(ok & ~convex):
         return None  # a non-convex cell may be folded: the cell-by-cell union
-    x, y = Cv[..., 0], Cv[..., 1]
-    area2 = np.sum(x * y[:, [1, 2, 3, 0]] - x[:, [1, 2, 3, 0]] * y, axis=1)  # 2 x signed
-    sign = np.zeros(ok.shape, dtype=np.int8)
-    sign[ok] = np.sign(area2)
+    sign = np.where(ok, np.sign(area2), 0.0).astype(np.int8)
     n0, n1 = P2.shape[0], P2.shape[1]
     pad = np.zeros((1, sign.shape[1]), dtype=np.int8)
     j_edge, i_edge = np.nonzero(np.diff(np.concatenate([pad, sign, pad]), axis=0).T)
-    idx, offsets, groups = [], [0], []
-    for k in range(j_edge.size - 1):
-        j, a, b = int(j_edge[k]), int(i_edge[k]), int(i_edge[k + 1])
-        if j_edge[k + 1] != j or sign[a, j] == 0:
-            continue
-        idx += [i * n1 + j for i in range(a, b + 1)]  # lower corners, then upper back
-        idx += [i * n1 + j + 1 for i in range(b, a - 1, -1)] + [a * n1 + j]
-        offsets.append(len(idx))
-        groups.append(int(sign[a, j]))
-    if not groups:
+    j, a, b = j_edge[:-1], i_edge[:-1], i_edge[1:]
+    inside = np.minimum(a, sign.shape[0] - 1)  # an edge past the last cell starts no run
+    run = (j_edge[1:] == j) & (a < sign.shape[0]) & (sign[inside, j] != 0)
+    j, a, b = j[run], a[run], b[run]
+    if j.size == 0:
         return None
-    coords = np.ascontiguousarray(P2.reshape(n0 * n1, 2)[idx])
+    groups = sign[a, j]
+    # ring of a run of cells a..b-1 in column j: corners (a..b, j), (b..a, j+1), (a, j)
+    n = b - a + 1
+    size = 2 * n + 1
+    offsets = np.concatenate([[0], np.cumsum(size)])
+    sid = np.repeat(np.arange(j.size), size)
+    pos = np.arange(offsets[-1]) - offsets[sid]
+    ns, as_, js = n[sid], a[sid], j[sid]
+    upper = (pos >= ns) & (pos < 2 * ns)
+    i = np.where(upper, b[sid] - (pos - ns), np.where(pos < ns, as_ + pos, as_))
+    coords = np.ascontiguousarray(P2.reshape(n0 * n1, 2)[i * n1 + js + upper])
     strips = shapely.from_ragged_array(shapely.GeometryType.POLYGON, coords,
-                                       (np.array(offsets), np.arange(len(groups) + 1)))
+                                       (offsets, np.arange(j.size + 1)))
     if not np.all(shapely.is_valid(strips)):
         return None
-    groups = np.array(groups)
     parts = []
     for g in (1, -1):
         if not np.any(groups == g):
@@ -162,7 +168,7 @@ def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
             out = shapely.coverage_union_all(strips[groups == g])
         except shapely.errors.GEOSException:
             return None
-        total = 0.5 * float(np.sum(np.abs(area2[np.sign(area2) == g])))
+        total = 0.5 * float(np.sum(np.abs(area2[sign == g])))
         if not shapely.is_valid(out) or abs(out.area - total) > 1e-9 * total:
             return None
         parts.append(out)
