@@ -152,15 +152,15 @@ def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
     catalogue = load_catalogue()
     masses = [c.mass_kg for c in catalogue]
     need = required_lower_bound(model, (min(masses), max(masses)))
-    choice, _, _ = solve_selection(model, catalogue)
+    choice, _, _ = solve_selection(model, catalogue, need=need)
     built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
     if built is not robot:
         from amdesign.optimize.mass_shift import MassShift
 
         load = make_load_case(built, opts.normal_force_N)
-        engine = StaticsEngine(built, load, like=app_engine,
-                               shift=MassShift.between(robot, built))
-        app = application_space(built, opts, engine, like=app)
+        shift = MassShift.between(robot, built)
+        engine = StaticsEngine(built, load, like=app_engine, shift=shift)
+        app = application_space(built, opts, engine, like=app, shift=shift)
         if app.configs.shape[0] == 0:
             raise AmdesignError("empty application space of the as-built design")
         st = engine.at(app.configs)

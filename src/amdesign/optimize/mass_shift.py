@@ -26,6 +26,11 @@ _TOL = 1e-12
 """Largest mismatch (m, kg·m, kg) for two models' numbers to count as equal."""
 
 
+def _close(x, y) -> bool:
+    """Two arrays of model numbers equal within :data:`_TOL`."""
+    return float(np.max(np.abs(np.asarray(x) - np.asarray(y)), initial=0.0)) <= _TOL
+
+
 def _same_kinematics(a, b) -> bool:
     """Same joints, parents, placements, limits and end-effector frame (Pinocchio models)."""
     if a.njoints != b.njoints or list(a.parents) != list(b.parents) or a.nq != b.nq:
@@ -33,9 +38,7 @@ def _same_kinematics(a, b) -> bool:
     for j in range(1, a.njoints):
         if a.joints[j].shortname() != b.joints[j].shortname():
             return False
-        pa, pb = a.jointPlacements[j], b.jointPlacements[j]
-        if not (np.allclose(pa.translation, pb.translation, rtol=0.0, atol=_TOL)
-                and np.allclose(pa.rotation, pb.rotation, rtol=0.0, atol=_TOL)):
+        if not _close(a.jointPlacements[j].homogeneous, b.jointPlacements[j].homogeneous):
             return False
     return bool(np.array_equal(a.lowerPositionLimit, b.lowerPositionLimit)
                 and np.array_equal(a.upperPositionLimit, b.upperPositionLimit))
@@ -69,8 +72,8 @@ class MassShift:
         if not _same_kinematics(a, b) or source.ee_frame_id != target.ee_frame_id:
             return None
         fa, fb = a.frames[source.ee_frame_id], b.frames[target.ee_frame_id]
-        if fa.parentJoint != fb.parentJoint or not np.allclose(
-                fa.placement.homogeneous, fb.placement.homogeneous, rtol=0.0, atol=_TOL):
+        if fa.parentJoint != fb.parentJoint or not _close(fa.placement.homogeneous,
+                                                          fb.placement.homogeneous):
             return None
         joints, dm = [], []
         for j in range(1, a.njoints):
@@ -83,7 +86,7 @@ class MassShift:
             if len(children) != 1:
                 return None
             t = np.asarray(a.jointPlacements[children[0]].translation)
-            if not np.allclose(d_h, d_m * t, rtol=0.0, atol=_TOL):
+            if not _close(d_h, d_m * t):
                 return None
             joints.append(children[0] - 1)
             dm.append(d_m)
@@ -93,8 +96,12 @@ class MassShift:
 
     def com(self, com_from: np.ndarray, joint_pos: np.ndarray) -> np.ndarray:
         """The target's whole-vehicle CoMs (N, 3) m from the source's ``com_from`` (N, 3)
-        and the joint origins ``joint_pos`` (N, nj, 3) m at the same configurations."""
-        first = com_from * self.mass_from_kg + self.root_dmc
-        for k, d in zip(self.joints, self.dm, strict=True):
-            first += d * joint_pos[:, k]
-        return first / self.mass_to_kg
+        and the joint origins ``joint_pos`` (N, nj, 3) m at the same configurations
+        (computed component by component: the batch's arrays are component-major)."""
+        out = np.empty((3, com_from.shape[0]))
+        for i in range(3):
+            first = com_from[:, i] * self.mass_from_kg + self.root_dmc[i]
+            for k, d in zip(self.joints, self.dm, strict=True):
+                first += d * joint_pos[:, k, i]
+            np.divide(first, self.mass_to_kg, out=out[i])
+        return out.T

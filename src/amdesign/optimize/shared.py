@@ -103,14 +103,15 @@ def _joint_samples(lower: tuple[float, ...], upper: tuple[float, ...], samples: 
 
 
 def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
-                      like: AppSpace | None = None) -> AppSpace:
+                      like: AppSpace | None = None, shift=None) -> AppSpace:
     """``workspace``'s application space of ``robot`` for the options; ``engine`` gives
     the joint origins for the collision pre-test (:mod:`.clearance`) where the FK batch
     does not. ``like``: the space of a robot with the same kinematics and collision
     geometry whose masses alone differ (the design before its servos changed): its
     samples, their FK, its plan and its collision pre-test are this robot's too, and
     only what the masses change (the contact attitude, the CoMs, the thrust test, the
-    region at that attitude) is computed again."""
+    region at that attitude) is computed again. ``shift``: the
+    :class:`~amdesign.optimize.mass_shift.MassShift` from ``like``'s robot, if known."""
     from amdesign.kinematics.batch import BatchKinematics
     from amdesign.optimize.clearance import PretestedConstraints
     from amdesign.optimize.mass_shift import MassShift
@@ -118,7 +119,10 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
     from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
 
     cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m)
-    shift = None if like is None else MassShift.between(like.constraints.robot, robot)
+    if like is None:
+        shift = None
+    elif shift is None:
+        shift = MassShift.between(like.constraints.robot, robot)
     if shift is None:
         if engine.robot is robot:  # one symbolic chain for the FK and the statics plans
             engine.kinematics.prepare(_FkCom.REQUEST, StaticsEngine.REQUEST)

@@ -271,26 +271,31 @@ def required_lower_bound(model: SelectionModel, mass_range: tuple[float, float]
     of |g_i(m) + n_i| (g is affine in m, so its range over the box is exact), N·m (nq,)."""
     lo_m, hi_m = mass_range
     d_lo, d_hi = lo_m - model.m0, hi_m - model.m0  # (nq,) the mass changes' ends
-    A = model.A  # (N, nq, nq)
+    lo_sum = hi_sum = 0.0
+    for k in range(model.m0.size):  # by servo: (N, nq) slices, no (N, nq, nq) temporaries
+        Ak = model.A[:, :, k]
+        a, b = Ak * d_lo[k], Ak * d_hi[k]
+        lo_sum, hi_sum = lo_sum + np.minimum(a, b), hi_sum + np.maximum(a, b)
     base = model.gravity0 + model.normal
-    low = base + np.sum(np.minimum(A * d_lo, A * d_hi), axis=2)
-    high = base + np.sum(np.maximum(A * d_lo, A * d_hi), axis=2)
+    low, high = base + lo_sum, base + hi_sum
     gap = np.maximum(np.maximum(low, -high), 0.0)  # distance of [low, high] from 0
     return model.safety_factor * np.max(model.friction + gap, axis=0)
 
 
-def solve_selection(model: SelectionModel, catalogue: list[Servo], max_iter: int = 50
-                    ) -> tuple[np.ndarray | None, int, int]:
+def solve_selection(model: SelectionModel, catalogue: list[Servo], max_iter: int = 50,
+                    need: np.ndarray | None = None) -> tuple[np.ndarray | None, int, int]:
     """Constraint generation on the MILP: (servo index per joint or None, rounds, cuts);
     each round by :func:`_enumerate` over :func:`candidates`, or by HiGHS beyond
     :data:`ENUMERATE_MAX` combinations.
 
     When even the strongest servo is short of :func:`required_lower_bound` at some joint
-    the MILP has no solution, and it is not solved (0 rounds, 0 cuts)."""
+    the MILP has no solution, and it is not solved (0 rounds, 0 cuts). ``need``: that
+    bound over the catalogue's mass range, if the caller has it (N·m, per joint)."""
     nq = model.m0.size
     tau = np.array([s.rated_torque_Nm for s in catalogue])
     mass = np.array([s.mass_kg for s in catalogue])
-    need = required_lower_bound(model, (float(mass.min()), float(mass.max())))
+    if need is None:
+        need = required_lower_bound(model, (float(mass.min()), float(mass.max())))
     if np.any(need > tau.max() + _PROOF_MARGIN_NM):
         return None, 0, 0
     keep = candidates(model, catalogue, need)
