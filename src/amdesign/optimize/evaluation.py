@@ -148,7 +148,8 @@ def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
 
     st = app_engine.at(app.configs)
     load = app_engine.load
-    model = selection_model(robot, app.configs, load, engine=st.engine, batch=st.batch)
+    model = selection_model(robot, app.configs, load, engine=st.engine, batch=st.batch,
+                            levers=st.levers)
     catalogue = load_catalogue()
     masses = [c.mass_kg for c in catalogue]
     need = required_lower_bound(model, (min(masses), max(masses)))

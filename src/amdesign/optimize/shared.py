@@ -229,20 +229,34 @@ class Statics:
         return self._source.compute(Q)
 
     @cached_property
-    def torques(self):
-        from amdesign.sizing.loads import torque_set
+    def levers(self) -> tuple[np.ndarray, np.ndarray]:
+        """(J_iᵀn signed, ‖(I − nnᵀ)J_i‖) (N, nq) m/rad at the load's wall normal, once
+        for the torques, the capacity and the selection model."""
+        from amdesign.sizing.loads import contact_levers, wall_normals
 
-        return torque_set(self.batch, self.load)
+        return contact_levers(self.batch.J, wall_normals(self.batch, self.load))
+
+    @cached_property
+    def torques(self):
+        """:func:`~amdesign.sizing.loads.torque_set` of the batch (the same operations,
+        from :attr:`levers`)."""
+        from amdesign.sizing.loads import TorqueSet, wall_normals
+
+        b, load = self.batch, self.load
+        a, t = self.levers
+        fn, ff = load.normal_force_N, load.friction_force_N
+        return TorqueSet(q=b.q, wall_normal=wall_normals(b, load),
+                         contact=np.abs(a) * fn + ff * t,
+                         gravity=b.gravity, total=np.abs(b.gravity + fn * a) + ff * t)
 
     def capacity(self, tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Force capacity per configuration (N) and its limiting joint index, servos rated
         ``tau_max`` (N·m; non-finite: no limit) — ``size``'s ``capacity`` over the set."""
         from amdesign.sizing.capacity import capacity_closed_form
-        from amdesign.sizing.loads import contact_levers, wall_normals
 
         tau = np.where(np.isfinite(tau_max), tau_max, np.inf)
         mu = self.load.mu if math.isfinite(self.load.mu) else 0.0
-        a, t = contact_levers(self.batch.J, wall_normals(self.batch, self.load))
+        a, t = self.levers
         return capacity_closed_form(a, t, mu, tau, self.batch.gravity)
 
 

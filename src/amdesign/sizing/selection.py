@@ -93,19 +93,20 @@ class SelectionModel:
 def selection_model(robot: Robot, configs, load: LoadCase,
                     safety_factor: float | None = None,
                     engine: BatchStatics | None = None,
-                    batch: StaticsBatch | None = None) -> SelectionModel:
+                    batch: StaticsBatch | None = None, levers=None) -> SelectionModel:
     """Build the affine model over ``configs`` (N, nq) rad. For a generated design m0 are
     its servos' masses; for a URDF m0 = 0: its link masses stay as they are and each chosen
     servo's mass is added at its joint's origin (see :func:`with_added_servo_masses`).
     ``batch``: ``engine``'s batch at ``configs`` and the load's gravity, if the caller
-    has it already (it is not computed again)."""
+    has it already (it is not computed again); ``levers``: its
+    :func:`~amdesign.sizing.loads.contact_levers` at the load's wall normal, likewise."""
     engine = engine or BatchStatics(robot)
     configs = np.asarray(configs, dtype=float)
     if configs.ndim != 2 or configs.shape[0] == 0:
         raise AmdesignError("servo selection needs at least one configuration")
     gvec = gravity_vector(engine, load)
     b = engine.compute(configs, gravity=gvec) if batch is None else batch
-    a, t = contact_levers(b.J, wall_normals(b, load))
+    a, t = contact_levers(b.J, wall_normals(b, load)) if levers is None else levers
     joint_ids = [robot.model.getJointId(n) for n in robot.joint_names]
     A = engine.point_mass_gravity(b, joint_ids, gravity=gvec)
     m0 = np.array([get_servo(s).mass_kg for s in robot.design.arm.servos]) \
