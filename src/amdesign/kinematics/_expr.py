@@ -46,11 +46,23 @@ class _Lin:
         return None
 
 
+def _lin(const: float, terms: dict[int, float]) -> _Lin:
+    """A :class:`_Lin` of a float and coefficients with no zeros, taken as they are (the
+    constructor's copy and check cost most of the symbolic build)."""
+    out = object.__new__(_Lin)
+    out.const, out.terms = const, terms
+    return out
+
+
 def _lin_add(a: _Lin, b: _Lin, kb: float = 1.0) -> _Lin:
     terms = dict(a.terms)
     for n, k in b.terms.items():
-        terms[n] = terms.get(n, 0.0) + kb * k
-    return _Lin(a.const + kb * b.const, terms)
+        v = terms.get(n, 0.0) + kb * k
+        if v != 0.0:
+            terms[n] = v
+        else:
+            terms.pop(n, None)
+    return _lin(float(a.const + kb * b.const), terms)
 
 
 def _pieces(a: _Lin) -> int:
@@ -69,7 +81,10 @@ def _fold_cost(items: list[tuple[int, float]], const: float, k0: float) -> int:
 def _lin_scale(a: _Lin, k: float) -> _Lin:
     if k == 0.0:
         return _Lin()
-    return _Lin(a.const * k, {n: c * k for n, c in a.terms.items()})
+    terms = {n: c * k for n, c in a.terms.items()}
+    if 0.0 in terms.values():  # a product that underflowed
+        terms = {n: c for n, c in terms.items() if c != 0.0}
+    return _lin(float(a.const * k), terms)
 
 
 class _Graph:
@@ -165,7 +180,8 @@ _Mat = list  # 3 rows of 3 _Lin
 
 def _c(x: float) -> _Lin:
     """A geometry constant; below 1e-15 it is an exact zero of the chain (rounding noise)."""
-    return _Lin(0.0 if abs(x) < _ZERO else float(x))
+    x = float(x)
+    return _lin(0.0 if abs(x) < _ZERO else x, {})
 
 
 def _cvec(v) -> _Vec:
