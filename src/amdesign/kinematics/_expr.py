@@ -196,13 +196,21 @@ def _vadd(a: _Vec, b: _Vec, kb: float = 1.0) -> _Vec:
     return [_lin_add(x, y, kb) for x, y in zip(a, b, strict=True)]
 
 
+def _is_zero(a: _Lin) -> bool:
+    return not a.terms and a.const == 0.0
+
+
 def _matvec(g: _Graph, A: _Mat, v: _Vec) -> _Vec:
+    zero = [_is_zero(x) for x in v]
     out = []
     for i in range(3):
-        acc = _Lin()
-        for k in range(3):
-            acc = _lin_add(acc, g.mul(A[i][k], v[k]))
-        out.append(acc)
+        acc = None
+        for k in range(3):  # a product with an exact zero adds nothing (and makes no node)
+            if zero[k] or _is_zero(A[i][k]):
+                continue
+            t = g.mul(A[i][k], v[k])
+            acc = t if acc is None else _lin_add(acc, t)
+        out.append(_Lin() if acc is None else acc)
     return out
 
 
@@ -218,14 +226,16 @@ def _skew(a: np.ndarray) -> np.ndarray:
 def _rot(c: _Lin, s: _Lin, axis: np.ndarray) -> _Mat:
     """Rot(axis, θ) = a aᵀ + cos θ (I − a aᵀ) + sin θ [a]× with c, s the cos and sin rows."""
     A1 = np.outer(axis, axis)
-    A2 = np.eye(3) - A1
-    K = _skew(axis)
-    return [
-        [_lin_add(_lin_add(_c(A1[i, j]), _lin_scale(c, _c(A2[i, j]).const)),
-                  _lin_scale(s, _c(K[i, j]).const))
-         for j in range(3)]
-        for i in range(3)
-    ]
+    A2, K = (np.eye(3) - A1).tolist(), _skew(axis).tolist()
+
+    def entry(i: int, j: int) -> _Lin:
+        e = _c(A1[i, j])
+        for row, k in ((c, _c(A2[i][j]).const), (s, _c(K[i][j]).const)):
+            if k != 0.0:  # a zero coefficient adds nothing
+                e = _lin_add(e, _lin_scale(row, k))
+        return e
+
+    return [[entry(i, j) for j in range(3)] for i in range(3)]
 
 
 @dataclass(frozen=True)
