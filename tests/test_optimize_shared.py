@@ -153,13 +153,13 @@ def test_cross_axis_separation_by_hand():
 
     from amdesign.optimize.clearance import _cross_axes_apart
 
-    lo, hi = np.array([[0.0, -1.0, 0.0]]), np.array([[1.0, 1.0, 1.0]])
-    a, b = np.array([[0.0, 0.0, 2.5]]), np.array([[2.5, 0.0, 0.0]])
+    lo, hi = np.array([[0.0, -1.0, 0.0]]).T, np.array([[1.0, 1.0, 1.0]]).T  # (3, 1)
+    a, b = np.array([[0.0, 0.0, 2.5]]).T, np.array([[2.5, 0.0, 0.0]]).T
     # distance of the edge (1, ., 1) from the line x + z = 2.5: |1 + 1 - 2.5| / sqrt(2)
     dist = 0.5 / np.sqrt(2.0)
     assert _cross_axes_apart(a, b, lo, hi, dist - 1e-9)[0]
     assert not _cross_axes_apart(a, b, lo, hi, dist + 1e-9)[0]
     # the face axes alone cannot: in x and z the segment's extent covers the box's
     xz = [0, 2]
-    assert np.all(np.minimum(a, b)[:, xz] <= lo[:, xz])
-    assert np.all(np.maximum(a, b)[:, xz] >= hi[:, xz])
+    assert np.all(np.minimum(a, b)[xz] <= lo[xz])
+    assert np.all(np.maximum(a, b)[xz] >= hi[xz])

@@ -97,7 +97,14 @@ class Capsules:
               ) -> np.ndarray:
         """(N,) True where every capsule is apart from every box: joint origins
         ``joint_pos`` (N, nj, 3) by Pinocchio joint id (the first column is joint
-        ``first_id``), end-effector origins (N, 3), m.
+        ``first_id``), end-effector origins (N, 3), m (see :meth:`clear_rows`)."""
+        return self.clear_rows(np.transpose(joint_pos, (2, 1, 0)), np.transpose(ee_pos),
+                               first_id)
+
+    def clear_rows(self, joint_pos: np.ndarray, ee_pos: np.ndarray, first_id: int = 0
+                   ) -> np.ndarray:
+        """:meth:`clear` on component-major arrays: ``joint_pos`` (3, nj, N) and
+        ``ee_pos`` (3, N), m (the batched engine's layout).
 
         A capsule and a box are apart when, along some unit axis, the segment's and the
         box's projections are more than the radius (plus :data:`MARGIN_M`) apart: the
@@ -105,39 +112,38 @@ class Capsules:
         left, the axes d × e_k (d the segment's direction), along which the segment is
         one point — a separating-axis test, conservative since a projection never
         exceeds the distance."""
-        n = joint_pos.shape[0]
+        n = ee_pos.shape[1]
         blocked = np.zeros(n, dtype=bool)
         lo_b, hi_b = self.box_lo, self.box_hi  # (K, 3)
         for s, e, rho in zip(self.start, self.end, self.radius, strict=True):
             a = joint_pos[:, s - first_id]
             b = ee_pos if e < 0 else joint_pos[:, e - first_id]
             m = rho + MARGIN_M
-            lo, hi = np.minimum(a, b) - m, np.maximum(a, b) + m  # (N, 3)
-            apart = np.zeros((n, lo_b.shape[0]), dtype=bool)
+            lo, hi = np.minimum(a, b) - m, np.maximum(a, b) + m  # (3, N)
+            apart = np.zeros((lo_b.shape[0], n), dtype=bool)
             for i in range(3):
-                apart |= lo[:, i, None] > hi_b[None, :, i]
-                apart |= hi[:, i, None] < lo_b[None, :, i]
-            rows, boxes = np.nonzero(~apart)
+                apart |= lo[i] > hi_b[:, i, None]
+                apart |= hi[i] < lo_b[:, i, None]
+            boxes, rows = np.nonzero(~apart)
             if rows.size:
-                sep = _cross_axes_apart(a[rows], b[rows], lo_b[boxes], hi_b[boxes], m)
+                sep = _cross_axes_apart(a[:, rows], b[:, rows], lo_b[boxes].T, hi_b[boxes].T,
+                                        m)
                 blocked[rows[~sep]] = True
         return ~blocked
 
 
 def _cross_axes_apart(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                       margin: float) -> np.ndarray:
-    """(P,) True where segment a-b (P, 3) and the box [lo, hi] (P, 3) are more than
-    ``margin`` (m) apart along one of the axes d × e_k (d = b − a): along such an axis
-    the segment projects to the point a·w, the box to c·w ± Σ|w_i| h_i."""
-    d = b - a
-    c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    sep = np.zeros(a.shape[0], dtype=bool)
-    for k in range(3):
-        w = np.zeros_like(d)  # d × e_k
+    """(P,) True where segment a-b (3, P) and the box [lo, hi] (3, P) are more than
+    ``margin`` (m) apart along one of the axes w = d × e_k (d = b − a): along such an
+    axis the segment projects to the point a·w, the box to c·w ± Σ|w_i| h_i."""
+    d, r = b - a, a - 0.5 * (lo + hi)
+    h = 0.5 * (hi - lo)
+    sep = np.zeros(a.shape[1], dtype=bool)
+    for k in range(3):  # w_i = d_j, w_j = -d_i, w_k = 0
         i, j = (k + 1) % 3, (k + 2) % 3
-        w[:, i], w[:, j] = d[:, j], -d[:, i]
-        norm = np.sqrt(w[:, i] ** 2 + w[:, j] ** 2)
-        gap = np.abs(np.einsum("pi,pi->p", w, a - c)) - np.einsum("pi,pi->p", np.abs(w), h)
+        norm = np.sqrt(d[i] * d[i] + d[j] * d[j])
+        gap = np.abs(d[j] * r[i] - d[i] * r[j]) - (np.abs(d[j]) * h[i] + np.abs(d[i]) * h[j])
         sep |= (norm > 1e-12) & (gap > margin * norm)
     return sep
 
@@ -206,8 +212,9 @@ class PretestedConstraints(Constraints):
                 else self.thrust_ok(P[idx], com[idx])
         idx = np.flatnonzero(ok)
         if idx.size:
-            if batch is not None and batch.joint_pos_body is not None:
-                clear = self.capsules.clear(batch.joint_pos_body[idx], P[idx], first_id=1)
+            if batch is not None and batch.joint_pos_body is not None:  # (3, nj, N) rows
+                jp = np.transpose(batch.joint_pos_body, (2, 1, 0))[:, :, idx]
+                clear = self.capsules.clear_rows(jp, P.T[:, idx], first_id=1)
             else:
                 clear = self.capsules.clear(*self.positions(Q[idx]))
             for i in idx[~clear]:
