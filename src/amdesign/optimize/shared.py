@@ -289,6 +289,26 @@ def _threadpools():
     return ThreadpoolController()
 
 
+def _com_and_jacobian(robot: Robot):
+    """:func:`~amdesign.workspace.cog.com_and_jacobian` of ``robot`` as a function of q
+    alone, the root body's numbers read once (the same operations: the same numbers)."""
+    import pinocchio as pin
+
+    model, data = robot.model, robot.data
+    root = model.inertias[0]
+    m_root, lever = float(root.mass), np.asarray(root.lever)
+    pin.jacobianCenterOfMass(model, data, pin.neutral(model), False)
+    m_arm = float(data.mass[0])
+    m_total = m_arm + m_root
+
+    def com_jac(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        Jc = pin.jacobianCenterOfMass(model, data, q, False)
+        c = (m_arm * np.asarray(data.com[0]) + m_root * lever) / m_total
+        return c, (m_arm / m_total) * np.asarray(Jc)
+
+    return com_jac
+
+
 def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3) -> float:
     """``workspace``'s ``cog_shift_max_m`` (:func:`~amdesign.workspace.cog.cog_stats`):
     the largest horizontal CoM shift over the samples ``Q`` (CoMs ``com`` (N, 3) m),
@@ -298,7 +318,7 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
     ``starts``. Agrees with ``cog_stats`` to ~1e-11 relative (a test holds 1e-9)."""
     from scipy.optimize import minimize
 
-    from amdesign.workspace.cog import com_and_jacobian, horizontal_shift
+    from amdesign.workspace.cog import horizontal_shift
     from amdesign.workspace.geometry import SLSQP_MAX_JOINTS, smallest
 
     if Q.shape[0] == 0:
@@ -317,10 +337,12 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
 
         return float(cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m)
 
+    com_jac = _com_and_jacobian(robot)
+
     def neg_shift_sq(x):
         v, g = 0.0, np.empty_like(x)
         for j in range(k):
-            c, Jc = com_and_jacobian(robot, x[j * n:(j + 1) * n])
+            c, Jc = com_jac(x[j * n:(j + 1) * n])
             d = c[:2] - c0
             v -= float(d @ d)
             g[j * n:(j + 1) * n] = -2.0 * (d @ Jc[:2])
@@ -333,6 +355,6 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
                        options={"maxiter": 200, "ftol": 1e-16})
     x = np.clip(res.x, lo, hi)
     for j in range(k):
-        c, _ = com_and_jacobian(robot, x[j * n:(j + 1) * n])
+        c, _ = com_jac(x[j * n:(j + 1) * n])
         best = max(best, float(np.hypot(*(c[:2] - c0))))
     return best
