@@ -118,11 +118,12 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
     from amdesign.workspace.appspace import Constraints, region_grid
     from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
 
-    cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m)
     if like is None:
         shift = None
     elif shift is None:
         shift = MassShift.between(like.constraints.robot, robot)
+    cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m,
+                          checker=None if shift is None else like.constraints.checker)
     if shift is None:
         if engine.robot is robot:  # one symbolic chain for the FK and the statics plans
             engine.kinematics.prepare(_FkCom.REQUEST, StaticsEngine.REQUEST)
@@ -170,10 +171,11 @@ class StaticsEngine:
         from amdesign.sizing.loads import BatchStatics, gravity_vector
 
         self.robot, self.load = robot, load
-        self.engine = BatchStatics(robot)
+        shared = like is not None and shift is not None
+        # the sizing view reads the kinematics alone (parents, axes, gravity): shared too
+        self.engine = like.engine if shared else BatchStatics(robot)
         self.gravity = gravity_vector(self.engine, load)
         """Gravity in body axes at the load's attitude, m/s²."""
-        shared = like is not None and shift is not None
         self.kinematics = like.kinematics if shared else BatchKinematics(robot, threads=1)
         """The batched engine of the plan (the design's, when ``like`` is given)."""
         self._shift = shift if shared else None

@@ -244,11 +244,20 @@ class BatchStatics:
             for i in self.ancestors[body]:
                 col = self.idx_q[i]
                 if self.revolute[i]:
-                    arm = np.cross(batch.joint_axis[:, i], pk - batch.joint_pos[:, i])
+                    arm = _cross(batch.joint_axis[:, i], pk - batch.joint_pos[:, i])
                     A[:, col, k] = -arm @ g_vec
                 else:
                     A[:, col, k] = -(batch.joint_axis[:, i] @ g_vec)
         return A
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Row-wise cross product (N, 3) × (N, 3): np.cross's arithmetic without its set-up."""
+    out = np.empty(np.broadcast_shapes(u.shape, v.shape))
+    out[:, 0] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+    out[:, 1] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+    out[:, 2] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    return out
+
 
 # --------------------------------------------------------------------------------------
 # torques
@@ -279,7 +288,8 @@ def contact_levers(J: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray
     """(J_iᵀn signed, ‖(I − nnᵀ)J_i‖) per joint, m/rad, shapes (N, nq)."""
     a = np.einsum("na,nai->ni", n, J)
     tangential = J - n[:, :, None] * a[:, None, :]
-    return a, np.linalg.norm(tangential, axis=1)
+    t0, t1, t2 = tangential[:, 0], tangential[:, 1], tangential[:, 2]
+    return a, np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)  # np.linalg.norm's sum, without its overhead
 
 
 def contact_geometry(J: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

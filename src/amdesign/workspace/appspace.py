@@ -138,9 +138,11 @@ class Constraints:
 
     @classmethod
     def of(cls, robot: Robot, orientation_tolerance_rad: float | None = None,
-           clearance_m: float | None = None, attitude: str = "contact") -> Constraints:
+           clearance_m: float | None = None, attitude: str = "contact",
+           checker: CollisionChecker | None = None) -> Constraints:
         """The constraints of ``robot`` for its design's task; ``None`` tolerance or
-        clearance mean the task's, ``attitude`` one of :data:`ATTITUDES`."""
+        clearance mean the task's, ``attitude`` one of :data:`ATTITUDES`; ``checker``:
+        a collision checker of the same kinematics and geometry, if one is at hand."""
         from amdesign.equilibrium import VehicleGeometry, contact_attitude
 
         task = robot.design.task
@@ -155,7 +157,7 @@ class Constraints:
         n_body = R.T @ np.asarray(task.wall_normal, dtype=float)
         geom = VehicleGeometry.of(robot) if attitude == "contact" else None
         return cls(robot, float(orientation_tolerance_rad), float(clearance_m),
-                   CollisionChecker(robot), propeller_reach(robot, n_body) + clearance_m,
+                   checker or CollisionChecker(robot), propeller_reach(robot, n_body) + clearance_m,
                    attitude, R, n_body, np.asarray(task.tool_axis, dtype=float), geom)
 
     def cheap_mask(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray) -> np.ndarray:
