@@ -34,12 +34,12 @@ MARGIN_M = 1e-6
 """Gap (m) a capsule and a box must keep along an axis to count as apart."""
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    """Distance of point ``p`` from the segment ``a``-``b`` (m)."""
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances of points ``p`` (K, 3) from the segment ``a``-``b`` (m), (K,)."""
     ab = b - a
     L2 = float(ab @ ab)
-    t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, float((p - a) @ ab) / L2))
-    return float(np.linalg.norm(p - (a + t * ab)))
+    t = np.zeros(p.shape[0]) if L2 == 0.0 else np.clip((p - a) @ ab / L2, 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
 
 
 @dataclass(frozen=True)
@@ -80,9 +80,10 @@ class Capsules:
                 lo = np.asarray(g.geometry.aabb_local.min_)
                 hi = np.asarray(g.geometry.aabb_local.max_)
                 M = data.oMi[j] * g.placement
-                for c in np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                                   for z in (lo[2], hi[2])]):
-                    rho = max(rho, _segment_distance(M.act(c), a, b))
+                corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                    for z in (lo[2], hi[2])])
+                world = corners @ np.asarray(M.rotation).T + np.asarray(M.translation)
+                rho = max(rho, float(np.max(_segment_distance(world, a, b))))
             start.append(j)
             end.append(children[0] if children else -1)
             radius.append(rho)
