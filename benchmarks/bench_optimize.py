@@ -69,9 +69,10 @@ def evaluation_ratio(design, opts: OptimizeOptions, repeat: int) -> None:
         t_eval.append(time.process_time() - t)
         ratios.append(t_eval[-1] / t_loop[-1])
     print(f"target 2 (CPU time, median of {repeat}, load average {os.getloadavg()[0]:.1f}): one "
-          f"evaluation {statistics.median(t_eval) * 1000:.0f} ms, bare Pinocchio FK + Jacobian "
-          f"loop over {opts.samples} samples {statistics.median(t_loop) * 1000:.0f} ms, ratio "
-          f"{statistics.median(ratios):.2f} (target < 1)")
+          f"evaluation {statistics.median(t_eval) * 1000:.1f} ms, bare Pinocchio FK + Jacobian "
+          f"loop over {opts.samples} samples {statistics.median(t_loop) * 1000:.1f} ms, ratio "
+          f"{statistics.median(ratios):.2f} (target < 1; min {min(ratios):.2f}, max "
+          f"{max(ratios):.2f})")
 
 
 def grid_run(design, space, opts: OptimizeOptions, workers: int, label: str) -> None:
