@@ -73,9 +73,9 @@ def test_contact_pose_from_the_shared_space_is_the_rule_s():
 
 
 def test_capsule_pretest_never_clears_a_collision():
-    """The pre-test is conservative: over seeded configurations of the whole joint box
-    (many of them hitting the vehicle) no configuration it clears collides in coal, and
-    the masks with and without it agree."""
+    """The pre-test is conservative both ways: over seeded configurations of the whole joint
+    box (many of them hitting the vehicle) no configuration it clears collides in coal, none
+    it proves colliding is clear in coal, and the masks with and without it agree."""
     import numpy as np
 
     from amdesign.optimize.clearance import PretestedConstraints
@@ -92,6 +92,9 @@ def test_capsule_pretest_never_clears_a_collision():
     hits = np.array([cons.checker.collides(q) for q in Q])
     assert hits.sum() > 100 and clear.sum() > 100  # both kinds are there
     assert not np.any(clear & hits)
+    # the other way: a configuration it proves colliding collides in coal
+    sure = pre.capsules.hit_rows(np.transpose(joint_pos, (2, 1, 0)), ee_pos.T)
+    assert sure.sum() > 50 and not np.any(sure & ~hits)
     b = engine.compute(Q)
     assert np.array_equal(pre.mask(Q, b.ee_pos, b.ee_rot), cons.mask(Q, b.ee_pos, b.ee_rot))
 

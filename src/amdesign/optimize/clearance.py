@@ -6,15 +6,19 @@ candidates of an application space hold the arm far from the vehicle; this pre-t
 proves that in one pass over the batch, and only the configurations it cannot clear go
 to coal. The answers are the same by construction:
 
-- each arm link's collision geometry lies inside a *capsule*: the segment from the link's
-  joint origin to its child joint's origin (the end-effector frame's origin for the last
-  link), with the radius of the farthest corner of the geometries' bounding boxes from
-  that segment (a rigid distance, computed once at the neutral configuration);
+- each arm collision geometry lies inside a *capsule*: the part of its link's segment (from
+  the link's joint origin to its child joint's origin, the end-effector frame's origin for
+  the last link) that its bounding box's corners project onto, with the radius of the
+  farthest corner from that part (rigid: computed once at the neutral configuration);
 - each vehicle (root-link) geometry lies inside its axis-aligned box in the body frame
   (:func:`~amdesign.workspace.appspace.root_collision_corners`);
 - a capsule and a box are disjoint when, along one body axis, the capsule's extent
   (endpoints ± radius) ends before the box starts, with a margin of
-  :data:`MARGIN_M` — then the geometries inside them cannot touch.
+  :data:`MARGIN_M` — then the geometries inside them cannot touch (and, for the pairs
+  whose bounding boxes meet, along one of the axes d × e_k: a separating-axis test);
+- the other way round, a configuration certainly collides when the axis of an arm
+  cylinder (on its link's segment) runs through the inside of a vehicle box that is its
+  own bounding box (an axis-aligned box), by more than the margin: coal is not asked.
 
 Lengths in m, body frame.
 """
@@ -24,6 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -44,14 +49,21 @@ def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray
 
 @dataclass(frozen=True)
 class Capsules:
-    """The arm links' capsules (Pinocchio joint ids of the two segment ends, -1 = the
-    end-effector origin; radii m) and the vehicle geometries' boxes (lo, hi (K, 3) m)."""
+    """The arm geometries' capsules (Pinocchio joint ids of their link segment's two ends,
+    -1 = the end-effector origin; the part of the segment, a + t (b − a) for t in
+    [t0, t1]; radii m) and the vehicle geometries' boxes (lo, hi (K, 3) m)."""
 
     start: tuple[int, ...]
     end: tuple[int, ...]
     radius: np.ndarray
     box_lo: np.ndarray
     box_hi: np.ndarray
+    t0: tuple[float, ...] = ()
+    t1: tuple[float, ...] = ()
+    axis: tuple = ()
+    """Per capsule, the t range of its cylinder's axis on the link segment, or None."""
+    exact: np.ndarray | None = None
+    """Per vehicle box, whether it is the geometry itself (an axis-aligned box)."""
 
     @classmethod
     def of(cls, robot: Robot, checker) -> Capsules | None:
@@ -64,7 +76,7 @@ class Capsules:
         data = model.createData()
         pin.framesForwardKinematics(model, data, pin.neutral(model))
         ee = model.frames[robot.ee_frame_id]
-        start, end, radius = [], [], []
+        start, end, radius, t0, t1, axis = [], [], [], [], [], []
         for j in arm_joints:
             children = [c for c in range(1, model.njoints) if model.parents[c] == j]
             if len(children) > 1 or (not children and ee.parentJoint != j):
@@ -72,7 +84,8 @@ class Capsules:
             a = np.array(data.oMi[j].translation)
             b = np.array(data.oMi[children[0]].translation if children
                          else data.oMf[robot.ee_frame_id].translation)
-            rho = 0.0
+            d = b - a
+            L2 = float(d @ d)
             for g in objs:
                 if g.parentJoint != j:
                     continue
@@ -83,16 +96,25 @@ class Capsules:
                 corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                                     for z in (lo[2], hi[2])])
                 world = corners @ np.asarray(M.rotation).T + np.asarray(M.translation)
-                rho = max(rho, float(np.max(_segment_distance(world, a, b))))
-            start.append(j)
-            end.append(children[0] if children else -1)
-            radius.append(rho)
+                t = (world - a) @ d / L2 if L2 > 0.0 else np.zeros(8)
+                lo_t, hi_t = float(t.min()), float(t.max())
+                rho = float(np.max(_segment_distance(world, a + lo_t * d, a + hi_t * d)))
+                start.append(j)
+                end.append(children[0] if children else -1)
+                radius.append(rho)
+                t0.append(lo_t)
+                t1.append(hi_t)
+                axis.append(_axis_on_segment(g, M, a, d))
         boxes = [c for _, c in root_collision_corners(robot)]
         if not boxes or not start:
             return None
+        exact = [isinstance(g.geometry, coal.Box) and np.allclose(g.placement.rotation,
+                                                                  np.eye(3), rtol=0, atol=1e-12)
+                 for g in robot.collision_model.geometryObjects if g.parentJoint == 0]
         return cls(tuple(start), tuple(end), np.array(radius),
                    np.array([c.min(axis=0) for c in boxes]),
-                   np.array([c.max(axis=0) for c in boxes]))
+                   np.array([c.max(axis=0) for c in boxes]), tuple(t0), tuple(t1),
+                   tuple(axis), np.array(exact, dtype=bool))
 
     def clear(self, joint_pos: np.ndarray, ee_pos: np.ndarray, first_id: int = 0
               ) -> np.ndarray:
@@ -116,9 +138,10 @@ class Capsules:
         n = ee_pos.shape[1]
         blocked = np.zeros(n, dtype=bool)
         lo_b, hi_b = self.box_lo, self.box_hi  # (K, 3)
-        for s, e, rho in zip(self.start, self.end, self.radius, strict=True):
-            a = joint_pos[:, s - first_id]
-            b = ee_pos if e < 0 else joint_pos[:, e - first_id]
+        for s, e, rho, t0, t1 in zip(self.start, self.end, self.radius, self.t0, self.t1,
+                                     strict=True):
+            p, q = joint_pos[:, s - first_id], ee_pos if e < 0 else joint_pos[:, e - first_id]
+            a, b = p + t0 * (q - p), p + t1 * (q - p)  # the geometry's part of the segment
             m = rho + MARGIN_M
             lo, hi = np.minimum(a, b) - m, np.maximum(a, b) + m  # (3, N)
             apart = np.zeros((lo_b.shape[0], n), dtype=bool)
@@ -131,6 +154,55 @@ class Capsules:
                                         m)
                 blocked[rows[~sep]] = True
         return ~blocked
+
+    def hit_rows(self, joint_pos: np.ndarray, ee_pos: np.ndarray, first_id: int = 0
+                 ) -> np.ndarray:
+        """(N,) True where an arm cylinder's axis runs through an exact vehicle box shrunk
+        by :data:`MARGIN_M` (component-major arrays as :meth:`clear_rows`): the two
+        geometries overlap, so coal would say they collide."""
+        hit = np.zeros(ee_pos.shape[1], dtype=bool)
+        boxes = np.flatnonzero(self.exact) if self.exact is not None else []
+        for s, e, ax in zip(self.start, self.end, self.axis, strict=True):
+            if ax is None:
+                continue
+            p, q = joint_pos[:, s - first_id], ee_pos if e < 0 else joint_pos[:, e - first_id]
+            a, b = p + ax[0] * (q - p), p + ax[1] * (q - p)
+            for k in boxes:
+                hit |= _segment_in_box(a, b, self.box_lo[k] + MARGIN_M,
+                                       self.box_hi[k] - MARGIN_M)
+        return hit
+
+
+def _axis_on_segment(g, M: pin.SE3, a: np.ndarray, d: np.ndarray):
+    """(t0, t1) with the cylinder geometry ``g``'s axis = a + t d for t in [t0, t1] (``M``
+    its placement at the neutral configuration), or None (not a cylinder, not on the
+    segment a → a + d)."""
+    L2 = float(d @ d)
+    if not isinstance(g.geometry, coal.Cylinder) or L2 == 0.0:
+        return None
+    h = float(g.geometry.halfLength)
+    ends = [np.asarray(M.act(np.array([0.0, 0.0, z]))) for z in (-h, h)]
+    t = [float((e - a) @ d) / L2 for e in ends]
+    if max(float(np.linalg.norm(e - (a + ti * d))) for e, ti in zip(ends, t, strict=True)) > 1e-9:
+        return None
+    return min(t), max(t)
+
+
+def _segment_in_box(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray
+                    ) -> np.ndarray:
+    """(P,) True where the segment a-b (3, P) passes through the open box (lo, hi)
+    ((3,) or (3, P)): slabs along the three axes."""
+    d = b - a
+    t_lo, t_hi = np.zeros(a.shape[1]), np.ones(a.shape[1])
+    inside = np.ones(a.shape[1], dtype=bool)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i in range(3):
+            flat = np.abs(d[i]) < 1e-15  # parallel to the slab: inside it or never
+            inside &= ~flat | ((a[i] > lo[i]) & (a[i] < hi[i]))
+            u, v = (lo[i] - a[i]) / d[i], (hi[i] - a[i]) / d[i]
+            t_lo = np.maximum(t_lo, np.where(flat, -np.inf, np.minimum(u, v)))
+            t_hi = np.minimum(t_hi, np.where(flat, np.inf, np.maximum(u, v)))
+    return inside & (t_lo < t_hi)
 
 
 def _cross_axes_apart(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray,
@@ -214,11 +286,16 @@ class PretestedConstraints(Constraints):
         idx = np.flatnonzero(ok)
         if idx.size:
             if batch is not None and batch.joint_pos_body is not None:  # (3, nj, N) rows
-                jp = np.transpose(batch.joint_pos_body, (2, 1, 0))[:, :, idx]
-                clear = self.capsules.clear_rows(jp, P.T[:, idx], first_id=1)
+                jp, ee, first = np.transpose(batch.joint_pos_body, (2, 1, 0))[:, :, idx], \
+                    P.T[:, idx], 1
             else:
-                clear = self.capsules.clear(*self.positions(Q[idx]))
-            for i in idx[~clear]:
-                if self.checker.collides(Q[i]):
-                    ok[i] = False
+                joint_pos, ee_pos = self.positions(Q[idx])
+                jp, ee, first = np.transpose(joint_pos, (2, 1, 0)), ee_pos.T, 0
+            unsure = np.flatnonzero(~self.capsules.clear_rows(jp, ee, first))
+            if unsure.size:
+                hit = self.capsules.hit_rows(jp[:, :, unsure], ee[:, unsure], first)
+                ok[idx[unsure[hit]]] = False
+                for i in idx[unsure[~hit]]:
+                    if self.checker.collides(Q[i]):
+                        ok[i] = False
         return ok
