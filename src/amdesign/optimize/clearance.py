@@ -6,10 +6,10 @@ candidates of an application space hold the arm far from the vehicle; this pre-t
 proves that in one pass over the batch, and only the configurations it cannot clear go
 to coal. The answers are the same by construction:
 
-- each arm collision geometry lies inside a *capsule*: the part of its link's segment (from
-  the link's joint origin to its child joint's origin, the end-effector frame's origin for
-  the last link) that its bounding box's corners project onto, with the radius of the
-  farthest corner from that part (rigid: computed once at the neutral configuration);
+- each arm link's collision geometry lies inside a *capsule*: the segment from the link's
+  joint origin to its child joint's origin (the end-effector frame's origin for the last
+  link), with the radius of the farthest corner of the geometries' bounding boxes from
+  that segment (a rigid distance, computed once at the neutral configuration);
 - each vehicle (root-link) geometry lies inside its axis-aligned box in the body frame
   (:func:`~amdesign.workspace.appspace.root_collision_corners`);
 - a capsule and a box are disjoint when, along one body axis, the capsule's extent
@@ -49,19 +49,17 @@ def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray
 
 @dataclass(frozen=True)
 class Capsules:
-    """The arm geometries' capsules (Pinocchio joint ids of their link segment's two ends,
-    -1 = the end-effector origin; the part of the segment, a + t (b − a) for t in
-    [t0, t1]; radii m) and the vehicle geometries' boxes (lo, hi (K, 3) m)."""
+    """The arm links' capsules (Pinocchio joint ids of the two segment ends, -1 = the
+    end-effector origin; radii m) and the vehicle geometries' boxes (lo, hi (K, 3) m)."""
 
     start: tuple[int, ...]
     end: tuple[int, ...]
     radius: np.ndarray
     box_lo: np.ndarray
     box_hi: np.ndarray
-    t0: tuple[float, ...] = ()
-    t1: tuple[float, ...] = ()
-    axis: tuple = ()
-    """Per capsule, the t range of its cylinder's axis on the link segment, or None."""
+    axes: tuple = ()
+    """The arm cylinders whose axis lies on their link's segment a → b: (start, end, t0,
+    t1), the axis being a + t (b − a) for t in [t0, t1]."""
     exact: np.ndarray | None = None
     """Per vehicle box, whether it is the geometry itself (an axis-aligned box)."""
 
@@ -76,7 +74,7 @@ class Capsules:
         data = model.createData()
         pin.framesForwardKinematics(model, data, pin.neutral(model))
         ee = model.frames[robot.ee_frame_id]
-        start, end, radius, t0, t1, axis = [], [], [], [], [], []
+        start, end, radius, axes = [], [], [], []
         for j in arm_joints:
             children = [c for c in range(1, model.njoints) if model.parents[c] == j]
             if len(children) > 1 or (not children and ee.parentJoint != j):
@@ -84,8 +82,8 @@ class Capsules:
             a = np.array(data.oMi[j].translation)
             b = np.array(data.oMi[children[0]].translation if children
                          else data.oMf[robot.ee_frame_id].translation)
-            d = b - a
-            L2 = float(d @ d)
+            e = children[0] if children else -1
+            rho = 0.0
             for g in objs:
                 if g.parentJoint != j:
                     continue
@@ -96,25 +94,23 @@ class Capsules:
                 corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                                     for z in (lo[2], hi[2])])
                 world = corners @ np.asarray(M.rotation).T + np.asarray(M.translation)
-                t = (world - a) @ d / L2 if L2 > 0.0 else np.zeros(8)
-                lo_t, hi_t = float(t.min()), float(t.max())
-                rho = float(np.max(_segment_distance(world, a + lo_t * d, a + hi_t * d)))
-                start.append(j)
-                end.append(children[0] if children else -1)
-                radius.append(rho)
-                t0.append(lo_t)
-                t1.append(hi_t)
-                axis.append(_axis_on_segment(g, M, a, d))
+                rho = max(rho, float(np.max(_segment_distance(world, a, b))))
+                t = _axis_on_segment(g, M, a, b - a)
+                if t is not None:
+                    axes.append((j, e, *t))
+            start.append(j)
+            end.append(e)
+            radius.append(rho)
         boxes = [c for _, c in root_collision_corners(robot)]
         if not boxes or not start:
             return None
-        exact = [isinstance(g.geometry, coal.Box) and np.allclose(g.placement.rotation,
-                                                                  np.eye(3), rtol=0, atol=1e-12)
+        exact = [isinstance(g.geometry, coal.Box) and float(np.max(np.abs(
+            np.asarray(g.placement.rotation) - np.eye(3)))) <= 1e-12
                  for g in robot.collision_model.geometryObjects if g.parentJoint == 0]
         return cls(tuple(start), tuple(end), np.array(radius),
                    np.array([c.min(axis=0) for c in boxes]),
-                   np.array([c.max(axis=0) for c in boxes]), tuple(t0), tuple(t1),
-                   tuple(axis), np.array(exact, dtype=bool))
+                   np.array([c.max(axis=0) for c in boxes]), tuple(axes),
+                   np.array(exact, dtype=bool))
 
     def clear(self, joint_pos: np.ndarray, ee_pos: np.ndarray, first_id: int = 0
               ) -> np.ndarray:
@@ -138,10 +134,9 @@ class Capsules:
         n = ee_pos.shape[1]
         blocked = np.zeros(n, dtype=bool)
         lo_b, hi_b = self.box_lo, self.box_hi  # (K, 3)
-        for s, e, rho, t0, t1 in zip(self.start, self.end, self.radius, self.t0, self.t1,
-                                     strict=True):
-            p, q = joint_pos[:, s - first_id], ee_pos if e < 0 else joint_pos[:, e - first_id]
-            a, b = p + t0 * (q - p), p + t1 * (q - p)  # the geometry's part of the segment
+        for s, e, rho in zip(self.start, self.end, self.radius, strict=True):
+            a = joint_pos[:, s - first_id]
+            b = ee_pos if e < 0 else joint_pos[:, e - first_id]
             m = rho + MARGIN_M
             lo, hi = np.minimum(a, b) - m, np.maximum(a, b) + m  # (3, N)
             apart = np.zeros((lo_b.shape[0], n), dtype=bool)
@@ -162,11 +157,9 @@ class Capsules:
         geometries overlap, so coal would say they collide."""
         hit = np.zeros(ee_pos.shape[1], dtype=bool)
         boxes = np.flatnonzero(self.exact) if self.exact is not None else []
-        for s, e, ax in zip(self.start, self.end, self.axis, strict=True):
-            if ax is None:
-                continue
+        for s, e, t0, t1 in self.axes:
             p, q = joint_pos[:, s - first_id], ee_pos if e < 0 else joint_pos[:, e - first_id]
-            a, b = p + ax[0] * (q - p), p + ax[1] * (q - p)
+            a, b = p + t0 * (q - p), p + t1 * (q - p)
             for k in boxes:
                 hit |= _segment_in_box(a, b, self.box_lo[k] + MARGIN_M,
                                        self.box_hi[k] - MARGIN_M)
@@ -181,11 +174,12 @@ def _axis_on_segment(g, M: pin.SE3, a: np.ndarray, d: np.ndarray):
     if not isinstance(g.geometry, coal.Cylinder) or L2 == 0.0:
         return None
     h = float(g.geometry.halfLength)
-    ends = [np.asarray(M.act(np.array([0.0, 0.0, z]))) for z in (-h, h)]
-    t = [float((e - a) @ d) / L2 for e in ends]
-    if max(float(np.linalg.norm(e - (a + ti * d))) for e, ti in zip(ends, t, strict=True)) > 1e-9:
+    z, c = np.asarray(M.rotation)[:, 2], np.asarray(M.translation)
+    ends = np.array([c - h * z, c + h * z])  # the axis' two ends
+    t = (ends - a) @ d / L2
+    if float(np.max(np.abs(ends - (a + t[:, None] * d)))) > 1e-9:
         return None
-    return min(t), max(t)
+    return float(t.min()), float(t.max())
 
 
 def _segment_in_box(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray
