@@ -21,8 +21,8 @@ program (the |.| splits into two rows). It is solved by constraint generation: s
 each joint's worst configuration, solve, add the most violated configuration per joint,
 repeat until none is violated over the whole set. Each round's problem (the cut
 configurations only) is solved exactly by enumerating the catalogue's combinations
-(:func:`_enumerate`: a joint keeps the servos its torque lower bound allows, one per
-mass), or with HiGHS (scipy.optimize.milp) when there are more than
+(:mod:`amdesign.sizing.combinations`: a joint keeps the servos its torque lower bound
+allows, one per mass), or with HiGHS (scipy.optimize.milp) when there are more than
 :data:`ENUMERATE_MAX` of them. Among equally light choices the enumeration takes the one
 with the largest total rated torque, then the first in catalogue order. The answer is
 then verified by rebuilding the robot with the chosen servos and recomputing the torques.
@@ -42,6 +42,7 @@ from amdesign.errors import AmdesignError
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot, robot_from_design
 from amdesign.servos import Servo, get_servo, load_catalogue
+from amdesign.sizing.combinations import candidates, lightest
 from amdesign.sizing.loads import (
     BatchStatics,
     LoadCase,
@@ -55,8 +56,6 @@ from amdesign.sizing.loads import (
 _TOL_NM = 1e-9
 ENUMERATE_MAX = 100_000
 """Largest number of catalogue combinations a round enumerates; beyond, HiGHS solves it."""
-_TIE_KG = 1e-12
-"""Total masses this close (kg) are equally light (float sums in another order)."""
 
 
 @dataclass(frozen=True)
@@ -160,51 +159,6 @@ def _milp(model: SelectionModel, catalogue: list[Servo], cuts: list[set[int]]
     return np.argmax(res.x.reshape(nq, ns), axis=1)
 
 
-def candidates(model: SelectionModel, catalogue: list[Servo], need: np.ndarray
-               ) -> list[np.ndarray]:
-    """Per joint, the catalogue indices worth trying: rated at least the joint's lower
-    bound ``need`` (N·m, :func:`required_lower_bound`; a weaker servo can never hold it),
-    and of servos of equal mass only the strongest (the first of equals) — with the same
-    mass it loads the other joints the same way."""
-    tau = np.array([s.rated_torque_Nm for s in catalogue])
-    mass = np.array([s.mass_kg for s in catalogue])
-    out = []
-    for i in range(model.m0.size):
-        best: dict[float, int] = {}
-        for k in np.flatnonzero(tau >= need[i] - _PROOF_MARGIN_NM):
-            j = best.get(float(mass[k]))
-            if j is None or tau[k] > tau[j]:
-                best[float(mass[k])] = int(k)
-        out.append(np.array(sorted(best.values()), dtype=int))
-    return out
-
-
-def _enumerate(model: SelectionModel, catalogue: list[Servo], cuts: list[set[int]],
-               keep: list[np.ndarray]) -> np.ndarray | None:
-    """The lightest combination of ``keep`` (per joint, catalogue indices) that meets the
-    requirement at the cut configurations, or None: every combination checked at once.
-    Ties (within :data:`_TIE_KG`): the largest total rated torque, then the first in
-    catalogue order."""
-    tau = np.array([s.rated_torque_Nm for s in catalogue])
-    mass = np.array([s.mass_kg for s in catalogue])
-    nq, sf = model.m0.size, model.safety_factor
-    grids = np.meshgrid(*keep, indexing="ij")
-    combos = np.stack([g.ravel() for g in grids], axis=1)  # (C, nq), catalogue order
-    T, dm = tau[combos], mass[combos] - model.m0
-    ok = np.ones(combos.shape[0], dtype=bool)
-    for i in range(nq):
-        for r in sorted(cuts[i]):
-            g = dm @ model.A[r, i] + (model.gravity0[r, i] + model.normal[r, i])
-            ok &= T[:, i] >= sf * (model.friction[r, i] + np.abs(g)) - _TOL_NM
-    if not ok.any():
-        return None
-    idx = np.flatnonzero(ok)
-    total = mass[combos[idx]].sum(axis=1)
-    idx = idx[total <= total.min() + _TIE_KG]
-    strength = T[idx].sum(axis=1)
-    return combos[idx[int(np.argmax(strength))]]
-
-
 @dataclass(frozen=True)
 class JointChoice:
     """The servo chosen for one joint and how it does (N·m, kg)."""
@@ -286,7 +240,8 @@ def required_lower_bound(model: SelectionModel, mass_range: tuple[float, float]
 def solve_selection(model: SelectionModel, catalogue: list[Servo], max_iter: int = 50,
                     need: np.ndarray | None = None) -> tuple[np.ndarray | None, int, int]:
     """Constraint generation on the MILP: (servo index per joint or None, rounds, cuts);
-    each round by :func:`_enumerate` over :func:`candidates`, or by HiGHS beyond
+    each round by :func:`~amdesign.sizing.combinations.lightest` over
+    :func:`~amdesign.sizing.combinations.candidates`, or by HiGHS beyond
     :data:`ENUMERATE_MAX` combinations.
 
     When even the strongest servo is short of :func:`required_lower_bound` at some joint
@@ -299,12 +254,12 @@ def solve_selection(model: SelectionModel, catalogue: list[Servo], max_iter: int
         need = required_lower_bound(model, (float(mass.min()), float(mass.max())))
     if np.any(need > tau.max() + _PROOF_MARGIN_NM):
         return None, 0, 0
-    keep = candidates(model, catalogue, need)
+    keep = candidates(model, catalogue, need, _PROOF_MARGIN_NM)
     enumerate_ = math.prod(k.size for k in keep) <= ENUMERATE_MAX
     start = np.argmax(model.load(model.m0), axis=0)
     cuts = [{int(start[i])} for i in range(nq)]
     for it in range(1, max_iter + 1):
-        choice = _enumerate(model, catalogue, cuts, keep) if enumerate_ \
+        choice = lightest(model, catalogue, cuts, keep, _TOL_NM) if enumerate_ \
             else _milp(model, catalogue, cuts)
         if choice is None:
             return None, it, sum(len(c) for c in cuts)
