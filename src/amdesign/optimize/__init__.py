@@ -6,8 +6,12 @@ Modules (one concept each):
 - :mod:`.evaluation`: :func:`evaluate_design` — one candidate through the analyses
   (the order and the figures are documented there).
 - :mod:`.shared`: the pieces one evaluation shares per robot (one FK+CoM plan, one statics
-  batch, the contact pose from the same application space, the stacked CoG refinement).
-- :mod:`.clearance`: the conservative vectorised collision pre-test before coal.
+  plan, both from one symbolic chain and shared by the as-built robot, the contact pose
+  from the same application space, the stacked CoG refinement).
+- :mod:`.mass_shift`: the CoM of a robot whose servo masses alone differ (the as-built
+  design) from the design's CoMs and joint origins.
+- :mod:`.clearance`: the conservative vectorised collision pre-test before coal (and the
+  sure collisions it need not ask coal about).
 - :mod:`.reference`: the same evaluation through the analyses' entry points (for tests).
 - :mod:`.feasibility`: the figures -> named constraints and their shortfalls (swappable).
 - :mod:`.pareto`: non-dominated sets and the relative cost behind the recommendation.

@@ -6,6 +6,7 @@ Modules (one concept each):
   (:class:`BatchStatics` on the batched kinematics engine).
 - :mod:`.capacity`: the largest normal force the servos can press with.
 - :mod:`.selection`: the least-mass catalogue servo per joint that carries the load.
+- :mod:`.combinations`: one round of the selection solved by checking every combination.
 - :mod:`.analysis`: :func:`size_robot`, the entry point, returning a frozen
   :class:`SizingReport`.
 - :mod:`.figures`: torque maps over a configuration set.
