@@ -166,3 +166,27 @@ def test_cross_axis_separation_by_hand():
     xz = [0, 2]
     assert np.all(np.minimum(a, b)[xz] <= lo[xz])
     assert np.all(np.maximum(a, b)[xz] >= hi[xz])
+
+
+def test_structure_found_once_per_design_apart_from_its_lengths():
+    """The structure of a generated design does not depend on its link lengths: the answer
+    kept per design equals detect_structure's on seeded lengths, and a change that is not
+    a length (the mount's roll) is found anew."""
+    import numpy as np
+
+    from amdesign.optimize.shared import _yaw_planar
+    from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
+
+    rng = np.random.default_rng(8)
+    base = default_design()
+    for _ in range(4):
+        lengths = [float(rng.uniform(0.02, 0.1)), float(rng.uniform(0.1, 0.45)),
+                   float(rng.uniform(0.11, 0.3))]
+        robot = robot_from_design(base.with_lengths(lengths))
+        assert _yaw_planar(robot) == (detect_structure(robot).kind == YAW_PLANAR) is True
+    data = base.model_dump()
+    data["arm"]["mount_rpy_rad"] = [0.3, 0.0, 0.0]  # tilted about x: the chain leaves X-Z
+    from amdesign.design import design_from_dict
+
+    tilted = robot_from_design(design_from_dict(data, source="test"))
+    assert _yaw_planar(tilted) == (detect_structure(tilted).kind == YAW_PLANAR) is False

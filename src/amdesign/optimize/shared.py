@@ -102,6 +102,30 @@ def _joint_samples(lower: tuple[float, ...], upper: tuple[float, ...], samples: 
     return Q
 
 
+_STRUCTURE: dict[str, bool] = {}
+"""Whether a generated design's chain is yaw + planar, by the design apart from its lengths."""
+
+
+def _yaw_planar(robot: Robot) -> bool:
+    """Whether :func:`~amdesign.workspace.geometry.detect_structure` finds the chain
+    yaw + planar. For a generated design the answer does not depend on the link lengths
+    (the layout's joint axes are fixed and its placements lie along them, in the arm's
+    plane, whatever their length), so it is found once per design apart from its lengths;
+    a test holds it on seeded lengths."""
+    from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
+
+    if not robot.from_design or robot.design.robot is not None:
+        return detect_structure(robot).kind == YAW_PLANAR
+    data = robot.design.model_dump(mode="json")
+    data["arm"].pop("lengths_m")
+    key = repr(data)
+    if key not in _STRUCTURE:
+        if len(_STRUCTURE) > 64:
+            _STRUCTURE.clear()
+        _STRUCTURE[key] = detect_structure(robot).kind == YAW_PLANAR
+    return _STRUCTURE[key]
+
+
 def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
                       like: AppSpace | None = None, shift=None) -> AppSpace:
     """``workspace``'s application space of ``robot`` for the options; ``engine`` gives
@@ -116,7 +140,6 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
     from amdesign.optimize.clearance import PretestedConstraints
     from amdesign.optimize.mass_shift import MassShift
     from amdesign.workspace.appspace import Constraints, region_grid
-    from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
 
     if like is None:
         shift = None
@@ -138,7 +161,7 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
         Q = _joint_samples(tuple(float(v) for v in robot.q_lower),
                            tuple(float(v) for v in robot.q_upper), int(opts.samples),
                            int(opts.seed))
-        yaw_planar = detect_structure(robot).kind == YAW_PLANAR
+        yaw_planar = _yaw_planar(robot)
     else:
         Q, yaw_planar = like.Q, like.yaw_planar
     if shift is None:
