@@ -148,16 +148,20 @@ def size_design(robot: Robot, app: AppSpace, app_engine: StaticsEngine,
 
     st = app_engine.at(app.configs)
     load = app_engine.load
-    model = selection_model(robot, app.configs, load, engine=st.engine, batch=st.batch)
+    model = selection_model(robot, app.configs, load, engine=st.engine, batch=st.batch,
+                            levers=st.levers)
     catalogue = load_catalogue()
     masses = [c.mass_kg for c in catalogue]
     need = required_lower_bound(model, (min(masses), max(masses)))
-    choice, _, _ = solve_selection(model, catalogue)
+    choice, _, _ = solve_selection(model, catalogue, need=need)
     built = robot if choice is None else with_servos(robot, [catalogue[k].name for k in choice])
     if built is not robot:
+        from amdesign.optimize.mass_shift import MassShift
+
         load = make_load_case(built, opts.normal_force_N)
-        engine = StaticsEngine(built, load)
-        app = application_space(built, opts, engine, like=app)
+        shift = MassShift.between(robot, built)
+        engine = StaticsEngine(built, load, like=app_engine, shift=shift)
+        app = application_space(built, opts, engine, like=app, shift=shift)
         if app.configs.shape[0] == 0:
             raise AmdesignError("empty application space of the as-built design")
         st = engine.at(app.configs)
@@ -267,7 +271,7 @@ def verdict_fails(size: Sized, pose, statics) -> list[str]:
 
     built, rating, w, st = size.built, size.rating, size.worst, size.statics
     q = np.asarray(pose.config_rad, dtype=float)
-    at = torque_set(st.engine.compute(q[None, :], gravity=st.gravity), size.load)
+    at = torque_set(st.compute(q[None, :]), size.load)
     rows = np.repeat(q[None, :], built.nq, axis=0)
     sizing = {
         "safety_factor": rating.safety_factor, "mode": "worst_case",

@@ -35,19 +35,35 @@ from amdesign.robot import Robot
 
 class _FkCom:
     """A :class:`BatchKinematics` seen through one plan: every request computes positions,
-    rotations and CoM (the application-space code asks for FK alone, the thrust test for
-    the CoM; one compiled plan answers both, with the same numbers)."""
+    rotations, CoM and joint origins (the application-space code asks for FK alone, the
+    thrust test for the CoM, the collision pre-test for the joint origins; one compiled
+    plan answers all, with the same numbers). The last batch is kept (:attr:`last`) so
+    that the mask of that batch reads its CoMs and joint origins instead of computing
+    them again. ``shift``: the CoM of a robot whose masses differ from ``kin``'s robot's
+    (:class:`~amdesign.optimize.mass_shift.MassShift`), same kinematics."""
 
-    def __init__(self, kin) -> None:
-        self.kin = kin
+    REQUEST = {"jacobian": False, "com": True, "joints": True}
+    """What every FK request computes."""
+
+    def __init__(self, kin, shift=None) -> None:
+        self.kin, self.shift = kin, shift
+        self.last = None
 
     def compute(self, Q, jacobian: bool = False, com: bool = False, statics: bool = False):
         if jacobian or statics:
             return self.kin.compute(Q, jacobian=jacobian, com=com, statics=statics)
-        return self.kin.compute(Q, jacobian=False, com=True)
+        res = self.kin.compute(Q, **self.REQUEST)
+        if self.shift is not None:
+            res = replace(res, com_body=self.shift.com(res.com_body, res.joint_pos_body))
+        self.last = res
+        return res
 
     def com(self, Q) -> np.ndarray:
         return self.compute(Q).com_body
+
+    def with_shift(self, shift) -> _FkCom:
+        """The same plan for a robot with other masses (``shift``), same kinematics."""
+        return _FkCom(self.kin, shift)
 
 
 @dataclass(frozen=True)
@@ -55,15 +71,23 @@ class AppSpace:
     """The application space of a robot: the seeded joint samples Q (N, nq) rad and the
     whole-vehicle CoM there (N, 3) m, the configuration set ``size`` uses (sampled +
     region grid, (M, nq) rad; the sampled ones first, ``n_sampled`` of them), the X-Z
-    application region (shapely, m) and the constraints it was computed with."""
+    application region (shapely, m; united on first use) and the constraints it was
+    computed with; ``batch``: the samples' FK (positions, rotations, joint origins in the
+    body frame, m) and ``kin`` the plan, which a robot with the same kinematics reuses."""
 
     Q: np.ndarray
     com: np.ndarray
     configs: np.ndarray
     n_sampled: int
-    section: object
+    grid: object
     constraints: object
     yaw_planar: bool
+    batch: object = None
+    kin: object = None
+
+    @cached_property
+    def section(self):
+        return self.grid.section()
 
 
 @functools.lru_cache(maxsize=2)
@@ -78,51 +102,130 @@ def _joint_samples(lower: tuple[float, ...], upper: tuple[float, ...], samples: 
     return Q
 
 
-def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
-                      like: AppSpace | None = None) -> AppSpace:
-    """``workspace``'s application space of ``robot`` for the options; ``engine`` gives
-    the joint origins for the collision pre-test (:mod:`.clearance`). ``like``: the space
-    of a robot with the same joints and limits (the design before its servos changed):
-    its samples and structure are this robot's too."""
-    from amdesign.kinematics.batch import BatchKinematics
-    from amdesign.optimize.clearance import PretestedConstraints
-    from amdesign.workspace.appspace import Constraints, application_region
+_STRUCTURE: dict[str, bool] = {}
+"""Whether a generated design's chain is yaw + planar, by the design apart from its lengths."""
+
+
+def _yaw_planar(robot: Robot) -> bool:
+    """Whether :func:`~amdesign.workspace.geometry.detect_structure` finds the chain
+    yaw + planar. For a generated design the answer does not depend on the link lengths
+    (the layout's joint axes are fixed and its placements lie along them, in the arm's
+    plane, whatever their length), so it is found once per design apart from its lengths;
+    a test holds it on seeded lengths."""
     from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
 
-    kin = _FkCom(BatchKinematics(robot, threads=1))
-    cons = replace(Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m),
-                   _kin=kin)
-    cons = PretestedConstraints.wrap(cons, engine.positions)
+    if not robot.from_design or robot.design.robot is not None:
+        return detect_structure(robot).kind == YAW_PLANAR
+    data = robot.design.model_dump(mode="json")
+    data["arm"].pop("lengths_m")
+    key = repr(data)
+    if key not in _STRUCTURE:
+        if len(_STRUCTURE) > 64:
+            _STRUCTURE.clear()
+        _STRUCTURE[key] = detect_structure(robot).kind == YAW_PLANAR
+    return _STRUCTURE[key]
+
+
+def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine,
+                      like: AppSpace | None = None, shift=None) -> AppSpace:
+    """``workspace``'s application space of ``robot`` for the options; ``engine`` gives
+    the joint origins for the collision pre-test (:mod:`.clearance`) where the FK batch
+    does not. ``like``: the space of a robot with the same kinematics and collision
+    geometry whose masses alone differ (the design before its servos changed): its
+    samples, their FK, its plan and its collision pre-test are this robot's too, and
+    only what the masses change (the contact attitude, the CoMs, the thrust test, the
+    region at that attitude) is computed again. ``shift``: the
+    :class:`~amdesign.optimize.mass_shift.MassShift` from ``like``'s robot, if known."""
+    from amdesign.kinematics.batch import BatchKinematics
+    from amdesign.optimize.clearance import PretestedConstraints
+    from amdesign.optimize.mass_shift import MassShift
+    from amdesign.workspace.appspace import Constraints, region_grid
+
+    if like is None:
+        shift = None
+    elif shift is None:
+        shift = MassShift.between(like.constraints.robot, robot)
+    cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m,
+                          checker=None if shift is None else like.constraints.checker)
+    if shift is None:
+        if engine.robot is robot:  # one symbolic chain for the FK and the statics plans
+            engine.kinematics.prepare(_FkCom.REQUEST, StaticsEngine.REQUEST)
+            kin = _FkCom(engine.kinematics)
+        else:
+            kin = _FkCom(BatchKinematics(robot, threads=1))
+        cons = PretestedConstraints.wrap(replace(cons, _kin=kin), engine.positions)
+    else:  # same kinematics and geometry: the design's plan, checker and capsules
+        kin = like.kin.with_shift(shift)
+        cons = PretestedConstraints.like(replace(cons, _kin=kin), like.constraints)
     if like is None:
         Q = _joint_samples(tuple(float(v) for v in robot.q_lower),
                            tuple(float(v) for v in robot.q_upper), int(opts.samples),
                            int(opts.seed))
-        yaw_planar = detect_structure(robot).kind == YAW_PLANAR
+        yaw_planar = _yaw_planar(robot)
     else:
         Q, yaw_planar = like.Q, like.yaw_planar
-    res = kin.compute(Q)
+    if shift is None:
+        res = kin.compute(Q)
+    else:
+        b = like.batch
+        res = replace(b, com_body=shift.com(b.com_body, b.joint_pos_body))
+        kin.last = res
     sampled = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
-    region = application_region(robot, kin, cons, yaw_planar)
-    configs = np.vstack([sampled, region.configs]) if region.configs.size else sampled
-    return AppSpace(Q, res.com_body, configs, int(sampled.shape[0]), region.section, cons,
-                    yaw_planar)
+    grid = region_grid(robot, kin, cons, yaw_planar)
+    configs = np.vstack([sampled, grid.configs]) if grid.configs.size else sampled
+    return AppSpace(Q, res.com_body, configs, int(sampled.shape[0]), grid, cons,
+                    yaw_planar, res, kin)
 
 
 class StaticsEngine:
-    """One robot's batched statics at a load case's attitude (one compiled plan): the
-    joint origins of any batch, and :class:`Statics` over a configuration set."""
+    """One robot's batched statics at a load case's attitude: the joint origins of any
+    batch, and :class:`Statics` over a configuration set.
 
-    def __init__(self, robot: Robot, load) -> None:
+    One compiled plan gives the Jacobian, the joint origins and axes and the gravity
+    levers (the gravity torque is ``−V g`` for a gravity ``g`` given at run time), so a
+    robot whose masses alone differ (``like``: the design's engine; ``shift``: the
+    :class:`~amdesign.optimize.mass_shift.MassShift` to this robot) shares the plan: its
+    gravity torque is the design's at this attitude plus the servo point masses'
+    (:meth:`~amdesign.sizing.loads.BatchStatics.point_mass_gravity`), exact to rounding."""
+
+    def __init__(self, robot: Robot, load, like: StaticsEngine | None = None,
+                 shift=None) -> None:
+        from amdesign.kinematics.batch import BatchKinematics
         from amdesign.sizing.loads import BatchStatics, gravity_vector
 
         self.robot, self.load = robot, load
-        self.engine = BatchStatics(robot)
+        shared = like is not None and shift is not None
+        # the sizing view reads the kinematics alone (parents, axes, gravity): shared too
+        self.engine = like.engine if shared else BatchStatics(robot)
         self.gravity = gravity_vector(self.engine, load)
         """Gravity in body axes at the load's attitude, m/s²."""
+        self.kinematics = like.kinematics if shared else BatchKinematics(robot, threads=1)
+        """The batched engine of the plan (the design's, when ``like`` is given)."""
+        self._shift = shift if shared else None
+
+    REQUEST = {"jacobian": True, "statics": True, "levers": True}
+    """What every statics batch computes."""
 
     def compute(self, Q: np.ndarray):
-        """:meth:`BatchStatics.compute` at the load's gravity."""
-        return self.engine.compute(Q, gravity=self.gravity)
+        """:meth:`BatchStatics.compute` at the load's gravity (a
+        :class:`~amdesign.sizing.loads.StaticsBatch`)."""
+        from amdesign.sizing.loads import StaticsBatch
+
+        r = self.kinematics.compute(Q, **self.REQUEST)
+        n, nj = r.p_ee_body.shape[0], self.engine.nj
+        joint_pos, joint_axis = np.zeros((n, nj, 3)), np.zeros((n, nj, 3))
+        joint_pos[:, 1:] = r.joint_pos_body
+        joint_axis[:, 1:] = r.joint_axis_body
+        V = r.gravity_lever.transpose(1, 2, 0)  # (nq, 3, N), the plan's layout
+        gravity = -np.tensordot(self.gravity, V, axes=([0], [1])).T
+        b = StaticsBatch(q=np.asarray(Q, dtype=float).reshape(n, -1), joint_pos=joint_pos,
+                         joint_axis=joint_axis, ee_pos=r.p_ee_body, ee_rot=r.R_ee_body,
+                         J=r.J_ee_world, gravity=gravity)
+        if self._shift is not None and self._shift.joints:
+            ids = [k + 1 for k in self._shift.joints]
+            A = self.engine.point_mass_gravity(b, ids, gravity=self.gravity)
+            b.gravity += A @ np.asarray(self._shift.dm)
+        return b
 
     def positions(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint origins (N, nj, 3) by joint id and end-effector origins (N, 3), m."""
@@ -146,21 +249,39 @@ class Statics:
     def batch(self):
         return self._source.compute(self.configs)
 
+    def compute(self, Q: np.ndarray):
+        """The engine's batch at other configurations ``Q`` (N, nq) rad, same load."""
+        return self._source.compute(Q)
+
+    @cached_property
+    def levers(self) -> tuple[np.ndarray, np.ndarray]:
+        """(J_iᵀn signed, ‖(I − nnᵀ)J_i‖) (N, nq) m/rad at the load's wall normal, once
+        for the torques, the capacity and the selection model."""
+        from amdesign.sizing.loads import contact_levers, wall_normals
+
+        return contact_levers(self.batch.J, wall_normals(self.batch, self.load))
+
     @cached_property
     def torques(self):
-        from amdesign.sizing.loads import torque_set
+        """:func:`~amdesign.sizing.loads.torque_set` of the batch (the same operations,
+        from :attr:`levers`)."""
+        from amdesign.sizing.loads import TorqueSet, wall_normals
 
-        return torque_set(self.batch, self.load)
+        b, load = self.batch, self.load
+        a, t = self.levers
+        fn, ff = load.normal_force_N, load.friction_force_N
+        return TorqueSet(q=b.q, wall_normal=wall_normals(b, load),
+                         contact=np.abs(a) * fn + ff * t,
+                         gravity=b.gravity, total=np.abs(b.gravity + fn * a) + ff * t)
 
     def capacity(self, tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Force capacity per configuration (N) and its limiting joint index, servos rated
         ``tau_max`` (N·m; non-finite: no limit) — ``size``'s ``capacity`` over the set."""
         from amdesign.sizing.capacity import capacity_closed_form
-        from amdesign.sizing.loads import contact_levers, wall_normals
 
         tau = np.where(np.isfinite(tau_max), tau_max, np.inf)
         mu = self.load.mu if math.isfinite(self.load.mu) else 0.0
-        a, t = contact_levers(self.batch.J, wall_normals(self.batch, self.load))
+        a, t = self.levers
         return capacity_closed_form(a, t, mu, tau, self.batch.gravity)
 
 
@@ -193,6 +314,26 @@ def _threadpools():
     return ThreadpoolController()
 
 
+def _com_and_jacobian(robot: Robot):
+    """:func:`~amdesign.workspace.cog.com_and_jacobian` of ``robot`` as a function of q
+    alone, the root body's numbers read once (the same operations: the same numbers)."""
+    import pinocchio as pin
+
+    model, data = robot.model, robot.data
+    root = model.inertias[0]
+    m_root, lever = float(root.mass), np.asarray(root.lever)
+    pin.jacobianCenterOfMass(model, data, pin.neutral(model), False)
+    m_arm = float(data.mass[0])
+    m_total = m_arm + m_root
+
+    def com_jac(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        Jc = pin.jacobianCenterOfMass(model, data, q, False)
+        c = (m_arm * np.asarray(data.com[0]) + m_root * lever) / m_total
+        return c, (m_arm / m_total) * np.asarray(Jc)
+
+    return com_jac
+
+
 def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3) -> float:
     """``workspace``'s ``cog_shift_max_m`` (:func:`~amdesign.workspace.cog.cog_stats`):
     the largest horizontal CoM shift over the samples ``Q`` (CoMs ``com`` (N, 3) m),
@@ -202,25 +343,31 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
     ``starts``. Agrees with ``cog_stats`` to ~1e-11 relative (a test holds 1e-9)."""
     from scipy.optimize import minimize
 
-    from amdesign.workspace.cog import com_and_jacobian, horizontal_shift
+    from amdesign.workspace.cog import horizontal_shift
     from amdesign.workspace.geometry import SLSQP_MAX_JOINTS, smallest
 
     if Q.shape[0] == 0:
         return math.nan
     c0 = robot.platform_com_m[:2]
-    s = horizontal_shift(com, robot.platform_com_m)
-    best = float(s[int(np.argmax(s))])
-    S = Q[smallest(-s, starts)]
+    # the squared shift orders the samples as the shift does (a hypot over every sample
+    # costs more than the rest); the best sample's own shift by the analysis's formula
+    dx, dy = com[:, 0] - c0[0], com[:, 1] - c0[1]
+    s2 = dx * dx + dy * dy
+    i_best = int(np.argmax(s2))
+    best = float(horizontal_shift(com[i_best:i_best + 1], robot.platform_com_m)[0])
+    S = Q[smallest(-s2, starts)]
     k, n = S.shape
     if k * n > 3 * SLSQP_MAX_JOINTS:  # long chains: the analysis's own refinement
         from amdesign.workspace.cog import cog_stats
 
         return float(cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m)
 
+    com_jac = _com_and_jacobian(robot)
+
     def neg_shift_sq(x):
         v, g = 0.0, np.empty_like(x)
         for j in range(k):
-            c, Jc = com_and_jacobian(robot, x[j * n:(j + 1) * n])
+            c, Jc = com_jac(x[j * n:(j + 1) * n])
             d = c[:2] - c0
             v -= float(d @ d)
             g[j * n:(j + 1) * n] = -2.0 * (d @ Jc[:2])
@@ -233,6 +380,6 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
                        options={"maxiter": 200, "ftol": 1e-16})
     x = np.clip(res.x, lo, hi)
     for j in range(k):
-        c, _ = com_and_jacobian(robot, x[j * n:(j + 1) * n])
+        c, _ = com_jac(x[j * n:(j + 1) * n])
         best = max(best, float(np.hypot(*(c[:2] - c0))))
     return best

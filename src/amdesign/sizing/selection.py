@@ -17,9 +17,14 @@ with n_i = F_n J_iᵀn_b the normal-force torque, f_i = F_f ‖(I − n_b n_bᵀ
 friction torque (the exact worst case over the friction directions, gravity in the
 pitched frame: :mod:`amdesign.sizing.loads`) and T_i the rated torque of the chosen servo. With
 binaries x_ks (servo s at joint k), T = x·tau, m = x·mass, this is a mixed-integer linear
-program (the |.| splits into two rows). It is solved with HiGHS (scipy.optimize.milp) by
-constraint generation: start from each joint's worst configuration, solve, add the most violated
-configuration per joint, repeat until none is violated over the whole set. The answer is
+program (the |.| splits into two rows). It is solved by constraint generation: start from
+each joint's worst configuration, solve, add the most violated configuration per joint,
+repeat until none is violated over the whole set. Each round's problem (the cut
+configurations only) is solved exactly by enumerating the catalogue's combinations
+(:mod:`amdesign.sizing.combinations`: a joint keeps the servos its torque lower bound
+allows, one per mass), or with HiGHS (scipy.optimize.milp) when there are more than
+:data:`ENUMERATE_MAX` of them. Among equally light choices the enumeration takes the one
+with the largest total rated torque, then the first in catalogue order. The answer is
 then verified by rebuilding the robot with the chosen servos and recomputing the torques.
 """
 
@@ -27,6 +32,7 @@ then verified by rebuilding the robot with the chosen servos and recomputing the
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +42,7 @@ from amdesign.errors import AmdesignError
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot, robot_from_design
 from amdesign.servos import Servo, get_servo, load_catalogue
+from amdesign.sizing.combinations import candidates, lightest
 from amdesign.sizing.loads import (
     BatchStatics,
     LoadCase,
@@ -47,6 +54,8 @@ from amdesign.sizing.loads import (
 )
 
 _TOL_NM = 1e-9
+ENUMERATE_MAX = 100_000
+"""Largest number of catalogue combinations a round enumerates; beyond, HiGHS solves it."""
 
 
 @dataclass(frozen=True)
@@ -83,19 +92,20 @@ class SelectionModel:
 def selection_model(robot: Robot, configs, load: LoadCase,
                     safety_factor: float | None = None,
                     engine: BatchStatics | None = None,
-                    batch: StaticsBatch | None = None) -> SelectionModel:
+                    batch: StaticsBatch | None = None, levers=None) -> SelectionModel:
     """Build the affine model over ``configs`` (N, nq) rad. For a generated design m0 are
     its servos' masses; for a URDF m0 = 0: its link masses stay as they are and each chosen
     servo's mass is added at its joint's origin (see :func:`with_added_servo_masses`).
     ``batch``: ``engine``'s batch at ``configs`` and the load's gravity, if the caller
-    has it already (it is not computed again)."""
+    has it already (it is not computed again); ``levers``: its
+    :func:`~amdesign.sizing.loads.contact_levers` at the load's wall normal, likewise."""
     engine = engine or BatchStatics(robot)
     configs = np.asarray(configs, dtype=float)
     if configs.ndim != 2 or configs.shape[0] == 0:
         raise AmdesignError("servo selection needs at least one configuration")
     gvec = gravity_vector(engine, load)
     b = engine.compute(configs, gravity=gvec) if batch is None else batch
-    a, t = contact_levers(b.J, wall_normals(b, load))
+    a, t = contact_levers(b.J, wall_normals(b, load)) if levers is None else levers
     joint_ids = [robot.model.getJointId(n) for n in robot.joint_names]
     A = engine.point_mass_gravity(b, joint_ids, gravity=gvec)
     m0 = np.array([get_servo(s).mass_kg for s in robot.design.arm.servos]) \
@@ -216,30 +226,41 @@ def required_lower_bound(model: SelectionModel, mass_range: tuple[float, float]
     of |g_i(m) + n_i| (g is affine in m, so its range over the box is exact), N·m (nq,)."""
     lo_m, hi_m = mass_range
     d_lo, d_hi = lo_m - model.m0, hi_m - model.m0  # (nq,) the mass changes' ends
-    A = model.A  # (N, nq, nq)
+    lo_sum = hi_sum = 0.0
+    for k in range(model.m0.size):  # by servo: (N, nq) slices, no (N, nq, nq) temporaries
+        Ak = model.A[:, :, k]
+        a, b = Ak * d_lo[k], Ak * d_hi[k]
+        lo_sum, hi_sum = lo_sum + np.minimum(a, b), hi_sum + np.maximum(a, b)
     base = model.gravity0 + model.normal
-    low = base + np.sum(np.minimum(A * d_lo, A * d_hi), axis=2)
-    high = base + np.sum(np.maximum(A * d_lo, A * d_hi), axis=2)
+    low, high = base + lo_sum, base + hi_sum
     gap = np.maximum(np.maximum(low, -high), 0.0)  # distance of [low, high] from 0
     return model.safety_factor * np.max(model.friction + gap, axis=0)
 
 
-def solve_selection(model: SelectionModel, catalogue: list[Servo], max_iter: int = 50
-                    ) -> tuple[np.ndarray | None, int, int]:
-    """Constraint generation on the MILP: (servo index per joint or None, rounds, cuts).
+def solve_selection(model: SelectionModel, catalogue: list[Servo], max_iter: int = 50,
+                    need: np.ndarray | None = None) -> tuple[np.ndarray | None, int, int]:
+    """Constraint generation on the MILP: (servo index per joint or None, rounds, cuts);
+    each round by :func:`~amdesign.sizing.combinations.lightest` over
+    :func:`~amdesign.sizing.combinations.candidates`, or by HiGHS beyond
+    :data:`ENUMERATE_MAX` combinations.
 
     When even the strongest servo is short of :func:`required_lower_bound` at some joint
-    the MILP has no solution, and it is not solved (0 rounds, 0 cuts)."""
+    the MILP has no solution, and it is not solved (0 rounds, 0 cuts). ``need``: that
+    bound over the catalogue's mass range, if the caller has it (N·m, per joint)."""
     nq = model.m0.size
     tau = np.array([s.rated_torque_Nm for s in catalogue])
     mass = np.array([s.mass_kg for s in catalogue])
-    need = required_lower_bound(model, (float(mass.min()), float(mass.max())))
+    if need is None:
+        need = required_lower_bound(model, (float(mass.min()), float(mass.max())))
     if np.any(need > tau.max() + _PROOF_MARGIN_NM):
         return None, 0, 0
+    keep = candidates(model, catalogue, need, _PROOF_MARGIN_NM)
+    enumerate_ = math.prod(k.size for k in keep) <= ENUMERATE_MAX
     start = np.argmax(model.load(model.m0), axis=0)
     cuts = [{int(start[i])} for i in range(nq)]
     for it in range(1, max_iter + 1):
-        choice = _milp(model, catalogue, cuts)
+        choice = lightest(model, catalogue, cuts, keep, _TOL_NM) if enumerate_ \
+            else _milp(model, catalogue, cuts)
         if choice is None:
             return None, it, sum(len(c) for c in cuts)
         m = mass[choice]

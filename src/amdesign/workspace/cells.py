@@ -35,6 +35,10 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None):
     C = np.stack(corners, axis=-2)  # (*cells, corners, 2)
     if not ok.any():
         return shapely.Polygon()
+    if k == 2:
+        fast = _strip_union(P2, C, ok)
+        if fast is not None:
+            return fast
     # geometries only for the valid cells (the others are dropped anyway)
     valid_cells = ok.reshape(-1)
     Cv = C.reshape(-1, C.shape[-2], 2)[valid_cells]
@@ -106,4 +110,66 @@ def _coverage_union(quads: np.ndarray, polys: np.ndarray, areas: np.ndarray,
         parts.append(out)
     if not parts:
         return None
+    return shapely.make_valid(parts[0] if len(parts) == 1 else shapely.union_all(parts))
+
+
+def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
+    """The union of a 2-D grid's valid cells from *strips*, or None (then the caller unites
+    the cells one by one).
+
+    Along the grid's first axis, each run of consecutive valid cells that turn the same
+    way (no fold between them) is one polygon: its lower corners one way, its upper
+    corners back. The strips of one orientation tile without overlap, so GEOS's coverage
+    union joins them (tens of polygons instead of one per cell); each group is accepted
+    only when every strip is valid and the union is a valid region of the group's cells'
+    total area. Folded (self-intersecting) cells, or any doubt, return None.
+    """
+    x, y = C[..., 0], C[..., 1]  # (n0, n1, 4): the cells' corners, in ring order
+    cross = [x[..., k] * y[..., (k + 1) % 4] - x[..., (k + 1) % 4] * y[..., k]
+             for k in range(4)]
+    area2 = cross[0] + cross[1] + cross[2] + cross[3]  # twice the signed area
+    ex = [x[..., (k + 1) % 4] - x[..., k] for k in range(4)]  # edges
+    ey = [y[..., (k + 1) % 4] - y[..., k] for k in range(4)]
+    turn = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
+    convex = ((turn[0] > 0) & (turn[1] > 0) & (turn[2] > 0) & (turn[3] > 0)) \
+        | ((turn[0] < 0) & (turn[1] < 0) & (turn[2] < 0) & (turn[3] < 0))
+    if np.any(ok & ~convex):
+        return None  # a non-convex cell may be folded: the cell-by-cell union
+    sign = np.where(ok, np.sign(area2), 0.0).astype(np.int8)
+    n0, n1 = P2.shape[0], P2.shape[1]
+    pad = np.zeros((1, sign.shape[1]), dtype=np.int8)
+    j_edge, i_edge = np.nonzero(np.diff(np.concatenate([pad, sign, pad]), axis=0).T)
+    j, a, b = j_edge[:-1], i_edge[:-1], i_edge[1:]
+    inside = np.minimum(a, sign.shape[0] - 1)  # an edge past the last cell starts no run
+    run = (j_edge[1:] == j) & (a < sign.shape[0]) & (sign[inside, j] != 0)
+    j, a, b = j[run], a[run], b[run]
+    if j.size == 0:
+        return None
+    groups = sign[a, j]
+    # ring of a run of cells a..b-1 in column j: corners (a..b, j), (b..a, j+1), (a, j)
+    n = b - a + 1
+    size = 2 * n + 1
+    offsets = np.concatenate([[0], np.cumsum(size)])
+    sid = np.repeat(np.arange(j.size), size)
+    pos = np.arange(offsets[-1]) - offsets[sid]
+    ns, as_, js = n[sid], a[sid], j[sid]
+    upper = (pos >= ns) & (pos < 2 * ns)
+    i = np.where(upper, b[sid] - (pos - ns), np.where(pos < ns, as_ + pos, as_))
+    coords = np.ascontiguousarray(P2.reshape(n0 * n1, 2)[i * n1 + js + upper])
+    strips = shapely.from_ragged_array(shapely.GeometryType.POLYGON, coords,
+                                       (offsets, np.arange(j.size + 1)))
+    if not np.all(shapely.is_valid(strips)):
+        return None
+    parts = []
+    for g in (1, -1):
+        if not np.any(groups == g):
+            continue
+        try:
+            out = shapely.coverage_union_all(strips[groups == g])
+        except shapely.errors.GEOSException:
+            return None
+        total = 0.5 * float(np.sum(np.abs(area2[sign == g])))
+        if not shapely.is_valid(out) or abs(out.area - total) > 1e-9 * total:
+            return None
+        parts.append(out)
     return shapely.make_valid(parts[0] if len(parts) == 1 else shapely.union_all(parts))
