@@ -305,15 +305,6 @@ def contact_pose_of(robot: Robot, app: AppSpace, statics: Statics, opts: Optimiz
     return pose_among(robot, app.configs, total, remember=True, yaw_planar=app.yaw_planar)
 
 
-@functools.cache
-def _threadpools():
-    """The native thread pools, found once (threadpool_limits rescans the loaded
-    libraries on every call, ~0.4 ms)."""
-    from threadpoolctl import ThreadpoolController
-
-    return ThreadpoolController()
-
-
 def _com_and_jacobian(robot: Robot):
     """:func:`~amdesign.workspace.cog.com_and_jacobian` of ``robot`` as a function of q
     alone, the root body's numbers read once (the same operations: the same numbers)."""
@@ -337,14 +328,12 @@ def _com_and_jacobian(robot: Robot):
 def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3) -> float:
     """``workspace``'s ``cog_shift_max_m`` (:func:`~amdesign.workspace.cog.cog_stats`):
     the largest horizontal CoM shift over the samples ``Q`` (CoMs ``com`` (N, 3) m),
-    refined by SLSQP within the joint limits from the ``starts`` best samples, never below
-    the best sample, m. The starts are independent, so they are solved as one stacked
-    problem (their sum; its optimum is each start's own): one solver call instead of
-    ``starts``. Agrees with ``cog_stats`` to ~1e-11 relative (a test holds 1e-9)."""
-    from scipy.optimize import minimize
-
+    refined within the joint limits from the ``starts`` best samples by the analysis's
+    own refinement (:func:`~amdesign.workspace.geometry.refine_extremum`), never below
+    the best sample, m. The same starts and steps as ``cog_stats``: the same number (a
+    test holds 1e-9 relative)."""
     from amdesign.workspace.cog import horizontal_shift
-    from amdesign.workspace.geometry import SLSQP_MAX_JOINTS, smallest
+    from amdesign.workspace.geometry import refine_extremum, smallest
 
     if Q.shape[0] == 0:
         return math.nan
@@ -355,31 +344,13 @@ def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3)
     s2 = dx * dx + dy * dy
     i_best = int(np.argmax(s2))
     best = float(horizontal_shift(com[i_best:i_best + 1], robot.platform_com_m)[0])
-    S = Q[smallest(-s2, starts)]
-    k, n = S.shape
-    if k * n > 3 * SLSQP_MAX_JOINTS:  # long chains: the analysis's own refinement
-        from amdesign.workspace.cog import cog_stats
-
-        return float(cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m)
-
     com_jac = _com_and_jacobian(robot)
 
-    def neg_shift_sq(x):
-        v, g = 0.0, np.empty_like(x)
-        for j in range(k):
-            c, Jc = com_jac(x[j * n:(j + 1) * n])
-            d = c[:2] - c0
-            v -= float(d @ d)
-            g[j * n:(j + 1) * n] = -2.0 * (d @ Jc[:2])
-        return v, g
+    def neg_shift_sq(q):
+        c, Jc = com_jac(q)
+        d = c[:2] - c0
+        return -float(d @ d), -2.0 * (d @ Jc[:2])
 
-    lo, hi = np.tile(robot.q_lower, k), np.tile(robot.q_upper, k)
-    with _threadpools().limit(limits=1, user_api="blas"):
-        res = minimize(neg_shift_sq, S.ravel(), jac=True, method="SLSQP",
-                       bounds=list(zip(lo, hi, strict=True)),
-                       options={"maxiter": 200, "ftol": 1e-16})
-    x = np.clip(res.x, lo, hi)
-    for j in range(k):
-        c, _ = com_jac(x[j * n:(j + 1) * n])
-        best = max(best, float(np.hypot(*(c[:2] - c0))))
-    return best
+    v, _ = refine_extremum(neg_shift_sq, Q[smallest(-s2, starts)], robot.q_lower,
+                           robot.q_upper)
+    return max(best, math.sqrt(max(-v, 0.0)))
