@@ -179,3 +179,20 @@ def test_any_command_line_gives_what_typer_gives(data, command):
     args = [command, *(token for item in items for token in item)]
     event("fast path" if fast.recognise(args) is not None else "typer")
     assert invoke_main(args) == _through_typer(args)
+
+
+@pytest.mark.parametrize("given, expected", [(None, "1"), ("3", "3")])
+def test_entry_point_defaults_blas_threads_to_one(given, expected):
+    """amdesign runs its own parallel work: one BLAS thread unless the user asked."""
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if given is not None:
+        env["OPENBLAS_NUM_THREADS"] = given
+    code = ("import os, sys, atexit; sys.argv = ['amdesign', 'dh', '--json']; "
+            "atexit.register(lambda: print(os.environ['OPENBLAS_NUM_THREADS'], "
+            "file=sys.stderr)); from amdesign.cli import main; main()")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr.strip().splitlines()[-1] == expected

@@ -53,10 +53,15 @@ def test_json_is_one_document_with_the_keys(doc_and_files):
         assert (out / f.split("/")[-1]).exists()
 
 
-def test_best_lengths_are_a_valid_lengths_option(doc_and_files):
-    doc = json.loads(doc_and_files[0].stdout)
-    if doc["best"] is None:
-        pytest.skip("no feasible design in the small grid")
+def test_best_lengths_are_a_valid_lengths_option():
+    """On a light task (feasible designs exist) the recommended lengths, printed as the
+    JSON has them, are a valid --lengths: they make a URDF."""
+    res = runner.invoke(app, ["optimize", "--grid", "2", "--samples", "3000", "--workers",
+                              "1", "--l2", "0.24,0.30", "--l3", "0.28,0.31", "--no-refine",
+                              "--force", "3", "--mu", "0.2", "--clearance", "0", "--json"])
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    assert doc["best"] is not None and doc["feasible_count"] >= 1
     text = ",".join(repr(v) for v in doc["best"]["lengths"])
     res = runner.invoke(app, ["urdf", "--lengths", text, "--json"])
     assert res.exit_code == 0

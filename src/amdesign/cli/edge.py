@@ -26,8 +26,8 @@ from rich.markup import escape
 
 from amdesign.errors import AmdesignError, InvalidValue
 
-console = Console()
-err_console = Console(stderr=True)
+console = Console(emoji=False)  # a name such as "a:rocket:" is printed as written
+err_console = Console(stderr=True, emoji=False)
 
 _JSON_ERRORS = {"on": False}
 INTERRUPTED = "interrupted; nothing was written"

@@ -5,6 +5,11 @@ output is removed), runs a plain ``fk``/``dh``/``ik`` call on the fast path
 (:mod:`amdesign.cli.fast`) and every other command line through the typer application
 (:func:`amdesign.cli.app.main_typer`), and exits with the code. Nothing here imports
 typer before it is needed.
+
+Before numpy loads, the BLAS/OpenMP thread counts default to one
+(:data:`amdesign.threads.SINGLE_THREAD_ENV`; a variable the user set is kept): a BLAS
+thread pool would only add start-up (numpy's import: ~35 ms wall, ~100 ms CPU on two
+cores) and threads that compete with amdesign's own parallel work.
 """
 
 from __future__ import annotations
@@ -14,6 +19,8 @@ import signal
 import sys
 from typing import Any
 
+from amdesign.threads import SINGLE_THREAD_ENV
+
 
 def main() -> None:
     """Run the command line ``sys.argv`` and exit with its code.
@@ -22,6 +29,8 @@ def main() -> None:
     code 2; library errors one line, exit 1; an interrupt exit 130. A plain call of
     ``fk``, ``dh`` or ``ik`` runs on the fast path, which gives the same output.
     """
+    for name, value in SINGLE_THREAD_ENV.items():
+        os.environ.setdefault(name, value)
     _stop_cleanly_on(signal.SIGTERM, signal.SIGHUP)
     from amdesign.cli.edge import INTERRUPTED, fail, oserror_message
     from amdesign.cli.fast import run_fast

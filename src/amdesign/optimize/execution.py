@@ -37,12 +37,11 @@ from amdesign.optimize.evaluation import (
 from amdesign.optimize.refine import evaluation_cost, refine_task
 from amdesign.optimize.result import OptimizeResult, assemble
 from amdesign.optimize.space import OBJECTIVES, REFINE_STARTS, DesignSpace, OptimizeOptions
+from amdesign.threads import SINGLE_THREAD_ENV
 
 Progress = Callable[[int, int], None]
 CONNECT_TIMEOUT_S = 10.0
 """How long ``--dask ADDRESS`` waits for the scheduler, s."""
-_SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-                      "MKL_NUM_THREADS": "1"}
 
 
 @contextlib.contextmanager
@@ -50,8 +49,8 @@ def single_threaded_children():
     """Environment for worker processes started inside: one BLAS/OpenMP thread each (the
     processes are the parallelism; two BLAS threads per process on two cores made a 20 x 20
     run 40 % slower). The parent's environment is restored afterwards."""
-    saved = {k: os.environ.get(k) for k in _SINGLE_THREAD_ENV}
-    os.environ.update(_SINGLE_THREAD_ENV)
+    saved = {k: os.environ.get(k) for k in SINGLE_THREAD_ENV}
+    os.environ.update(SINGLE_THREAD_ENV)
     try:
         yield
     finally:
@@ -65,7 +64,7 @@ def single_threaded_children():
 def single_threaded_here() -> bool:
     """True when this process was started with one BLAS/OpenMP thread (the environment
     variables are read when numpy and scipy load their BLAS)."""
-    return all(os.environ.get(k) == "1" for k in _SINGLE_THREAD_ENV)
+    return all(os.environ.get(k) == "1" for k in SINGLE_THREAD_ENV)
 
 
 def _worker_init() -> None:
