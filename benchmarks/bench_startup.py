@@ -50,12 +50,13 @@ def bye(name: str = "world") -> None:
 
 app()
 '''
-AMDESIGN = "import sys; from amdesign.cli import main; sys.argv[0] = 'amdesign'; main()"
+AMDESIGN = ("import sys; from amdesign.cli import console; sys.argv[0] = 'amdesign'; "
+            "console()")  # the console script (pyproject: amdesign = "amdesign.cli:console")
 HEAVY = ("typer", "trimesh", "yourdfpy", "shapely", "matplotlib", "cvxpy", "dask", "jinja2",
          "scipy")
 PROBE = ("import sys, runpy, atexit; sys.argv = ['amdesign'] + sys.argv[1:]; "
          "atexit.register(lambda: print(' '.join(m for m in {heavy!r} if m in sys.modules), "
-         "file=sys.stderr)); from amdesign.cli import main; main()")
+         "file=sys.stderr)); from amdesign.cli import console; console()")
 
 
 def _children_cpu() -> float:

@@ -105,8 +105,8 @@ def run_cli(samples: int, seed: int) -> tuple[float, float, float, str]:
     """Wall time (s), CPU time (s, user + system, all threads) and peak RSS (MB) of one
     `amdesign workspace --samples N --json` process, and its output (os.wait4: this
     child's own usage, not the maximum over earlier children)."""
-    # the console script's entry point (pyproject: amdesign = "amdesign.cli:main")
-    cmd = [sys.executable, "-c", "from amdesign.cli import main; main()", "workspace",
+    # the console script's entry point (pyproject: amdesign = "amdesign.cli:console")
+    cmd = [sys.executable, "-c", "from amdesign.cli import console; console()", "workspace",
            "--samples", str(samples), "--seed", str(seed), "--json"]
     t = time.perf_counter()
     proc = subprocess.Popen(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,

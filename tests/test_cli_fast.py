@@ -9,6 +9,7 @@ be the typer commands' options; what it does not recognise goes to typer.
 from __future__ import annotations
 
 import inspect
+import json
 import signal
 import subprocess
 import sys
@@ -196,3 +197,21 @@ def test_entry_point_defaults_blas_threads_to_one(given, expected):
                          env=env, timeout=120)
     assert res.returncode == 0, res.stderr
     assert res.stderr.strip().splitlines()[-1] == expected
+
+
+@pytest.mark.parametrize("args, code", [(["fk", "--config", "0,0,0", "--json"], 0),
+                                        (["fk", "--config", "1,2"], 1),
+                                        (["size", "--mu", "1_0"], 2)])
+def test_console_script_exits_with_the_code_and_runs_the_exit_handlers(args, code):
+    """The ``amdesign`` script (:func:`amdesign.cli.console`) freezes the collector at
+    exit: the output, the exit code and the other exit handlers are as :func:`main`'s."""
+    probe = ("import sys, atexit; atexit.register(lambda: print('handler ran', "
+             "file=sys.stderr)); from amdesign.cli import console; console()")
+    res = subprocess.run([sys.executable, "-c", probe, *args], capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == code, res.stderr
+    assert res.stderr.strip().splitlines()[-1] == "handler ran"
+    if code == 0:
+        assert json.loads(res.stdout)["within_limits"] is True
+    else:
+        assert res.stderr.startswith("error: ") and len(res.stderr.splitlines()) == 2

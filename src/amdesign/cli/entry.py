@@ -14,12 +14,28 @@ cores) and threads that compete with amdesign's own parallel work.
 
 from __future__ import annotations
 
+import atexit
+import gc
 import os
 import signal
 import sys
 from typing import Any
 
 from amdesign.threads import SINGLE_THREAD_ENV
+
+
+def console() -> None:
+    """The ``amdesign`` console script: :func:`main`, and at exit no final garbage
+    collection of what the command built.
+
+    When the interpreter ends it collects every object it still tracks (Pinocchio's
+    models, pydantic's classes, the imported modules): ~30 ms of ``amdesign fk``, more
+    for the commands that import more. Freezing them (``gc.freeze``, registered first, so
+    it runs after every other exit handler) leaves them to the process's end; the output
+    is flushed and every exit handler runs as before. Code that calls :func:`main` in a
+    longer-lived process (the tests) keeps its collector as it is."""
+    atexit.register(gc.freeze)
+    main()
 
 
 def main() -> None:
