@@ -32,15 +32,15 @@ def invoke(*args) -> Result:
     return runner.invoke(app, [str(a) for a in args])
 
 
-def invoke_main(args: list[str]) -> tuple[int, str, str]:
-    """Run ``amdesign ARGS`` through the console entry point; (exit code, stdout, stderr)."""
+def invoke_main(args: list[str], entry=None) -> tuple[int, str, str]:
+    """Run ``amdesign ARGS`` through the console entry point (or ``entry``, which exits
+    or returns the code); (exit code, stdout, stderr)."""
     handlers = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
     argv = sys.argv
     with runner.isolation() as (out, err, _):
         sys.argv = ["amdesign", *args]
         try:
-            main()
-            code = 0
+            code = (entry or main)() or 0
         except SystemExit as exit_:
             code = exit_.code if isinstance(exit_.code, int) else 1
         finally:

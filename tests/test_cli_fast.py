@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import inspect
 import json
-import signal
 import subprocess
 import sys
 import typing
 from pathlib import Path
 
 import pytest
-from helpers import invoke_main, runner
+from helpers import invoke_main
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -29,17 +28,7 @@ COMMITTED = Path(__file__).resolve().parents[1] / "urdf" / "m100_rrr.urdf"
 
 def _through_typer(args: list[str]) -> tuple[int, str, str]:
     """``amdesign ARGS`` through typer alone; (exit code, stdout, stderr)."""
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
-    argv = sys.argv
-    with runner.isolation() as (out, err, _):
-        sys.argv = ["amdesign", *args]
-        try:
-            code = main_typer()
-        finally:
-            sys.argv = argv
-            for s, h in handlers.items():
-                signal.signal(s, h)
-        return code, out.getvalue().decode(), err.getvalue().decode()
+    return invoke_main(args, entry=main_typer)
 
 
 def _design_file(tmp_path: Path) -> Path:
