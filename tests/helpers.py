@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sys
 
@@ -36,7 +37,7 @@ def invoke_main(args: list[str], entry=None) -> tuple[int, str, str]:
     """Run ``amdesign ARGS`` through the console entry point (or ``entry``, which exits
     or returns the code); (exit code, stdout, stderr)."""
     handlers = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
-    argv = sys.argv
+    argv, environ = sys.argv, dict(os.environ)  # the entry point sets thread variables
     with runner.isolation() as (out, err, _):
         sys.argv = ["amdesign", *args]
         try:
@@ -45,6 +46,8 @@ def invoke_main(args: list[str], entry=None) -> tuple[int, str, str]:
             code = exit_.code if isinstance(exit_.code, int) else 1
         finally:
             sys.argv = argv
+            os.environ.clear()
+            os.environ.update(environ)
             for s, h in handlers.items():
                 signal.signal(s, h)
         return code, out.getvalue().decode(), err.getvalue().decode()
