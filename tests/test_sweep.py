@@ -123,6 +123,31 @@ def test_a_failing_worker_is_one_clear_error(default_robot, monkeypatch):
                rows=False)
 
 
+@pytest.mark.parametrize("raised, expected", [(ValueError("boom"), "ValueError: boom"),
+                                              (MemoryError("no room"), "no room")])
+def test_an_exception_in_a_worker_reaches_the_parent(default_robot, monkeypatch, raised,
+                                                     expected):
+    """A child's exception comes back with its type and message: a bug as a WorkerError
+    (the command's 'internal error' line), MemoryError as MemoryError ('out of memory')."""
+    if not fork_available():
+        pytest.skip("the sweep forks on Linux only")
+    import amdesign.workspace.sweep_fork as sf
+
+    real = sf.run_block
+    parent = os.getpid()
+
+    def failing(spec, start, *a):
+        if os.getpid() != parent:
+            raise raised
+        return real(spec, start, *a)
+
+    monkeypatch.setattr(sf, "run_block", failing)
+    kind = MemoryError if isinstance(raised, MemoryError) else sf.WorkerError
+    with pytest.raises(kind, match=expected):
+        _sweep(default_robot, MIN_BLOCKS_PER_WORKER * 2 * 1024, threads=2, chunk=1024,
+               rows=False)
+
+
 def test_sweep_equals_the_whole_array(default_robot):
     """Against the arrays of all samples at once (engine.compute + Constraints.mask):
     counts, manipulability, the extremes each criterion keeps, the kept rows."""

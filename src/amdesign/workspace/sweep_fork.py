@@ -29,6 +29,10 @@ import sys
 from amdesign.errors import AmdesignError
 from amdesign.workspace.sweep_block import SweepSpec, release_buffers, run_block
 
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+"""Held while a child is forked and while the children are reaped (an interrupt then
+arrives after, and every child is still killed and waited for)."""
+
 MIN_BLOCKS_PER_WORKER = 8
 """Blocks each worker must get for the sweep to fork (a fork and its pipe cost ~10-20 ms,
 about four blocks of a 3-joint arm)."""
@@ -41,30 +45,38 @@ def fork_available() -> bool:
 
 def _child(spec: SweepSpec, samples: int, block: int, starts: range, fd: int,
            tracker) -> None:
-    """Compute ``starts``' blocks and send them down ``fd``; never returns."""
+    """Compute ``starts``' blocks and send them down ``fd``; never returns. An exception
+    is sent as an ``error`` message (its type and text) before the child leaves."""
     code = 0
+    out = os.fdopen(fd, "wb")
     try:
         if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
             signal.signal(signal.SIGINT, signal.SIG_DFL)  # the parent reports an interrupt
         gc.disable()  # a collection would write to (and so copy) every shared object page
         release_buffers()  # this process's own buffers and cells, not the parent's copy
         n_filled = len(spec.filled)
-        with os.fdopen(fd, "wb") as out:
-            for s in starts:
-                b = run_block(spec, s, min(block, samples - s), *tracker.thresholds())
-                tracker.track(b)
-                pickle.dump(("block", b), out, protocol=pickle.HIGHEST_PROTOCOL)
-            pickle.dump(("filled", spec.filled[n_filled:]), out,
-                        protocol=pickle.HIGHEST_PROTOCOL)
+        for s in starts:
+            b = run_block(spec, s, min(block, samples - s), *tracker.thresholds())
+            tracker.track(b)
+            pickle.dump(("block", b), out, protocol=pickle.HIGHEST_PROTOCOL)
+        pickle.dump(("filled", spec.filled[n_filled:]), out,
+                    protocol=pickle.HIGHEST_PROTOCOL)
+        out.flush()
     except BaseException as exc:  # noqa: BLE001 - reported to the parent, which raises
         code = 1
         try:
-            with os.fdopen(os.dup(fd), "wb") as out:
-                pickle.dump(("error", f"{type(exc).__name__}: {exc}"), out)
+            pickle.dump(("error", (type(exc).__name__, str(exc))), out)
+            out.flush()
         except BaseException:  # noqa: BLE001 - the pipe is gone: the parent sees EOF
             pass
     finally:
         os._exit(code)
+
+
+class WorkerError(RuntimeError):
+    """An exception in a sweep worker process (a bug, or MemoryError): raised in the
+    parent with the worker's type and message, so that the command's error edge reports
+    it as it reports its own (an internal error, or out of memory)."""
 
 
 def _receive(reader, kind: str):
@@ -75,7 +87,10 @@ def _receive(reader, kind: str):
         raise AmdesignError("a workspace sweep worker process ended before its last block "
                             "(killed, or out of memory?)") from None
     if tag == "error":
-        raise AmdesignError(f"a workspace sweep worker process failed: {value}")
+        name, text = value
+        if name in ("MemoryError", "KeyboardInterrupt"):  # out of memory, interrupted
+            raise {"MemoryError": MemoryError, "KeyboardInterrupt": KeyboardInterrupt}[name](text)
+        raise WorkerError(f"a workspace sweep worker process failed: {name}: {text}")
     if tag != kind:
         raise AmdesignError(f"a workspace sweep worker sent '{tag}', expected '{kind}'")
     return value
@@ -98,14 +113,20 @@ def run_forked(spec: SweepSpec, samples: int, block: int, workers: int, merger,
             r, fd = os.pipe()
             tracker = make_tracker()
             tracker.track(first)
-            pid = os.fork()
-            if pid == 0:  # the child
-                os.close(r)
-                for _, reader in children:
-                    reader.close()
-                _child(spec, samples, block, starts[w::workers], fd, tracker)  # j >= 1
-            os.close(fd)
-            children.append((pid, os.fdopen(r, "rb")))
+            # no interrupt between the fork and the bookkeeping: every child is reaped
+            held = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+            try:
+                pid = os.fork()
+                if pid == 0:  # the child
+                    signal.pthread_sigmask(signal.SIG_SETMASK, held)
+                    os.close(r)
+                    for _, reader in children:
+                        reader.close()
+                    _child(spec, samples, block, starts[w::workers], fd, tracker)
+                os.close(fd)
+                children.append((pid, os.fdopen(r, "rb")))
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
         for j, s in enumerate(starts):
             w = j % workers
             if j == 0:
@@ -119,10 +140,15 @@ def run_forked(spec: SweepSpec, samples: int, block: int, workers: int, merger,
         for _, reader in children:
             spec.filled.extend(_receive(reader, "filled"))
     finally:
-        for pid, reader in children:
+        for pid, reader in children:  # every child killed before any wait
             reader.close()
             try:
                 os.kill(pid, signal.SIGKILL)  # a no-op for a child that has finished
             except ProcessLookupError:
                 pass
-            os.waitpid(pid, 0)
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+        try:
+            for pid, _ in children:
+                os.waitpid(pid, 0)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
