@@ -128,7 +128,7 @@ def test_evaluation_equals_workspace_size_statics(design):
     assert e.force_capacity_min_N == rep.capacity.min_over_set_N
     assert rep.selection.servos == e.servos  # the as-built design is a fixed point
     w = analyse_workspace(built, samples=SAMPLES, seed=OPTS.seed).to_dict()
-    # the evaluation solves the CoG refinement's starts stacked (optimize.shared): ~1e-11
+    # the same refinement from the same starts; the samples' CoMs come from other plans
     assert e.cog_shift_max_m == pytest.approx(w["cog_shift_max_m"], rel=1e-9)
     assert e.application_area_m2 == w["application_space"]["area_m2"]
     assert e.application_z_range_m == w["application_space"]["z_range_m"]
@@ -219,8 +219,8 @@ def test_best_matches_cli_figures(small_run, design, tmp_path):
     common = ["--design", str(path), "--samples", str(SAMPLES), "--seed", str(OPTS.seed),
               "--json"]
     ws = json.loads(runner.invoke(app, ["workspace", *common]).stdout)
-    # the optimiser solves the CoG refinement's SLSQP starts as one stacked problem
-    # (optimize.shared.cog_shift_max): ~1e-11 from `workspace`'s; everything else is exact
+    # the CoG refinement is workspace's, from CoMs of other plans (rounding); the rest is
+    # exact
     assert math.isclose(ws["cog_shift_max_m"], best.cog_shift_max_m, rel_tol=1e-9)
     assert ws["application_space"]["area_m2"] == best.application_area_m2
     size = json.loads(runner.invoke(app, ["size", *common, "--select"]).stdout)

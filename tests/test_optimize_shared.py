@@ -22,7 +22,7 @@ LIGHT_TASK = {"force_N": 3.0, "friction_coefficient": 0.2, "clearance_m": 0.0}
 
 def _diff(a, b, path="$"):
     """Paths where two evaluation documents differ (floats to 1e-9 relative, as the golden
-    documents: the CoG refinement solves its starts stacked, ~1e-11 from one by one)."""
+    documents)."""
     if isinstance(a, dict) and isinstance(b, dict):
         return [d for k in sorted(set(a) | set(b)) for d in _diff(a.get(k), b.get(k),
                                                                   f"{path}.{k}")]
@@ -100,9 +100,9 @@ def test_capsule_pretest_never_clears_a_collision():
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_stacked_cog_refinement_equals_the_analysis(seed):
-    """cog_shift_max (the starts solved as one problem) against cog_stats (one by one) on
-    seeded random link lengths."""
+def test_optimiser_cog_refinement_equals_the_analysis(seed):
+    """cog_shift_max (the optimiser's) against cog_stats (the workspace's) on seeded
+    random link lengths: the same starts and the same refinement, the same number."""
     import numpy as np
 
     from amdesign.kinematics.batch import BatchKinematics
@@ -115,7 +115,7 @@ def test_stacked_cog_refinement_equals_the_analysis(seed):
     Q = rng.uniform(robot.q_lower, robot.q_upper, (4000, robot.nq))
     com = BatchKinematics(robot, threads=1).compute(Q, jacobian=False, com=True).com_body
     ref = cog_stats(robot, Q, com, refine=True, shift_only=True).shift_max_m
-    assert cog_shift_max(robot, Q, com) == pytest.approx(ref, rel=1e-9)
+    assert cog_shift_max(robot, Q, com) == pytest.approx(ref, rel=1e-15)
     assert ref > float(np.max(np.hypot(*(com[:, :2] - robot.platform_com_m[:2]).T)))
 
 

@@ -7,7 +7,8 @@ Modules (one concept each):
   (the order and the figures are documented there).
 - :mod:`.shared`: the pieces one evaluation shares per robot (one FK+CoM plan, one statics
   plan, both from one symbolic chain and shared by the as-built robot, the contact pose
-  from the same application space, the stacked CoG refinement).
+  from the same application space, the CoG refinement from the same starts as
+  ``workspace``'s).
 - :mod:`.mass_shift`: the CoM of a robot whose servo masses alone differ (the as-built
   design) from the design's CoMs and joint origins.
 - :mod:`.clearance`: the conservative vectorised collision pre-test before coal (and the

@@ -5,12 +5,12 @@ Every task is :func:`amdesign.optimize.evaluation.evaluate_task` (one design),
 :func:`amdesign.optimize.refine.refine_task` (one continuous refinement) — pure functions
 of plain dicts with seeded sampling — so where they run does not change what they return;
 results are put back into task order. One pool or cluster serves the whole run (the
-reference, the grid, the refinements). Every evaluation runs with
-one BLAS/OpenMP thread (the last bit of the SLSQP-refined CoG shift depends on the BLAS
-thread count): pool and LocalCluster workers are started with ``OMP_NUM_THREADS`` etc.
-= 1, and ``workers=1`` runs in this process only when it was started that way.
-``progress(done, total)`` is called in the calling process as evaluations finish (never
-inside workers).
+reference, the grid, the refinements). Every evaluation runs with one BLAS/OpenMP thread
+(:data:`amdesign.threads.SINGLE_THREAD_ENV`: the processes are the parallelism, and the
+results do not depend on where they run): pool and LocalCluster workers are started with
+``OMP_NUM_THREADS`` etc. = 1, and ``workers=1`` runs in this process only when it was
+started that way. ``progress(done, total)`` is called in the calling process as
+evaluations finish (never inside workers).
 """
 
 from __future__ import annotations
@@ -212,9 +212,8 @@ def runner(workers: int, dask: str | None):
     elif workers <= 1 and single_threaded_here():
         r = _InProcess()
     else:
-        # One BLAS thread per evaluation everywhere: the SLSQP refinement of the CoG shift
-        # changes in the last bit with the BLAS thread count, so even one worker runs in a
-        # fresh single-threaded process unless this one already is.
+        # One BLAS thread per evaluation everywhere (the same numbers wherever it runs):
+        # even one worker runs in a fresh single-threaded process unless this one is.
         r = _Pool(max(1, workers))
     try:
         yield r

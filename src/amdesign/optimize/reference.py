@@ -54,7 +54,7 @@ def application_space(robot: Robot, opts: OptimizeOptions) -> AppSpace:
 
 def cog_shift(robot: Robot, Q: np.ndarray) -> float:
     """``workspace``'s ``cog_shift_max_m`` over the samples ``Q``: the largest horizontal
-    CoM shift, refined by SLSQP (:func:`~amdesign.workspace.cog.cog_stats`), m."""
+    CoM shift, refined (:func:`~amdesign.workspace.cog.cog_stats`), m."""
     from amdesign.kinematics.batch import BatchKinematics
     from amdesign.workspace.cog import cog_stats
 

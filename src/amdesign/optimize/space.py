@@ -32,8 +32,8 @@ It runs the same functions as the single-design commands, in this order:
    * with ``simulate``: ``simulate``'s ``feasible`` for the paper's case A.
 
 Bit for bit with the same BLAS thread count (the executors use one, see
-:mod:`amdesign.optimize.execution`); the CoG shift's SLSQP refinement solves its starts as
-one stacked problem, within ~1e-11 relative of ``workspace``'s one-by-one refinement.
+:mod:`amdesign.optimize.execution`); the CoG shift is refined from the same starts by the
+same refinement as ``workspace``'s.
 
 Constraints (:class:`OptimizeOptions`): the application region covers the height band
 at every height in it (the tool reaches the wall beyond the propeller tips + clearance

@@ -38,10 +38,10 @@ SECTION_CELLS = 64
 """Cells per joint of the section grid (2-D slice), each side."""
 GENERAL_CELL_BUDGET = 4096
 """Total cells of the joint-space grid used for the X-Z projection of a general chain."""
-SLSQP_MAX_JOINTS = 12
+NEWTON_MAX_JOINTS = 12
 """Extremum refinement uses the projected Newton method (:mod:`.box_newton`) up to this
-many joints and scipy's L-BFGS-B above (the optimiser's stacked CoG refinement,
-:mod:`amdesign.optimize.shared`, uses SLSQP up to it)."""
+many joints and scipy's L-BFGS-B above (the optimiser's CoG refinement,
+:mod:`amdesign.optimize.shared`, is this same refinement)."""
 TIE_RTOL = 1e-14
 """Starts whose refined values differ by less than this (relative) reach the same optimum
 to rounding: the earlier start (the better sample) is kept, so a rounding difference
@@ -142,14 +142,14 @@ def refine_extremum(fun_grad, q_starts: np.ndarray, lower, upper) -> tuple[float
     """Minimise ``fun_grad`` (value, gradient) from each start within bounds: the best
     (value, q) over the starts, the earlier on a tie (:data:`TIE_RTOL`).
 
-    Up to :data:`SLSQP_MAX_JOINTS` joints by the projected Newton method
+    Up to :data:`NEWTON_MAX_JOINTS` joints by the projected Newton method
     (:func:`~amdesign.workspace.box_newton.minimize_in_box`: the same optima as SLSQP
     with ``ftol`` 1e-16 from the same starts, a test holds it, without importing
     scipy.optimize), above by L-BFGS-B."""
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
     best_v, best_q = math.inf, None
-    long_chain = lower.size > SLSQP_MAX_JOINTS
+    long_chain = lower.size > NEWTON_MAX_JOINTS
     bounds = list(zip(lower, upper, strict=True))
     for q0 in q_starts:
         if long_chain:
