@@ -171,21 +171,25 @@ def test_any_command_line_gives_what_typer_gives(data, command):
     assert invoke_main(args) == _through_typer(args)
 
 
-@pytest.mark.parametrize("given, expected", [(None, "1"), ("3", "3")])
+@pytest.mark.parametrize("given, expected", [(None, 1), ("2", 2)])
 def test_entry_point_defaults_blas_threads_to_one(given, expected):
-    """amdesign runs its own parallel work: one BLAS thread unless the user asked."""
+    """amdesign runs its own parallel work: numpy's BLAS has one thread unless the user
+    asked for more (the variable must be set before numpy loads, or it does nothing)."""
     import os
 
     env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     if given is not None:
         env["OPENBLAS_NUM_THREADS"] = given
-    code = ("import os, sys, atexit; sys.argv = ['amdesign', 'dh', '--json']; "
-            "atexit.register(lambda: print(os.environ['OPENBLAS_NUM_THREADS'], "
-            "file=sys.stderr)); from amdesign.cli import main; main()")
+    code = ("import sys, atexit; sys.argv = ['amdesign', 'dh', '--json']\n"
+            "def blas():\n"
+            "    from threadpoolctl import threadpool_info\n"
+            "    print(max(p['num_threads'] for p in threadpool_info() if p['user_api'] == "
+            "'blas'), file=sys.stderr)\n"
+            "atexit.register(blas); from amdesign.cli import main; main()")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=env, timeout=120)
     assert res.returncode == 0, res.stderr
-    assert res.stderr.strip().splitlines()[-1] == expected
+    assert int(res.stderr.strip().splitlines()[-1]) == expected
 
 
 @pytest.mark.parametrize("args, code", [(["fk", "--config", "0,0,0", "--json"], 0),

@@ -50,7 +50,7 @@ def test_default_read_without_validation_equals_the_validated_file():
     assert fast == validated
     assert json.dumps(fast.model_dump()) == json.dumps(validated.model_dump())
     assert type(fast.platform) is type(validated.platform) and fast.robot is None
-    assert load_design(None) is fast  # frozen, so shared
+    assert load_design(None) == fast and load_design(None) is not fast  # a new one each
 
 
 def test_load_design_from_file_equals_default(tmp_path, default_toml):

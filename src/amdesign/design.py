@@ -8,7 +8,6 @@ fields and bad values raise :class:`~amdesign.errors.DesignError` naming the fie
 
 from __future__ import annotations
 
-import functools
 import math
 import tomllib
 from pathlib import Path
@@ -374,14 +373,14 @@ def _construct(cls: type[BaseModel], data: dict) -> BaseModel:
     return cls.model_construct(**values)
 
 
-@functools.cache
 def default_design() -> Design:
     """The paper's reference design (DJI Matrice 100 with the 327 g RRR arm).
 
     Read from the embedded TOML without pydantic's validation: building the validators is
     most of the start-up of ``amdesign fk`` beyond Pinocchio's import. The embedded file
     is trusted, and a test holds this design equal, value and type, to the validated
-    ``design_from_dict`` of the same file. The design is frozen, so one object is shared.
+    ``design_from_dict`` of the same file. Each call reads it anew (~2 ms): the models
+    are frozen but hold lists, which no caller must be able to change for the others.
     """
     return _construct(Design, tomllib.loads(read_data("default_design.toml")))
 
