@@ -12,10 +12,10 @@ from amdesign.workspace.appspace import (
     ANGLE_SLACK,
     CollisionChecker,
     Constraints,
-    application_region,
     application_space_configs,
     propeller_tip_x,
 )
+from amdesign.workspace.region import application_region
 
 TOL = math.radians(5.0)
 

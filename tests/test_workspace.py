@@ -187,7 +187,8 @@ def test_strip_union_equals_the_cell_by_cell_union(lengths, monkeypatch):
     from amdesign.design import default_design
     from amdesign.kinematics.batch import BatchKinematics
     from amdesign.robot import robot_from_design
-    from amdesign.workspace.appspace import Constraints, region_grid
+    from amdesign.workspace.appspace import Constraints
+    from amdesign.workspace.region import region_grid
 
     design = default_design().with_task(force_N=3.0, friction_coefficient=0.2, clearance_m=0.0)
     robot = robot_from_design(design.with_lengths(lengths))

@@ -39,8 +39,9 @@ def application_space(robot: Robot, opts: OptimizeOptions) -> AppSpace:
     the region ``workspace`` reports, from one set of samples and one region grid."""
     from amdesign.kinematics.batch import BatchKinematics
     from amdesign.sampling import joint_samples
-    from amdesign.workspace.appspace import Constraints, application_region
+    from amdesign.workspace.appspace import Constraints
     from amdesign.workspace.geometry import YAW_PLANAR, detect_structure
+    from amdesign.workspace.region import application_region
 
     cons = Constraints.of(robot, opts.orientation_tolerance_rad, opts.clearance_m)
     engine = BatchKinematics(robot, threads=1)

@@ -14,7 +14,7 @@ engine) and computes the same batch again. Here, per robot:
   selection model, the worst case, the capacity and the contact pose's margins.
 
 The functions called are the analyses' own (:class:`~amdesign.workspace.appspace.
-Constraints`, :func:`~amdesign.workspace.appspace.application_region`,
+Constraints`, :func:`~amdesign.workspace.region.application_region`,
 :func:`~amdesign.sizing.loads.torque_set`, :func:`~amdesign.contact.pose_among`, ...), so
 the figures are theirs; :mod:`amdesign.optimize.reference` runs the same evaluation
 through the analyses' entry points and a test holds the two equal. SI units, rad.
@@ -139,7 +139,8 @@ def application_space(robot: Robot, opts: OptimizeOptions, engine: StaticsEngine
     from amdesign.kinematics.batch import BatchKinematics
     from amdesign.optimize.clearance import PretestedConstraints
     from amdesign.optimize.mass_shift import MassShift
-    from amdesign.workspace.appspace import Constraints, region_grid
+    from amdesign.workspace.appspace import Constraints
+    from amdesign.workspace.region import region_grid
 
     if like is None:
         shift = None

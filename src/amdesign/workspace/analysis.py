@@ -18,12 +18,7 @@ import shapely
 from amdesign.errors import AmdesignError
 from amdesign.kinematics.batch import BatchKinematics
 from amdesign.robot import Robot
-from amdesign.workspace.appspace import (
-    GRID_MAX_JOINTS,
-    Constraints,
-    Region,
-    application_region,
-)
+from amdesign.workspace.appspace import GRID_MAX_JOINTS, Constraints
 from amdesign.workspace.cog import cog_stats, manipulability, shift_independent_joints
 from amdesign.workspace.geometry import (
     YAW_PLANAR,
@@ -45,6 +40,7 @@ from amdesign.workspace.occupancy import (
     voxel_volume,
 )
 from amdesign.workspace.projection import project_onto_cone
+from amdesign.workspace.region import Region, application_region
 from amdesign.workspace.result import WorkspaceResult
 from amdesign.workspace.summary import (
     ApplicationDiagnosis,

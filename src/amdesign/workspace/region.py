@@ -1,0 +1,160 @@
+"""The application-space region: where, on a joint-space grid, every constraint holds.
+
+For a yaw + planar chain (or any chain whose joints all turn about body y) the grid runs
+over the free joints and the tool pitch within the orientation tolerance of the wall
+normal, the last joint solved; for any other chain of up to
+:data:`~amdesign.workspace.appspace.GRID_MAX_JOINTS` joints over the whole joint box,
+projected on X-Z. A cell whose corners all satisfy the
+:class:`~amdesign.workspace.appspace.Constraints` is in the region; the region is the
+union of those cells (:mod:`amdesign.workspace.cells`). Lengths in m, angles in rad, body
+frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from amdesign.robot import Robot
+from amdesign.workspace.appspace import GRID_MAX_JOINTS, WALL_NORMAL, Constraints
+
+
+def pitch_parametrisation(robot: Robot, fixed: dict[int, float]):
+    """For chains whose moving joints (those not in ``fixed``) all turn about body ±y:
+    (free joint indices, solved joint index, phi0, signs) such that the tool pitch is
+    ``phi0 + sum(signs * q)`` (rad); None for any other chain."""
+    from amdesign.workspace.geometry import joint_axes_world
+
+    q = np.zeros(robot.nq)
+    for i, v in fixed.items():
+        q[i] = v
+    _, axes, revolute = joint_axes_world(robot, q)
+    moving = [i for i in range(robot.nq) if i not in fixed]
+    if len(moving) < 2 or not all(revolute[i] and abs(abs(axes[i][1]) - 1) < 1e-5
+                                  for i in moving):
+        return None
+    R = np.asarray(robot.ee_placement(q).rotation)
+    if abs(R[1, 0]) > 1e-5:
+        return None
+    phi0 = math.atan2(R[2, 0], R[0, 0])
+    signs = np.zeros(robot.nq)
+    for i in moving:
+        signs[i] = -np.sign(axes[i][1])
+    return moving[:-1], moving[-1], phi0, signs
+
+
+def band_grid(robot: Robot, fixed: dict[int, float], tol: float, cells: int,
+              band_cells: int, center: float = 0.0) -> np.ndarray | None:
+    """Corner configurations (*grid, nq) that keep the tool pitch (body frame) in
+    [center - tol, center + tol]: a grid over the free joints and the pitch, the last
+    moving joint solved; None if not applicable.
+    Each pitch offset by 2 pi k that meets the solved joint's range is its own sheet."""
+    par = pitch_parametrisation(robot, fixed)
+    if par is None:
+        return None
+    free, solved, phi0, signs = par
+    lo, hi = robot.q_lower, robot.q_upper
+    axes = [np.linspace(lo[i], hi[i], cells + 1) for i in free]
+    axes.append(np.linspace(center - tol, center + tol, band_cells + 1))
+    G = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    sheets = []
+    for k in (-1, 0, 1):
+        Q = np.zeros(G.shape[:-1] + (robot.nq,))
+        for i, v in fixed.items():
+            Q[..., i] = v
+        s_free = np.zeros(G.shape[:-1])
+        for n, i in enumerate(free):
+            Q[..., i] = G[..., n]
+            s_free += signs[i] * G[..., n]
+        Q[..., solved] = (G[..., -1] + 2.0 * math.pi * k - phi0 - s_free) / signs[solved]
+        qs = Q[..., solved]
+        if np.any((qs >= lo[solved]) & (qs <= hi[solved])):
+            sheets.append(Q)
+    return np.stack(sheets) if sheets else None
+
+
+@dataclass(frozen=True)
+class Region:
+    """The application space found on a joint-space grid: its X-Z region (shapely, m),
+    the grid configurations that satisfy every constraint (M, nq) rad and their ee
+    positions (M, 3) m."""
+
+    section: object
+    configs: np.ndarray
+    positions: np.ndarray
+    method: str
+
+
+def application_region(robot: Robot, engine, cons: Constraints, yaw_planar: bool,
+                       cells: int = 192, band_cells: int = 12, budget: int = 9216) -> Region:
+    """The X-Z application region from grid cells whose corners all satisfy every constraint.
+
+    yaw+planar chains: base yaw 0, a grid over joint 2 and the tool pitch within the
+    tolerance of the wall normal's elevation in body axes (tool axis = ee x) with joint 3
+    solved (the band is resolved however narrow the tolerance). Other chains
+    whose joints all turn about body y: the same with the last joint solved. Any other
+    chain: a grid over the whole joint box (``budget`` cells), projected on X-Z.
+    """
+    return region_grid(robot, engine, cons, yaw_planar, cells, band_cells, budget).region()
+
+
+@dataclass(frozen=True)
+class RegionGrid:
+    """:func:`application_region` before the union of its cells: per grid sheet the X-Z
+    images of the corners (*g, 2) m and which corners hold (*g,), and the valid corner
+    configurations (M, nq) rad with their ee positions (M, 3) m. :meth:`region` unites
+    the cells (the costly part, so a caller that needs only the configurations skips it)."""
+
+    sheets: tuple
+    configs: np.ndarray
+    positions: np.ndarray
+    method: str
+
+    def section(self):
+        """The X-Z region (shapely, m): the union of the valid cells of every sheet."""
+        import shapely
+
+        from amdesign.workspace.cells import cells_union
+
+        if not self.sheets:
+            return shapely.Polygon()
+        parts = [cells_union(P2, ok) for P2, ok in self.sheets]
+        return shapely.make_valid(shapely.union_all(parts))
+
+    def region(self) -> Region:
+        """The :class:`Region`: the united section with the valid configurations."""
+        return Region(self.section(), self.configs, self.positions, self.method)
+
+
+def region_grid(robot: Robot, engine, cons: Constraints, yaw_planar: bool,
+                cells: int = 192, band_cells: int = 12, budget: int = 9216) -> RegionGrid:
+    """The grid of :func:`application_region` (same arguments) and its constraint mask,
+    without the union of the cells."""
+    fixed = {0: 0.0} if yaw_planar else {}
+    n_b, u = cons.wall_normal_body, cons.tool_axis_ee
+    in_plane = abs(n_b[1]) < 1e-12 and np.allclose(u, WALL_NORMAL, atol=1e-12)
+    sheets = band_grid(robot, fixed, cons.orientation_tolerance_rad, cells, band_cells,
+                       math.atan2(n_b[2], n_b[0])) if in_plane else None
+    if sheets is not None:
+        method = "pitch band grid (last joint solved for the tool pitch)"
+    elif robot.nq > GRID_MAX_JOINTS:
+        return RegionGrid((), np.zeros((0, robot.nq)), np.zeros((0, 3)),
+                          f"sampled configurations only (a joint-box grid over {robot.nq} "
+                          "joints is too coarse to resolve the region)")
+    else:
+        n = max(2, int(budget ** (1.0 / robot.nq)))
+        axes = [np.linspace(robot.q_lower[i], robot.q_upper[i], n + 1) for i in range(robot.nq)]
+        sheets = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)[None]
+        method = "joint-box grid projected on X-Z"
+    parts, Qs, Ps = [], [], []
+    for G in sheets:
+        Q = G.reshape(-1, robot.nq)
+        res = engine.compute(Q, jacobian=False)
+        ok = cons.mask(Q, res.p_ee_body, res.R_ee_body)
+        P = res.p_ee_body.reshape(G.shape[:-1] + (3,))
+        parts.append((P[..., [0, 2]], ok.reshape(G.shape[:-1])))
+        Qs.append(Q[ok])
+        Ps.append(res.p_ee_body[ok])
+    return RegionGrid(tuple(parts), np.vstack(Qs), np.vstack(Ps), method)
