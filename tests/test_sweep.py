@@ -102,33 +102,25 @@ def test_forked_workers_do_not_change_the_sweep(default_robot, six, workers, mon
             os.waitpid(pid, os.WNOHANG)
 
 
-def test_a_failing_worker_is_one_clear_error(default_robot, monkeypatch):
-    """A child that dies without its last block (here: killed by its first block) is an
-    AmdesignError naming the worker, not a hang."""
-    if not fork_available():
-        pytest.skip("the sweep forks on Linux only")
-    import amdesign.workspace.sweep_fork as sf
-
-    real = sf.run_block
-    parent = os.getpid()
-
-    def dying(spec, start, *a):
-        if os.getpid() != parent:
-            os._exit(3)
-        return real(spec, start, *a)
-
-    monkeypatch.setattr(sf, "run_block", dying)
-    with pytest.raises(AmdesignError, match="worker process ended"):
-        _sweep(default_robot, MIN_BLOCKS_PER_WORKER * 2 * 1024, threads=2, chunk=1024,
-               rows=False)
+def _die():
+    os._exit(3)
 
 
-@pytest.mark.parametrize("raised, expected", [(ValueError("boom"), "ValueError: boom"),
-                                              (MemoryError("no room"), "no room")])
-def test_an_exception_in_a_worker_reaches_the_parent(default_robot, monkeypatch, raised,
-                                                     expected):
-    """A child's exception comes back with its type and message: a bug as a WorkerError
-    (the command's 'internal error' line), MemoryError as MemoryError ('out of memory')."""
+def _raise(exc):
+    def fail():
+        raise exc
+    return fail
+
+
+@pytest.mark.parametrize("fail, kind, expected", [
+    (_die, AmdesignError, "worker process ended"),  # killed: a clear error, not a hang
+    (_raise(ValueError("boom")), "WorkerError", "ValueError: boom"),  # a bug: 'internal'
+    (_raise(MemoryError("no room")), MemoryError, "no room"),  # 'out of memory'
+], ids=["dies", "raises", "out-of-memory"])
+def test_a_failing_worker_reaches_the_parent(default_robot, monkeypatch, fail, kind,
+                                             expected):
+    """A child that dies without its last block is an AmdesignError naming the worker; a
+    child's exception comes back with its type and message."""
     if not fork_available():
         pytest.skip("the sweep forks on Linux only")
     import amdesign.workspace.sweep_fork as sf
@@ -138,12 +130,12 @@ def test_an_exception_in_a_worker_reaches_the_parent(default_robot, monkeypatch,
 
     def failing(spec, start, *a):
         if os.getpid() != parent:
-            raise raised
+            fail()
         return real(spec, start, *a)
 
     monkeypatch.setattr(sf, "run_block", failing)
-    kind = MemoryError if isinstance(raised, MemoryError) else sf.WorkerError
-    with pytest.raises(kind, match=expected):
+    with pytest.raises(getattr(sf, kind) if isinstance(kind, str) else kind,
+                       match=expected):
         _sweep(default_robot, MIN_BLOCKS_PER_WORKER * 2 * 1024, threads=2, chunk=1024,
                rows=False)
 
