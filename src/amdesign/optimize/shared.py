@@ -306,52 +306,11 @@ def contact_pose_of(robot: Robot, app: AppSpace, statics: Statics, opts: Optimiz
     return pose_among(robot, app.configs, total, remember=True, yaw_planar=app.yaw_planar)
 
 
-def _com_and_jacobian(robot: Robot):
-    """:func:`~amdesign.workspace.cog.com_and_jacobian` of ``robot`` as a function of q
-    alone, the root body's numbers read once (the same operations: the same numbers)."""
-    import pinocchio as pin
-
-    model, data = robot.model, robot.data
-    root = model.inertias[0]
-    m_root, lever = float(root.mass), np.asarray(root.lever)
-    pin.jacobianCenterOfMass(model, data, pin.neutral(model), False)
-    m_arm = float(data.mass[0])
-    m_total = m_arm + m_root
-
-    def com_jac(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        Jc = pin.jacobianCenterOfMass(model, data, q, False)
-        c = (m_arm * np.asarray(data.com[0]) + m_root * lever) / m_total
-        return c, (m_arm / m_total) * np.asarray(Jc)
-
-    return com_jac
-
-
 def cog_shift_max(robot: Robot, Q: np.ndarray, com: np.ndarray, starts: int = 3) -> float:
-    """``workspace``'s ``cog_shift_max_m`` (:func:`~amdesign.workspace.cog.cog_stats`):
-    the largest horizontal CoM shift over the samples ``Q`` (CoMs ``com`` (N, 3) m),
-    refined within the joint limits from the ``starts`` best samples by the analysis's
-    own refinement (:func:`~amdesign.workspace.geometry.refine_extremum`), never below
-    the best sample, m. The same starts and steps as ``cog_stats``: the same number (a
-    test holds 1e-9 relative)."""
-    from amdesign.workspace.cog import horizontal_shift
-    from amdesign.workspace.geometry import refine_extremum, smallest
+    """``workspace``'s ``cog_shift_max_m`` over the samples ``Q`` (CoMs ``com`` (N, 3) m):
+    :func:`~amdesign.workspace.cog.cog_stats`'s refined shift (its bounds not refined),
+    m; NaN without samples."""
+    from amdesign.workspace.cog import cog_stats
 
-    if Q.shape[0] == 0:
-        return math.nan
-    c0 = robot.platform_com_m[:2]
-    # the squared shift orders the samples as the shift does (a hypot over every sample
-    # costs more than the rest); the best sample's own shift by the analysis's formula
-    dx, dy = com[:, 0] - c0[0], com[:, 1] - c0[1]
-    s2 = dx * dx + dy * dy
-    i_best = int(np.argmax(s2))
-    best = float(horizontal_shift(com[i_best:i_best + 1], robot.platform_com_m)[0])
-    com_jac = _com_and_jacobian(robot)
-
-    def neg_shift_sq(q):
-        c, Jc = com_jac(q)
-        d = c[:2] - c0
-        return -float(d @ d), -2.0 * (d @ Jc[:2])
-
-    v, _ = refine_extremum(neg_shift_sq, Q[smallest(-s2, starts)], robot.q_lower,
-                           robot.q_upper)
-    return max(best, math.sqrt(max(-v, 0.0)))
+    return float(cog_stats(robot, Q, com, refine=True, starts=starts,
+                           shift_only=True).shift_max_m)

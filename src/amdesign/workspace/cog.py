@@ -23,19 +23,31 @@ def horizontal_shift(com: np.ndarray, platform_com: np.ndarray) -> np.ndarray:
     return np.hypot(d[:, 0], d[:, 1])
 
 
+def com_jacobian_function(robot: Robot):
+    """:func:`com_and_jacobian` of ``robot`` as a function of q alone, the root body's
+    numbers read once (the refinements ask it tens of times)."""
+    model, data = robot.model, robot.data
+    root = model.inertias[0]
+    m_root, lever = float(root.mass), np.asarray(root.lever)
+    pin.jacobianCenterOfMass(model, data, pin.neutral(model), False)
+    m_arm = float(data.mass[0])
+    m_total = m_arm + m_root
+
+    def com_jac(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        Jc = pin.jacobianCenterOfMass(model, data, q, False)
+        c = (m_arm * np.asarray(data.com[0]) + m_root * lever) / m_total
+        return c, (m_arm / m_total) * np.asarray(Jc)
+
+    return com_jac
+
+
 def com_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Whole-vehicle CoM (3,) m and its Jacobian (3, nq) m/rad at ``q``, root body included.
 
     Pinocchio's fixed-base ``centerOfMass`` covers the bodies on joints 1..n (mass
     ``data.mass[0]``); the root body (``model.inertias[0]``) is added back by hand.
     """
-    model, data = robot.model, robot.data
-    Jc = pin.jacobianCenterOfMass(model, data, q, False)
-    m_arm = float(data.mass[0])
-    root = model.inertias[0]
-    m_total = m_arm + float(root.mass)
-    c = (m_arm * np.asarray(data.com[0]) + float(root.mass) * np.asarray(root.lever)) / m_total
-    return c, (m_arm / m_total) * np.asarray(Jc)
+    return com_jacobian_function(robot)(q)
 
 
 @dataclass(frozen=True)
@@ -62,25 +74,30 @@ def cog_stats(robot: Robot, Q: np.ndarray, com: np.ndarray, refine: bool = True,
     if Q.shape[0] == 0:
         return CogStats(math.nan, np.full(robot.nq, math.nan), np.full((3, 2), math.nan), False)
     c0 = robot.platform_com_m
-    s = horizontal_shift(com, c0)
-    i_best = int(np.argmax(s))
-    best, q_best = float(s[i_best]), Q[i_best].copy()
+    # the squared shift orders the samples as the shift does (a hypot over every sample
+    # costs more than the rest); the best sample's own shift by horizontal_shift
+    dx, dy = com[:, 0] - c0[0], com[:, 1] - c0[1]
+    s2 = dx * dx + dy * dy
+    i_best = int(np.argmax(s2))
+    best = float(horizontal_shift(com[i_best:i_best + 1], c0)[0])
+    q_best = Q[i_best].copy()
     bounds = np.stack([com.min(axis=0), com.max(axis=0)], axis=1)
     if refine:
         lo, hi = robot.q_lower, robot.q_upper
+        com_jac = com_jacobian_function(robot)
 
         def neg_shift_sq(q):
-            c, Jc = com_and_jacobian(robot, q)
+            c, Jc = com_jac(q)
             d = c[:2] - c0[:2]
             return -float(d @ d), -2.0 * (d @ Jc[:2])
 
-        v, q = refine_extremum(neg_shift_sq, Q[smallest(-s, starts)], lo, hi)
+        v, q = refine_extremum(neg_shift_sq, Q[smallest(-s2, starts)], lo, hi)
         if math.sqrt(max(-v, 0.0)) > best:
             best, q_best = math.sqrt(-v), q
         for axis in range(0 if shift_only else 3):
             for side, sign in ((0, 1.0), (1, -1.0)):
                 def coord(q, a=axis, sg=sign):
-                    c, Jc = com_and_jacobian(robot, q)
+                    c, Jc = com_jac(q)
                     return sg * float(c[a]), sg * Jc[a]
 
                 v, _ = refine_extremum(coord, Q[smallest(sign * com[:, axis], starts)],
