@@ -19,6 +19,7 @@ paths' output equal over successes, library errors and usage errors.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -100,7 +101,5 @@ def run_fast(argv: list[str]) -> int | None:
         guard(body)(**kwargs)
     except Stop as stop:
         return stop.code
-    import sys
-
     sys.stdout.flush()
     return 0
