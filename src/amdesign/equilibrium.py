@@ -28,6 +28,7 @@ CoM at the configuration); limits from ``design.platform``. SI units (N, m, rad)
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -59,17 +60,31 @@ def attitude(weight_N: float, force_N: float, mu: float, wall_normal) -> tuple[n
     """Body attitude in contact: (R_body_world (3, 3), total thrust |T| N).
 
     The smallest rotation taking body z to the required thrust direction (heading kept).
+    One evaluation asks it several times with the same numbers (the load case, the
+    application space, the statics), so the answer is remembered by its inputs.
     """
-    T = np.array([0.0, 0.0, float(weight_N)]) - contact_force_world(force_N, mu, wall_normal)
+    n = np.asarray(wall_normal, dtype=float).reshape(3)
+    R, total = _attitude(float(weight_N), float(force_N), float(mu), float(n[0]), float(n[1]),
+                         float(n[2]))
+    return R.copy(), total
+
+
+@functools.lru_cache(maxsize=256)
+def _attitude(weight_N: float, force_N: float, mu: float, n0: float, n1: float, n2: float
+              ) -> tuple[np.ndarray, float]:
+    """:func:`attitude` of plain floats (kept: read-only)."""
+    T = np.array([0.0, 0.0, weight_N]) - contact_force_world(force_N, mu, (n0, n1, n2))
     total = float(np.linalg.norm(T))
     t = T / total
     axis = np.cross([0.0, 0.0, 1.0], t)
     s, c = float(np.linalg.norm(axis)), float(t[2])
     if s < 1e-15:
-        return (np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])), total
-    k = axis / s
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    R = np.eye(3) + s * K + (1.0 - c) * (K @ K)
+        R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    else:
+        k = axis / s
+        K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+        R = np.eye(3) + s * K + (1.0 - c) * (K @ K)
+    R.flags.writeable = False
     return R, total
 
 

@@ -64,10 +64,31 @@ def local_inertia(kind: str, dims, mass_kg: float) -> np.ndarray:
     raise ValueError(f"unknown primitive '{kind}' (box, cylinder, tube)")
 
 
+_COMBINED: dict[tuple, tuple[float, np.ndarray, np.ndarray]] = {}
+""":func:`combine_inertia` by its parts' numbers: an optimisation rebuilds the same body,
+arm base and riser for every candidate (only the links whose length changes differ)."""
+
+
 def combine_inertia(parts: list[Solid]) -> tuple[float, np.ndarray, np.ndarray]:
     """Mass (kg), CoM (m, link frame) and inertia about the CoM (kg·m², link axes) of
     rigid parts; parts without mass are left out, no mass gives zeros."""
     parts = [p for p in parts if p.mass_kg > 0.0]
+    key = tuple((p.kind, tuple(p.dims), float(p.mass_kg), np.asarray(p.origin, dtype=float)
+                 .tobytes()) for p in parts)
+    found = _COMBINED.get(key)
+    if found is None:
+        found = _combine(parts)
+        for a in found[1:]:
+            a.flags.writeable = False
+        if len(_COMBINED) >= 256:
+            _COMBINED.clear()
+        _COMBINED[key] = found
+    mass, com, inertia = found
+    return mass, com.copy(), inertia.copy()
+
+
+def _combine(parts: list[Solid]) -> tuple[float, np.ndarray, np.ndarray]:
+    """:func:`combine_inertia` of the parts with mass, computed."""
     mass = float(sum(p.mass_kg for p in parts))
     if mass <= 0.0:
         return 0.0, np.zeros(3), np.zeros((3, 3))

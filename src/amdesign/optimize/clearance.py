@@ -155,15 +155,20 @@ class Capsules:
         """(N,) True where an arm cylinder's axis runs through an exact vehicle box shrunk
         by :data:`MARGIN_M` (component-major arrays as :meth:`clear_rows`): the two
         geometries overlap, so coal would say they collide."""
-        hit = np.zeros(ee_pos.shape[1], dtype=bool)
+        n = ee_pos.shape[1]
         boxes = np.flatnonzero(self.exact) if self.exact is not None else []
+        if not len(boxes) or not self.axes or n == 0:
+            return np.zeros(n, dtype=bool)
+        ends = []  # every axis' ends side by side: one slab test for all axes and boxes
         for s, e, t0, t1 in self.axes:
             p, q = joint_pos[:, s - first_id], ee_pos if e < 0 else joint_pos[:, e - first_id]
-            a, b = p + t0 * (q - p), p + t1 * (q - p)
-            for k in boxes:
-                hit |= _segment_in_box(a, b, self.box_lo[k] + MARGIN_M,
-                                       self.box_hi[k] - MARGIN_M)
-        return hit
+            ends.append((p + t0 * (q - p), p + t1 * (q - p)))
+        a = np.concatenate([x for x, _ in ends], axis=1)[:, None, :]  # (3, 1, A·N)
+        b = np.concatenate([y for _, y in ends], axis=1)[:, None, :]
+        lo = (self.box_lo[boxes] + MARGIN_M).T[:, :, None]  # (3, K, 1)
+        hi = (self.box_hi[boxes] - MARGIN_M).T[:, :, None]
+        inside = _segment_in_box(a, b, lo, hi).reshape(len(boxes), len(self.axes), n)
+        return np.any(inside, axis=(0, 1))
 
 
 def _axis_on_segment(g, M: pin.SE3, a: np.ndarray, d: np.ndarray):
@@ -184,11 +189,13 @@ def _axis_on_segment(g, M: pin.SE3, a: np.ndarray, d: np.ndarray):
 
 def _segment_in_box(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray
                     ) -> np.ndarray:
-    """(P,) True where the segment a-b (3, P) passes through the open box (lo, hi)
-    ((3,) or (3, P)): slabs along the three axes."""
+    """True where the segment a-b passes through the open box (lo, hi): slabs along the
+    three axes. The first axis of every argument is x, y, z; the others broadcast (a, b
+    (3, P) and lo, hi (3,) give (P,); a, b (3, 1, P) and lo, hi (3, K, 1) give (K, P))."""
     d = b - a
-    t_lo, t_hi = np.zeros(a.shape[1]), np.ones(a.shape[1])
-    inside = np.ones(a.shape[1], dtype=bool)
+    shape = np.broadcast_shapes(a.shape[1:], lo.shape[1:])
+    t_lo, t_hi = np.zeros(shape), np.ones(shape)
+    inside = np.ones(shape, dtype=bool)
     with np.errstate(divide="ignore", invalid="ignore"):
         for i in range(3):
             flat = np.abs(d[i]) < 1e-15  # parallel to the slab: inside it or never
