@@ -54,13 +54,18 @@ def bare_loop(robot, Q: np.ndarray) -> None:
         pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
 
 
+_CANDIDATES = iter(range(10**9))
+"""Every evaluation of a run gets lengths no earlier one had (an optimiser's candidates are
+new designs: nothing a previous evaluation remembered may serve)."""
+
+
 def evaluation_ratio(design, opts: OptimizeOptions, repeat: int) -> None:
     robot = robot_from_design(design)
     Q = np.random.default_rng(0).uniform(robot.q_lower, robot.q_upper, (opts.samples, robot.nq))
     evaluate_design(design, design.arm.lengths_m, opts)  # warm-up (imports, caches)
     ratios, t_loop, t_eval = [], [], []
-    for i in range(repeat):  # CPU time of this (single-threaded) process: the load cancels
-        L = [design.arm.lengths_m[0], 0.30 + 0.002 * i, 0.21]
+    for _ in range(repeat):  # CPU time of this (single-threaded) process: the load cancels
+        L = [design.arm.lengths_m[0], 0.30 + 0.0005 * next(_CANDIDATES), 0.21]
         t = time.process_time()
         bare_loop(robot, Q)
         t_loop.append(time.process_time() - t)

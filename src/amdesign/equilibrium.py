@@ -72,18 +72,31 @@ def attitude(weight_N: float, force_N: float, mu: float, wall_normal) -> tuple[n
 @functools.lru_cache(maxsize=256)
 def _attitude(weight_N: float, force_N: float, mu: float, n0: float, n1: float, n2: float
               ) -> tuple[np.ndarray, float]:
-    """:func:`attitude` of plain floats (kept: read-only)."""
-    T = np.array([0.0, 0.0, weight_N]) - contact_force_world(force_N, mu, (n0, n1, n2))
-    total = float(np.linalg.norm(T))
-    t = T / total
-    axis = np.cross([0.0, 0.0, 1.0], t)
-    s, c = float(np.linalg.norm(axis)), float(t[2])
+    """:func:`attitude` of plain floats, in plain float arithmetic (a 3-vector's numpy calls
+    cost more than its arithmetic); the result is kept, read-only."""
+    # the friction direction: the projection of −z on the wall plane (none on a floor)
+    dx, dy, dz = n2 * n0, n2 * n1, n2 * n2 - 1.0
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if norm > 1e-9:
+        dx, dy, dz = dx / norm, dy / norm, dz / norm
+    else:
+        dx = dy = dz = 0.0
+    # T = M g z − (−F n + μ F d)
+    tx = force_N * n0 - mu * force_N * dx
+    ty = force_N * n1 - mu * force_N * dy
+    tz = weight_N + force_N * n2 - mu * force_N * dz
+    total = math.sqrt(tx * tx + ty * ty + tz * tz)
+    tx, ty, tz = tx / total, ty / total, tz / total
+    s, c = math.hypot(tx, ty), tz  # the rotation's sine (|z × t|) and cosine
     if s < 1e-15:
         R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
     else:
-        k = axis / s
-        K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-        R = np.eye(3) + s * K + (1.0 - c) * (K @ K)
+        kx, ky = -ty / s, tx / s  # the unit axis z × t / s (no z component)
+        # R = I + s K + (1 − c) K², K = [k]×, k = (kx, ky, 0)
+        v = 1.0 - c
+        R = np.array([[1.0 - v * ky * ky, v * kx * ky, s * ky],
+                      [v * kx * ky, 1.0 - v * kx * kx, -s * kx],
+                      [-s * ky, s * kx, 1.0 - v * (kx * kx + ky * ky)]])
     R.flags.writeable = False
     return R, total
 

@@ -119,8 +119,10 @@ def solve_statics(
     if _violation(params, 0.0, mu) is not None:
         fmax, limiting = None, _violation(params, 0.0, mu) or ""
     else:
-        bad = [f for f in F if _violation(params, float(f), mu) is not None]
-        if not bad:
+        lim = params.thrust_limit_N  # limiting()'s tests, on the whole force range at once
+        broken = (T1 > lim) | (T2 > lim) | (T1 < 0.0) | (T2 < 0.0)
+        bad = F[broken]
+        if not bad.size:
             fmax, limiting = float(max_force_N), "none within max_force"
         else:
             lo, hi = 0.0, float(bad[0])
