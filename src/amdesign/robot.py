@@ -361,6 +361,11 @@ def _check_finite_model(design: Design, model: pin.Model) -> None:
     from amdesign.errors import DesignError
 
     for name, inertia in zip(model.names, model.inertias, strict=True):
+        # a finite sum has finite terms (one test per joint instead of three); a sum that
+        # overflows from finite terms falls through to the full test
+        if math.isfinite(inertia.mass + float(np.sum(inertia.inertia))
+                         + float(np.sum(inertia.lever))):
+            continue
         if not (math.isfinite(inertia.mass) and np.all(np.isfinite(inertia.inertia))
                 and np.all(np.isfinite(inertia.lever))):
             raise DesignError(f"design '{design.name}': its dimensions give a non-finite "

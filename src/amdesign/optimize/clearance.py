@@ -33,7 +33,12 @@ import numpy as np
 import pinocchio as pin
 
 from amdesign.robot import Robot
-from amdesign.workspace.appspace import ANGLE_SLACK, Constraints, root_collision_corners
+from amdesign.workspace.appspace import (
+    ANGLE_SLACK,
+    Constraints,
+    box_corners,
+    root_collision_corners,
+)
 
 MARGIN_M = 1e-6
 """Gap (m) a capsule and a box must keep along an axis to count as apart."""
@@ -91,8 +96,7 @@ class Capsules:
                 lo = np.asarray(g.geometry.aabb_local.min_)
                 hi = np.asarray(g.geometry.aabb_local.max_)
                 M = data.oMi[j] * g.placement
-                corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                                    for z in (lo[2], hi[2])])
+                corners = box_corners(lo, hi)
                 world = corners @ np.asarray(M.rotation).T + np.asarray(M.translation)
                 rho = max(rho, float(np.max(_segment_distance(world, a, b))))
                 t = _axis_on_segment(g, M, a, b - a)

@@ -271,7 +271,7 @@ def verdict_fails(size: Sized, pose, statics) -> list[str]:
 
     built, rating, w, st = size.built, size.rating, size.worst, size.statics
     q = np.asarray(pose.config_rad, dtype=float)
-    at = torque_set(st.compute(q[None, :]), size.load)
+    at = torque_set(st.at_config(q), size.load)
     rows = np.repeat(q[None, :], built.nq, axis=0)
     sizing = {
         "safety_factor": rating.safety_factor, "mode": "worst_case",

@@ -254,6 +254,21 @@ class Statics:
         """The engine's batch at other configurations ``Q`` (N, nq) rad, same load."""
         return self._source.compute(Q)
 
+    def at_config(self, q: np.ndarray):
+        """The batch of the one configuration ``q`` (nq,) rad: its row of :attr:`batch`
+        when it is one of the set (the contact pose is chosen among them), else computed."""
+        from amdesign.sizing.loads import StaticsBatch
+
+        q = np.asarray(q, dtype=float).reshape(-1)
+        rows = np.flatnonzero(np.all(self.configs == q, axis=1)) \
+            if self.configs.shape[1:] == q.shape else ()
+        if not len(rows):
+            return self.compute(q[None, :])
+        b, k = self.batch, slice(int(rows[0]), int(rows[0]) + 1)
+        return StaticsBatch(q=b.q[k], joint_pos=b.joint_pos[k], joint_axis=b.joint_axis[k],
+                            ee_pos=b.ee_pos[k], ee_rot=b.ee_rot[k], J=b.J[k],
+                            gravity=b.gravity[k])
+
     @cached_property
     def levers(self) -> tuple[np.ndarray, np.ndarray]:
         """(J_iᵀn signed, ‖(I − nnᵀ)J_i‖) (N, nq) m/rad at the load's wall normal, once

@@ -47,6 +47,15 @@ ANGLE_SLACK = 1e-12
 """Slack on the orientation test (cosine units) for configurations on the cone's edge."""
 
 
+_CORNER_BITS = np.array([[(k >> 2) & 1, (k >> 1) & 1, k & 1] for k in range(8)], dtype=bool)
+"""Which corners take the upper bound per axis (x slowest, z fastest)."""
+
+
+def box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The 8 corners (8, 3) of the box [lo, hi], x slowest and z fastest."""
+    return np.where(_CORNER_BITS, np.asarray(hi, dtype=float), np.asarray(lo, dtype=float))
+
+
 def root_collision_corners(robot: Robot) -> list[tuple[str, np.ndarray]]:
     """Name and the 8 corners (8, 3) m, body frame, of the axis-aligned bounding box of
     every collision geometry on the root link (the body box, the rotor disks, ...)."""
@@ -57,8 +66,7 @@ def root_collision_corners(robot: Robot) -> list[tuple[str, np.ndarray]]:
         geo = g.geometry
         geo.computeLocalAABB()
         lo, hi = np.asarray(geo.aabb_local.min_), np.asarray(geo.aabb_local.max_)
-        corners = np.array([[a, b, c] for a in (lo[0], hi[0]) for b in (lo[1], hi[1])
-                            for c in (lo[2], hi[2])])
+        corners = box_corners(lo, hi)
         pts = corners @ np.asarray(g.placement.rotation).T + np.asarray(g.placement.translation)
         out.append((g.name, pts))
     return out
