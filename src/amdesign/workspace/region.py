@@ -134,7 +134,9 @@ def region_grid(robot: Robot, engine, cons: Constraints, yaw_planar: bool,
     without the union of the cells."""
     fixed = {0: 0.0} if yaw_planar else {}
     n_b, u = cons.wall_normal_body, cons.tool_axis_ee
-    in_plane = abs(n_b[1]) < 1e-12 and np.allclose(u, WALL_NORMAL, atol=1e-12)
+    # np.allclose(u, WALL_NORMAL, atol=1e-12)'s test, without its set-up
+    in_plane = abs(n_b[1]) < 1e-12 and bool(np.all(
+        np.abs(u - WALL_NORMAL) <= 1e-12 + 1e-5 * np.abs(WALL_NORMAL)))
     sheets = band_grid(robot, fixed, cons.orientation_tolerance_rad, cells, band_cells,
                        math.atan2(n_b[2], n_b[0])) if in_plane else None
     if sheets is not None:
