@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from amdesign.kinematics._params import Sym, exact, value
+
 _ZERO = 1e-15
 """Constants below this (absolute) are exact zeros of the chain's geometry."""
 _SAME_AXIS = 1e-12
@@ -29,7 +31,7 @@ class _Lin:
     __slots__ = ("const", "terms")
 
     def __init__(self, const: float = 0.0, terms: dict[int, float] | None = None) -> None:
-        self.const = float(const)
+        self.const = exact(const)
         # coefficients are Python (or numpy) floats already: only the zeros are dropped
         self.terms = {n: k for n, k in terms.items() if k != 0.0} if terms else {}
 
@@ -62,7 +64,7 @@ def _lin_add(a: _Lin, b: _Lin, kb: float = 1.0) -> _Lin:
             terms[n] = v
         else:
             terms.pop(n, None)
-    return _lin(float(a.const + kb * b.const), terms)
+    return _lin(exact(a.const + kb * b.const), terms)
 
 
 def _pieces(a: _Lin) -> int:
@@ -70,11 +72,24 @@ def _pieces(a: _Lin) -> int:
     return len(a.terms) + (a.const != 0.0)
 
 
+def _unit(r) -> bool:
+    """Whether a ratio of coefficients is ±1 (never for a run-time constant)."""
+    return not isinstance(r, Sym) and abs(abs(r) - 1.0) < 1e-15
+
+
 def _fold_cost(items: list[tuple[int, float]], const: float, k0: float) -> int:
-    """Array operations :meth:`_Graph.materialize` spends on Σ (c/k0)·n + const/k0."""
-    ratios = sorted((c / k0 != 1.0, c / k0) for _, c in items)
-    cost = 0 if ratios[0][1] == 1.0 else 1
-    cost += sum(1 if abs(abs(r) - 1.0) < 1e-15 else 2 for _, r in ratios[1:])
+    """Array operations :meth:`_Graph.materialize` spends on Σ (c/k0)·n + const/k0: the
+    first row costs nothing if its ratio is 1, else a scaling; each other row an addition,
+    and a scaling too unless its ratio is ±1."""
+    ratios = [c / k0 for _, c in items]
+    ones = [i for i, r in enumerate(ratios) if not isinstance(r, Sym) and r == 1.0]
+    if ones:
+        first, cost = ones[0], 0
+    else:  # the smallest ratio (run-time constants after the numbers) starts with a scaling
+        first = min(range(len(ratios)), key=lambda i: (isinstance(ratios[i], Sym),
+                                                       value(ratios[i])))
+        cost = 1
+    cost += sum(1 if _unit(r) else 2 for i, r in enumerate(ratios) if i != first)
     return cost + (const != 0.0)
 
 
@@ -84,7 +99,7 @@ def _lin_scale(a: _Lin, k: float) -> _Lin:
     terms = {n: c * k for n, c in a.terms.items()}
     if 0.0 in terms.values():  # a product that underflowed
         terms = {n: c for n, c in terms.items() if c != 0.0}
-    return _lin(float(a.const * k), terms)
+    return _lin(exact(a.const * k), terms)
 
 
 class _Graph:
@@ -122,13 +137,16 @@ class _Graph:
             return self._mat_memo[(a.key(), True)]
         items = sorted(a.terms.items())
         # factor out a large coefficient that leaves the most ±1 ratios (rows stay of the
-        # entry's scale, so no tiny coefficient multiplies a huge row)
-        big = max(abs(c) for _, c in items)
+        # entry's scale, so no tiny coefficient multiplies a huge row); sizes are the
+        # values (of the chain the plan is built from, for a run-time constant)
+        big = max(abs(value(c)) for _, c in items)
 
         def rank(k: float) -> tuple[int, float]:
-            return (sum(abs(abs(c / k) - 1.0) < 1e-15 for _, c in items), abs(k))
+            return (sum(c is k or _unit(c / k) for _, c in items), abs(value(k)))
 
-        k0 = max((c for _, c in items if abs(c) >= 1e-3 * big), key=rank)
+        # (a run-time constant that is zero here is never a factor: it may be zero anywhere)
+        k0 = max((c for _, c in items if abs(value(c)) >= 1e-3 * big and value(c) != 0.0),
+                 key=rank, default=1.0)
         if unit:
             if k0 != 1.0 and _fold_cost(items, a.const, k0) + 1 < _fold_cost(items, a.const, 1.0):
                 node, k = self.materialize(a)  # k·(Σ (c/k) n) costs one scaling less here
@@ -140,11 +158,12 @@ class _Graph:
         cur: int | None = None
         for n, c in items:
             r = c / k0
+            exact_r = not isinstance(r, Sym)
             if cur is None:
-                cur = n if r == 1.0 else self.node("muls", n, r)
-            elif abs(r - 1.0) < 1e-15:
+                cur = n if exact_r and r == 1.0 else self.node("muls", n, r)
+            elif exact_r and abs(r - 1.0) < 1e-15:
                 cur = self.node("add", cur, n)
-            elif abs(r + 1.0) < 1e-15:
+            elif exact_r and abs(r + 1.0) < 1e-15:
                 cur = self.node("sub", cur, n)
             else:
                 cur = self.node("add", cur, self.node("muls", n, r))
@@ -179,7 +198,10 @@ _Mat = list  # 3 rows of 3 _Lin
 
 
 def _c(x: float) -> _Lin:
-    """A geometry constant; below 1e-15 it is an exact zero of the chain (rounding noise)."""
+    """A geometry constant; below 1e-15 it is an exact zero of the chain (rounding noise).
+    A run-time constant (:class:`~amdesign.kinematics._params.Sym`) is taken as it is."""
+    if isinstance(x, Sym):
+        return _lin(x, {})
     x = float(x)
     return _lin(0.0 if abs(x) < _ZERO else x, {})
 

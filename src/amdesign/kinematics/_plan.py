@@ -8,11 +8,13 @@ run chunk by chunk (:func:`_run`). How the plan stays short is described in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from amdesign.kinematics._expr import _Graph, _Lin
+from amdesign.kinematics._params import Sym
 
 # --- plan: nodes -> a flat list of ufunc calls with buffer slots ----------------------------
 
@@ -26,6 +28,7 @@ class _Plan:
     outputs: tuple  # (output name, index tuple, slot) for bound rows
     fills: tuple  # (output name, index tuple, value) for constant entries
     copies: tuple  # (output name, index tuple, slot) rows that are copied out
+    symbols: tuple = ()  # the run-time constants among the steps' scalars and the fills
 
 
 def _compile(g: _Graph, outputs: list[tuple[str, tuple, _Lin]], nq: int) -> _Plan:
@@ -77,13 +80,36 @@ def _compile(g: _Graph, outputs: list[tuple[str, tuple, _Lin]], nq: int) -> _Pla
             n_scratch += 1
         slot[n] = s
         steps.append(_step(op, s, slot))
+    found: dict[int, Sym] = {}
+    for x in [v for st in steps for v in st[2:]] + [v for _, _, v in fills]:
+        if isinstance(x, Sym):
+            found.setdefault(x.index, x)
     return _Plan(
         steps=tuple(steps),
         n_scratch=n_scratch,
         outputs=tuple((name, idx, out_slot[n]) for n, (name, idx) in bound.items()),
         fills=tuple(fills),
         copies=tuple((name, idx, slot[n]) for name, idx, n in copies),
+        symbols=tuple(found.values()),
     )
+
+
+def bind(plan: _Plan, values: tuple[float, ...] | None) -> _Plan | None:
+    """``plan`` with its run-time constants (:attr:`_Plan.symbols`) replaced by
+    ``values`` (in that order), or None when a value is missing or not finite (a chain
+    whose numbers the plan's structure does not carry: compile it anew)."""
+    if not plan.symbols:
+        return plan
+    if values is None or not all(math.isfinite(v) for v in values):
+        return None
+    by = {s.index: v for s, v in zip(plan.symbols, values, strict=True)}
+
+    def sub(x):
+        return by[x.index] if isinstance(x, Sym) else x
+
+    steps = tuple(st[:2] + tuple(sub(x) for x in st[2:]) for st in plan.steps)
+    fills = tuple((name, idx, sub(v)) for name, idx, v in plan.fills)
+    return _Plan(steps, plan.n_scratch, plan.outputs, fills, plan.copies)
 
 
 def _node_args(op: tuple) -> list[int]:

@@ -47,8 +47,16 @@ from amdesign.kinematics._expr import (
     _vadd,
     _Vec,
 )
-from amdesign.kinematics._plan import _compile, _Plan, _run
+from amdesign.kinematics._params import exact
+from amdesign.kinematics._plan import _compile, _Plan, _run, bind
 from amdesign.kinematics._scalars import Scalar, scalar_outputs
+from amdesign.kinematics._structure import (
+    LOCK,
+    Numbers,
+    chain_numbers,
+    parameter_values,
+    structure_of,
+)
 from amdesign.robot import Robot
 
 __all__ = ["BatchKinematics", "BatchResult", "Scalar"]
@@ -130,22 +138,42 @@ class BatchKinematics:
         self._gravity = np.array(model.gravity.linear if gravity is None else gravity,
                                  dtype=float)
         self._plans: dict[tuple, _Plan] = {}
+        self._values: list[float] | None = None  # the parameter vector (made on first use)
 
     def _plan(self, jacobian: bool, com: bool, statics: bool = False, rotation: bool = True,
-              scalars: tuple[Scalar, ...] = (), joints: bool = False, levers: bool = False,
-              base=None) -> _Plan:
-        """The compiled plan of a request (``base``: the symbolic chain to compile it
-        from, when it is not compiled yet; see :meth:`prepare`)."""
+              scalars: tuple[Scalar, ...] = (), joints: bool = False, levers: bool = False
+              ) -> _Plan:
+        """The compiled plan of a request, bound to this chain's numbers: compiled once
+        per structure (:mod:`._structure`: chains that differ only in lengths, masses and
+        levers share it), or for this chain alone when the shared one cannot take its
+        numbers."""
         joints = joints and not statics  # the statics outputs hold the joint origins
         levers = levers and statics
         key = (jacobian, com, statics, rotation, scalars) + ((True,) if joints else ()) \
             + (("levers",) if levers else ())
-        if key not in self._plans:
-            self._plans[key] = self._build_plan(jacobian, com, statics, rotation, scalars,
-                                                joints, levers, base)
-        return self._plans[key]
+        if key in self._plans:
+            return self._plans[key]
+        request = (jacobian, com, statics, rotation, scalars, joints, levers)
+        if com and not self.total_mass_kg > 0.0:
+            raise UrdfError(f"robot '{self.robot_name}' has no mass (no <inertial> on any "
+                            "link of its URDF): the CoG shift and the loads need masses")
+        with LOCK:
+            st = structure_of(self)
+            if key not in st.plans:
+                if st.base is None:
+                    st.base = self._chain(st.numbers)
+                plan = self._build_plan(*request, nums=st.numbers, base=st.base)
+                st.plans[key] = (plan, st.table.evaluator(list(plan.symbols)))
+            shared, evaluate = st.plans[key]
+        if self._values is None:
+            self._values = parameter_values(self)
+        plan = bind(shared, evaluate(self._values) if shared.symbols else ())
+        if plan is None:  # a number the shared plan cannot take: this chain's own plan
+            plan = self._build_plan(*request, nums=chain_numbers(self, float))
+        self._plans[key] = plan
+        return plan
 
-    def _statics_outputs(self, g: _Graph, chain: _Chain, levers: bool = False
+    def _statics_outputs(self, g: _Graph, chain: _Chain, nums: Numbers, levers: bool = False
                          ) -> list[tuple[str, tuple, _Lin]]:
         """Joint origins and axes, and the gravity torque of every joint (``levers``: the
         vectors ``V_j`` with τ_j = −g · V_j instead, so that g is given at run time).
@@ -154,7 +182,7 @@ class BatchKinematics:
         τ_j = −M_j (a_j · g) for a prismatic one, with M_j and S_j the mass and first mass
         moment (Σ m_b c_b) of the bodies joint j carries.
         """
-        joints = self._joints
+        joints = nums.joints
         n = len(joints)
         moment: list[_Vec] = []
         for k, jt in enumerate(joints):
@@ -194,34 +222,36 @@ class BatchKinematics:
                 tau = _c(0.0)
                 for i in range(3):
                     if abs(gvec[i]) > 0.0:
-                        tau = _lin_add(tau, w[i], -float(sub_m[k] * gvec[i]))
+                        tau = _lin_add(tau, w[i], exact(-(sub_m[k] * float(gvec[i]))))
             outputs.append(("G", (jt.col,), tau))
         return outputs
 
-    def _chain(self) -> tuple:
+    def _chain(self, nums: Numbers) -> tuple:
         """The symbolic chain (graph, chain, ee position and rotation) plans compile from."""
         g = _Graph(self.nq)
-        chain = _Chain(g, self._joints)
+        chain = _Chain(g, nums.joints)
         e = self._ee_joint
         if e < 0:
-            return g, chain, _cvec(self._ee_p), _cmat(self._ee_R)
-        p_ee = chain._settle(_vadd(chain.p[e], chain.apply(e, _cvec(self._ee_p))))
+            return g, chain, _cvec(nums.ee_p), _cmat(self._ee_R)
+        p_ee = chain._settle(_vadd(chain.p[e], chain.apply(e, _cvec(nums.ee_p))))
         return g, chain, p_ee, _matmul(g, chain.R(e), _cmat(self._ee_R))
 
     def prepare(self, *requests: dict) -> None:
         """Compile the plans of several :meth:`compute` requests (keyword dicts:
-        ``jacobian``, ``com``, ``statics``, ``joints``, ``levers``) from one symbolic chain,
-        written once for all of them (each plan keeps only the rows its outputs need)."""
-        base = self._chain()
+        ``jacobian``, ``com``, ``statics``, ``joints``, ``levers``): one symbolic chain per
+        structure serves all of them (each plan keeps only the rows its outputs need)."""
         for req in requests:
             self._plan(req.get("jacobian", True), req.get("com", False),
                        req.get("statics", False), joints=req.get("joints", False),
-                       levers=req.get("levers", False), base=base)
+                       levers=req.get("levers", False))
 
     def _build_plan(self, jacobian: bool, com: bool, statics: bool = False,
                     rotation: bool = True, scalars: tuple[Scalar, ...] = (),
-                    joints: bool = False, levers: bool = False, base=None) -> _Plan:
-        g, chain, p_ee, R_ee = self._chain() if base is None else base
+                    joints: bool = False, levers: bool = False, *, nums: Numbers,
+                    base=None) -> _Plan:
+        """The plan of a request from the chain's numbers ``nums`` (floats, or the
+        structure's symbols) and its symbolic chain ``base`` (built when None)."""
+        g, chain, p_ee, R_ee = self._chain(nums) if base is None else base
         e = self._ee_joint
         outputs: list[tuple[str, tuple, _Lin]] = []
         outputs += [("p", (i,), p_ee[i]) for i in range(3)]
@@ -230,9 +260,9 @@ class BatchKinematics:
         cols: dict[int, _Vec] = {}
         if jacobian or any(sc.kind == "det_J" for sc in scalars):
             k = e
-            suffix = chain.apply(e, _cvec(self._ee_p))  # p_ee − p_k as a sum of steps
+            suffix = chain.apply(e, _cvec(nums.ee_p))  # p_ee − p_k as a sum of steps
             while k >= 0:
-                jt = self._joints[k]
+                jt = nums.joints[k]
                 w = chain.axis_world(k)
                 if jt.revolute:
                     # per component, the shorter of (p_ee − p_k) and the sum of the steps
@@ -255,18 +285,15 @@ class BatchKinematics:
             for c, col in enumerate(J_cols):
                 outputs += [("J", (i, c), col[i]) for i in range(3)]
         if com:
-            if not self.total_mass_kg > 0.0:
-                raise UrdfError(f"robot '{self.robot_name}' has no mass (no <inertial> on any "
-                                "link of its URDF): the CoG shift and the loads need masses")
-            mc = _cvec(self._root_mc)
-            for k, jt in enumerate(self._joints):
+            mc = _cvec(nums.root_mc)
+            for k, (jt, sym) in enumerate(zip(self._joints, nums.joints, strict=True)):
                 if jt.mass > 0.0:
-                    c_k = _vadd(chain.p[k], chain.apply(k, _cvec(jt.lever)))
-                    mc = _vadd(mc, [_lin_scale(x, jt.mass) for x in c_k])
-            outputs += [("C", (i,), _lin_scale(mc[i], 1.0 / self.total_mass_kg))
+                    c_k = _vadd(chain.p[k], chain.apply(k, _cvec(sym.lever)))
+                    mc = _vadd(mc, [_lin_scale(x, sym.mass) for x in c_k])
+            outputs += [("C", (i,), _lin_scale(mc[i], 1.0 / nums.total_mass))
                         for i in range(3)]
         if statics:
-            outputs += self._statics_outputs(g, chain, levers)
+            outputs += self._statics_outputs(g, chain, nums, levers)
         elif joints:  # the joint origins alone (the FK computes them on the way)
             outputs += [("Pj", (i, k), chain.p[k][i]) for k in range(len(self._joints))
                         for i in range(3)]

@@ -1,0 +1,113 @@
+"""Plans shared by the chains of one structure.
+
+Two chains have the same *structure* when they differ only in their numbers that enter
+a plan as constants: joint placement translations, body masses, CoM levers, the
+end-effector frame's translation (with the same zero entries). Everything else — joint
+types, axes and columns, placement rotations, the end-effector frame's rotation, the
+gravity — is the same to the bit. The plans of a structure are compiled once, from
+symbols (:mod:`._params`) valued by the first chain, and each chain binds them to its
+own numbers: an optimiser's candidates, whose lengths and masses differ, compile once
+per run. A chain whose numbers a structure's plan cannot take (a run-time constant that
+divides by zero) compiles its own. Private to :mod:`amdesign.kinematics`.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from amdesign.kinematics._expr import _ZERO, _Joint
+from amdesign.kinematics._params import Table
+
+MAX_STRUCTURES = 32
+"""Structures kept (a run has one or a few; the cache is emptied beyond this)."""
+
+
+@dataclass
+class Numbers:
+    """A chain's numbers as its plans see them: joints (placement translation, mass and
+    lever as floats or symbols; exact zeros below 1e-15), the end-effector frame's
+    translation, the root body's first mass moment (kg·m) and the total mass (kg)."""
+
+    joints: list[_Joint]
+    ee_p: list
+    root_mc: list
+    total_mass: object
+
+
+def chain_numbers(engine, make) -> Numbers:
+    """``engine``'s :class:`Numbers`, each number that may vary passed through ``make``
+    (float -> float or symbol), always in the same order: per joint the placement
+    translation's non-zero entries, the mass if any, the lever's non-zero entries; then
+    the end-effector translation's, the root mass if any and its first moment's."""
+
+    def vec(v) -> list:
+        return [make(float(x)) if abs(x) >= _ZERO else 0.0 for x in v]
+
+    joints = [replace(jt, p_place=vec(jt.p_place),
+                      mass=make(jt.mass) if jt.mass != 0.0 else 0.0, lever=vec(jt.lever))
+              for jt in engine._joints]
+    ee_p = vec(engine._ee_p)
+    root_mass = make(engine._root_mass) if engine._root_mass != 0.0 else 0.0
+    root_mc = vec(engine._root_mc)
+    return Numbers(joints, ee_p, root_mc, root_mass + sum(jt.mass for jt in joints))
+
+
+def structure_key(engine) -> tuple:
+    """What two chains must share, to the bit, for one plan to serve both."""
+
+    def pattern(v) -> tuple:
+        return tuple(bool(abs(x) >= _ZERO) for x in v)
+
+    joints = tuple((jt.parent, jt.revolute, jt.col, np.asarray(jt.R_place).tobytes(),
+                    np.asarray(jt.axis).tobytes(), pattern(jt.p_place), jt.mass != 0.0,
+                    pattern(jt.lever)) for jt in engine._joints)
+    return (engine.nq, joints, engine._ee_joint, np.asarray(engine._ee_R).tobytes(),
+            pattern(engine._ee_p), engine._root_mass != 0.0, pattern(engine._root_mc),
+            np.asarray(engine._gravity).tobytes())
+
+
+@dataclass
+class Structure:
+    """One structure's symbols, symbolic numbers, symbolic chain (built on first use) and
+    compiled plans with the evaluators of their constants, by request."""
+
+    table: Table
+    numbers: Numbers
+    base: object = None
+    plans: dict = field(default_factory=dict)
+
+
+_STRUCTURES: dict[tuple, Structure] = {}
+LOCK = threading.RLock()
+"""Held while a structure's shared graph grows (plans compile on first use, possibly in
+the engine's worker threads)."""
+
+
+def structure_of(engine) -> Structure:
+    """The :class:`Structure` of ``engine``'s chain (made from it when new; call with
+    :data:`LOCK` held)."""
+    key = structure_key(engine)
+    st = _STRUCTURES.get(key)
+    if st is None:
+        table = Table()
+        st = Structure(table, chain_numbers(engine, table.param))
+        if len(_STRUCTURES) >= MAX_STRUCTURES:
+            _STRUCTURES.clear()
+        _STRUCTURES[key] = st
+    return st
+
+
+def parameter_values(engine) -> list[float]:
+    """``engine``'s numbers in the order of :func:`chain_numbers` (the parameter vector
+    of its structure's plans)."""
+    values: list[float] = []
+
+    def collect(v: float) -> float:
+        values.append(v)
+        return v
+
+    chain_numbers(engine, collect)
+    return values
