@@ -8,7 +8,8 @@ Modules (one concept each):
 - :mod:`.ik`: :func:`solve_ik` — analytic IK for a yaw-pitch-pitch chain, numeric otherwise.
 - :mod:`.batch`: :class:`BatchKinematics` — FK, translational Jacobians and CoM for N
   configurations, from a compiled plan (:mod:`._expr`, the symbolic chain;
-  :mod:`._plan`, the compiler).
+  :mod:`._plan`, the compiler; :mod:`._params`, run-time constants; :mod:`._structure`,
+  plans shared by chains that differ only in lengths and masses).
 """
 
 from amdesign._lazy import lazy_getattr
