@@ -6,9 +6,9 @@ compiled, once per kind of request, into a flat *plan*: a list of elementwise nu
 operations on (chunk,) rows with preassigned scratch buffers (``out=``), run chunk by
 chunk with no per-chunk symbolic work. The chain's lengths, masses and levers enter a
 plan as run-time constants, so chains that differ only in those numbers share one
-compiled plan, each bound to its own numbers (:mod:`._structure`). Any serial chain of 1-DoF revolute or prismatic
-joints works (aligned or unaligned axes). Results agree with Pinocchio to ~1e-12; the
-work is done in chunks so memory stays bounded at any N.
+compiled plan, each bound to its own numbers (:mod:`._structure`). Any serial chain of
+1-DoF revolute or prismatic joints works (aligned or unaligned axes). Results agree
+with Pinocchio to ~1e-12; the work is done in chunks so memory stays bounded at any N.
 
 How the plan stays short (all exact, decided from the model's numbers; a run-time
 constant is never taken for 0 or ±1):

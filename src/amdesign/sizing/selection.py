@@ -321,7 +321,14 @@ def with_servos(robot: Robot, servos: list[str]) -> Robot:
     servo masses added by :func:`with_added_servo_masses`)."""
     if not robot.from_design:
         return with_added_servo_masses(robot, [get_servo(s).mass_kg for s in servos])
-    data = robot.design.model_dump()
+    design = robot.design
+    if {s.name for s in load_catalogue()}.issuperset(servos) \
+            and len(servos) == len(design.arm.servos):
+        # catalogue names in place of catalogue names: nothing the design's validation
+        # checks changes, so the copy skips the dump and the validation
+        arm = design.arm.model_copy(update={"servos": list(servos)})
+        return robot_from_design(design.model_copy(update={"arm": arm}))
+    data = design.model_dump()
     data["arm"]["servos"] = list(servos)
     return robot_from_design(design_from_dict(data, source="selected servos"))
 
