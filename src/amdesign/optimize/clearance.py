@@ -138,27 +138,17 @@ class Capsules:
         n = ee_pos.shape[1]
         blocked = np.zeros(n, dtype=bool)
         lo_b, hi_b = self.box_lo, self.box_hi  # (K, 3)
-        lo_all, hi_all = lo_b.min(axis=0), hi_b.max(axis=0)  # the box around every box
         for s, e, rho in zip(self.start, self.end, self.radius, strict=True):
             a = joint_pos[:, s - first_id]
             b = ee_pos if e < 0 else joint_pos[:, e - first_id]
             m = rho + MARGIN_M
             lo, hi = np.minimum(a, b) - m, np.maximum(a, b) + m  # (3, N)
-            # apart from the box around every box along an axis: apart from each box
-            far = np.zeros(n, dtype=bool)
-            for i in range(3):
-                far |= (lo[i] > hi_all[i]) | (hi[i] < lo_all[i])
-            near = np.flatnonzero(~far)
-            if not near.size:
-                continue
-            lo, hi = lo[:, near], hi[:, near]
-            apart = np.zeros((lo_b.shape[0], near.size), dtype=bool)
+            apart = np.zeros((lo_b.shape[0], n), dtype=bool)
             for i in range(3):
                 apart |= lo[i] > hi_b[:, i, None]
                 apart |= hi[i] < lo_b[:, i, None]
             boxes, rows = np.nonzero(~apart)
             if rows.size:
-                rows = near[rows]
                 sep = _cross_axes_apart(a[:, rows], b[:, rows], lo_b[boxes].T, hi_b[boxes].T,
                                         m)
                 blocked[rows[~sep]] = True
