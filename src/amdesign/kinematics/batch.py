@@ -289,8 +289,8 @@ class BatchKinematics:
                 outputs += [("J", (i, c), col[i]) for i in range(3)]
         if com:
             mc = _cvec(nums.root_mc)
-            for k, (jt, sym) in enumerate(zip(self._joints, nums.joints, strict=True)):
-                if jt.mass > 0.0:
+            for k, sym in enumerate(nums.joints):
+                if sym.mass != 0.0:  # as in the structure key: any non-zero mass
                     c_k = _vadd(chain.p[k], chain.apply(k, _cvec(sym.lever)))
                     mc = _vadd(mc, [_lin_scale(x, sym.mass) for x in c_k])
             outputs += [("C", (i,), _lin_scale(mc[i], 1.0 / nums.total_mass))
