@@ -69,7 +69,8 @@ def test_a_shared_plan_gives_each_chain_its_own_numbers(lengths):
                            req.get("statics", False), joints=req.get("joints", False),
                            levers=req.get("levers", False))
         own = _own_plan(eng, req)
-        assert len(shared.steps) <= len(own.steps) + 2  # the structure costs next to nothing
+        # a shared plan factors no run-time constant out of a sum: a few steps more
+        assert len(shared.steps) <= 1.05 * len(own.steps) + 1
         outs = []
         for plan in (shared, own):
             views = {k: np.full(s, np.nan) for k, s in
@@ -134,3 +135,17 @@ def test_bind_refuses_non_finite_constants():
     assert bind(plan, values) is not None
     assert bind(plan, (math.inf,) + tuple(values[1:])) is None
     assert bind(plan, None) is None
+
+
+def test_a_nan_number_stays_nan_as_in_pinocchio():
+    """A NaN placement is not an exact zero of the chain: the engine keeps it (the shared
+    plan's binding refuses it and the chain's own plan computes NaN, as Pinocchio does)."""
+    robot = robot_from_design(default_design())
+    model = robot.model.copy()
+    M = model.jointPlacements[3]
+    model.jointPlacements[3] = pin.SE3(M.rotation, np.array([math.nan, 0.0, 0.0]))
+    import dataclasses
+
+    bad = dataclasses.replace(robot, model=model, data=model.createData())
+    res = BatchKinematics(bad, threads=1).compute(np.zeros((2, bad.nq)), jacobian=True)
+    assert np.all(np.isnan(res.p_ee_body[:, 0]))

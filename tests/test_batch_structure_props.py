@@ -563,11 +563,9 @@ def test_evaluator_constants_not_finite_or_signed_zero():
     assert table.evaluator([b / a])([0.0, 1.0]) is None
 
 
-# --- known defects (strict xfail: they pass once fixed, and then must be un-marked) ---------
+# --- defects the review found, fixed ----------------------------------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="a chain's bits depend on which chain of its "
-                   "structure compiled the plans first (k0 is chosen by the first's values)")
 def test_a_chains_numbers_do_not_depend_on_which_chain_compiled_first():
     """The same candidate, alone in a process or after another candidate of its
     structure: the optimiser's 'same numbers wherever it runs' needs the same bits."""
@@ -586,8 +584,6 @@ def test_a_chains_numbers_do_not_depend_on_which_chain_compiled_first():
     assert np.array_equal(alone, after), float(np.max(np.abs(alone - after)))
 
 
-@pytest.mark.xfail(strict=True, reason="LOCK is not re-made in a forked child: a fork while "
-                   "another thread compiles leaves the child's first compile blocked")
 def test_a_child_forked_while_another_thread_compiles_can_compile():
     import os
     import signal

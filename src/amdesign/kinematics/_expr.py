@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from amdesign.kinematics._params import Sym, exact, value
+from amdesign.kinematics._params import Sym, exact
 
 _ZERO = 1e-15
 """Constants below this (absolute) are exact zeros of the chain's geometry."""
@@ -32,7 +32,7 @@ class _Lin:
 
     def __init__(self, const: float = 0.0, terms: dict[int, float] | None = None) -> None:
         self.const = exact(const)
-        # coefficients are Python (or numpy) floats already: only the zeros are dropped
+        # coefficients are floats or run-time constants (Sym): only exact zeros are dropped
         self.terms = {n: k for n, k in terms.items() if k != 0.0} if terms else {}
 
     def key(self) -> tuple:
@@ -85,9 +85,10 @@ def _fold_cost(items: list[tuple[int, float]], const: float, k0: float) -> int:
     ones = [i for i, r in enumerate(ratios) if not isinstance(r, Sym) and r == 1.0]
     if ones:
         first, cost = ones[0], 0
-    else:  # the smallest ratio (run-time constants after the numbers) starts with a scaling
+    else:  # the smallest number (else the first run-time constant) starts with a scaling
         first = min(range(len(ratios)), key=lambda i: (isinstance(ratios[i], Sym),
-                                                       value(ratios[i])))
+                                                       0.0 if isinstance(ratios[i], Sym)
+                                                       else ratios[i]))
         cost = 1
     cost += sum(1 if _unit(r) else 2 for i, r in enumerate(ratios) if i != first)
     return cost + (const != 0.0)
@@ -137,16 +138,21 @@ class _Graph:
             return self._mat_memo[(a.key(), True)]
         items = sorted(a.terms.items())
         # factor out a large coefficient that leaves the most ±1 ratios (rows stay of the
-        # entry's scale, so no tiny coefficient multiplies a huge row); sizes are the
-        # values (of the chain the plan is built from, for a run-time constant)
-        big = max(abs(value(c)) for _, c in items)
+        # entry's scale, so no tiny coefficient multiplies a huge row). A run-time
+        # constant's size is not known here, and the plan must not depend on which chain
+        # of its structure it is compiled from (every chain then gets the same bits,
+        # whichever compiled it): numbers are ranked by size, run-time constants only by
+        # the structure
+        numbers = [c for _, c in items if not isinstance(c, Sym)]
+        big = max((abs(c) for c in numbers), default=0.0)
 
         def rank(k: float) -> tuple[int, float]:
-            return (sum(c is k or _unit(c / k) for _, c in items), abs(value(k)))
+            return (sum(_unit(c / k) for _, c in items), abs(k))
 
-        # (a run-time constant that is zero here is never a factor: it may be zero anywhere)
-        k0 = max((c for _, c in items if abs(value(c)) >= 1e-3 * big and value(c) != 0.0),
-                 key=rank, default=1.0)
+        k0 = max((c for c in numbers if abs(c) >= 1e-3 * big), key=rank, default=None)
+        if k0 is None:  # run-time constants only: the one with the most ±1 ratios, the first
+            # of those by node (by the structure alone, never by a value)
+            k0 = max((c for _, c in items), key=lambda k: sum(_unit(c / k) for _, c in items))
         if unit:
             if k0 != 1.0 and _fold_cost(items, a.const, k0) + 1 < _fold_cost(items, a.const, 1.0):
                 node, k = self.materialize(a)  # k·(Σ (c/k) n) costs one scaling less here
@@ -264,12 +270,12 @@ def _rot(c: _Lin, s: _Lin, axis: np.ndarray) -> _Mat:
 class _Joint:
     parent: int  # index into the engine's joint list, -1 for the base
     R_place: np.ndarray  # (3,3) placement rotation in the parent joint frame
-    p_place: np.ndarray  # (3,) placement translation, m
+    p_place: np.ndarray | list  # (3,) placement translation, m (or floats and Syms)
     axis: np.ndarray  # (3,) unit axis in the joint frame
     revolute: bool
     col: int  # configuration index
-    mass: float  # body mass carried by this joint, kg
-    lever: np.ndarray  # body CoM in the joint frame, m
+    mass: float | Sym  # body mass carried by this joint, kg
+    lever: np.ndarray | list  # body CoM in the joint frame, m (or floats and Syms)
 
 
 class _Chain:

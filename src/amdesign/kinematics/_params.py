@@ -8,12 +8,11 @@ the same *structure* (joint axes and placement rotations, and which lengths, mas
 levers are zero), so an optimiser's candidates, which differ only in their lengths and
 masses, compile once per run instead of once per candidate.
 
-A symbol is never taken for 0 or ±1 (only exact floats are), so a plan built on symbols
-is right for any values; the values decide only what costs nothing to decide wrongly
-(which coefficient is factored out of a sum). :meth:`Table.evaluator` turns the symbols
-a plan uses into one generated straight-line function of the parameters, with the float
-operations of the build in the same order, so a plan bound to the chain it was built
-from has the constants a plan compiled from that chain's numbers has. Private to
+A symbol is never taken for 0 or ±1 (only exact floats are), and its value decides
+nothing in a plan (no factor is chosen by its size), so a plan built on symbols is right
+for any values and the same whichever chain of the structure it was built from: every
+chain gets the same bits wherever it runs. :meth:`Table.evaluator` turns the symbols a
+plan uses into one generated straight-line function of the parameters. Private to
 :mod:`amdesign.kinematics`.
 """
 
@@ -21,6 +20,7 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Callable, Sequence
 
 _OPS = {"add": operator.add, "sub": operator.sub, "mul": operator.mul,
         "div": operator.truediv}
@@ -29,9 +29,12 @@ _SIGN = {"add": "+", "sub": "-", "mul": "*", "div": "/"}
 
 class Sym:
     """A run-time constant: a parameter (``op`` ``"p"``) or ``op`` of two operands (Sym
-    or float); ``v`` its value for the chain the table was built from. Arithmetic with
-    floats and other symbols of the same table gives symbols (interned: the same
-    expression is the same object); numpy defers to these operators."""
+    or float); ``v`` its value for the chain the table was built from (for tests and
+    messages: no decision reads it). Arithmetic with floats and other symbols of the same
+    table gives symbols, interned (the same operation on the same operands is the same
+    object; sums and products in either order); numpy defers to these operators.
+    Equality and hashing are by identity, so a symbol never equals a number
+    (``s != 0.0``, ``s != 1.0``)."""
 
     __slots__ = ("table", "index", "op", "args", "v")
     __array_ufunc__ = None  # numpy scalars defer to the reflected operators below
@@ -115,9 +118,11 @@ class Table:
         self.syms.append(s)
         return s
 
-    def apply(self, op: str, a, b):
+    def apply(self, op: str, a: float | Sym, b: float | Sym) -> float | Sym:
         """``a op b`` with the simplifications that hold for every finite value (x + 0,
-        x · 1, x · 0, x / 1, x / x); a float when both operands are floats."""
+        x · 1, x · 0, x / 1, and x / x and k·S ± k'·S, (k·S)/(k'·S) with a float k, k',
+        the ones that divide for a non-zero S, which a divisor here is); a float when
+        both operands are floats."""
         a_sym, b_sym = isinstance(a, Sym), isinstance(b, Sym)
         if not (a_sym or b_sym):
             return _OPS[op](float(a), float(b))
@@ -146,7 +151,10 @@ class Table:
             (ka, A), (kb, B) = _scaled(a), _scaled(b)
             if A is B:  # (k·S) / (k'·S) = k / k': a ratio of ±1 stays visible
                 return ka / kb
-        key = (op, a.index if a_sym else ("f", float(a)), b.index if b_sym else ("f", float(b)))
+        if op in ("add", "mul") and (not a_sym or b_sym and b.index < a.index):
+            a, b, a_sym, b_sym = b, a, b_sym, a_sym  # one order (IEEE + and · commute)
+        key = (op, a.index, b.index if b_sym else ("f", float(b))) if a_sym else \
+            (op, ("f", float(a)), b.index)
         found = self._interned.get(key)
         if found is None:
             args = (a if a_sym else float(a), b if b_sym else float(b))
@@ -155,7 +163,7 @@ class Table:
             self._interned[key] = found
         return found
 
-    def evaluator(self, wanted: list[Sym]):
+    def evaluator(self, wanted: list[Sym]) -> Callable[[Sequence[float]], tuple | None]:
         """A function of the parameter vector (sequence of floats) that returns the values
         of ``wanted``, in order: the expressions they need, generated as straight-line
         Python in creation order (the build's float operations, in its order)."""

@@ -13,6 +13,7 @@ divides by zero) compiles its own. Private to :mod:`amdesign.kinematics`.
 
 from __future__ import annotations
 
+import os
 import threading
 from dataclasses import dataclass, field, replace
 
@@ -23,6 +24,15 @@ from amdesign.kinematics._params import Table
 
 MAX_STRUCTURES = 32
 """Structures kept (a run has one or a few; the cache is emptied beyond this)."""
+
+MAX_PLANS = 64
+"""Plans kept per structure (requests with other scalar constants add plans: past this,
+the structure starts anew)."""
+
+MAX_SHARED_JOINTS = 12
+"""Longest chain whose plans are shared: the symbolic build costs a few times the plain
+one (0.55 s against 0.13 s at 50 joints), which only a run of many candidates of one
+structure wins back, and those are short arms."""
 
 
 @dataclass
@@ -43,8 +53,8 @@ def chain_numbers(engine, make) -> Numbers:
     translation's non-zero entries, the mass if any, the lever's non-zero entries; then
     the end-effector translation's, the root mass if any and its first moment's."""
 
-    def vec(v) -> list:
-        return [make(float(x)) if abs(x) >= _ZERO else 0.0 for x in v]
+    def vec(v) -> list:  # (NaN is not a zero: it stays, as the plain plan keeps it)
+        return [0.0 if abs(x) < _ZERO else make(float(x)) for x in v]
 
     joints = [replace(jt, p_place=vec(jt.p_place),
                       mass=make(jt.mass) if jt.mass != 0.0 else 0.0, lever=vec(jt.lever))
@@ -59,7 +69,7 @@ def structure_key(engine) -> tuple:
     """What two chains must share, to the bit, for one plan to serve both."""
 
     def pattern(v) -> tuple:
-        return tuple(bool(abs(x) >= _ZERO) for x in v)
+        return tuple(not abs(x) < _ZERO for x in v)
 
     joints = tuple((jt.parent, jt.revolute, jt.col, np.asarray(jt.R_place).tobytes(),
                     np.asarray(jt.axis).tobytes(), pattern(jt.p_place), jt.mass != 0.0,
@@ -76,22 +86,36 @@ class Structure:
 
     table: Table
     numbers: Numbers
-    base: object = None
+    base: tuple | None = None
     plans: dict = field(default_factory=dict)
 
 
 _STRUCTURES: dict[tuple, Structure] = {}
 LOCK = threading.RLock()
 """Held while a structure's shared graph grows (plans compile on first use, possibly in
-the engine's worker threads)."""
+the engine's worker threads). Read it as ``_structure.LOCK``: a forked child gets a new
+one (:func:`_after_fork`)."""
+
+
+def _after_fork() -> None:
+    """In a forked child: a new lock (another thread of the parent may have held the old
+    one at the fork, and that thread does not exist here) and no structures (that thread
+    may have left one half built)."""
+    global LOCK
+    LOCK = threading.RLock()
+    _STRUCTURES.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork)
 
 
 def structure_of(engine) -> Structure:
-    """The :class:`Structure` of ``engine``'s chain (made from it when new; call with
-    :data:`LOCK` held)."""
+    """The :class:`Structure` of ``engine``'s chain (made from it when new or full; call
+    with :data:`LOCK` held)."""
     key = structure_key(engine)
     st = _STRUCTURES.get(key)
-    if st is None:
+    if st is None or len(st.plans) >= MAX_PLANS:
         table = Table()
         st = Structure(table, chain_numbers(engine, table.param))
         if len(_STRUCTURES) >= MAX_STRUCTURES:
