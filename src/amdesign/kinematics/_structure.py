@@ -21,6 +21,7 @@ import numpy as np
 
 from amdesign.kinematics._expr import _ZERO, _Joint
 from amdesign.kinematics._params import Table
+from amdesign.kinematics._plan import _Plan, bind
 
 MAX_STRUCTURES = 32
 """Structures kept (a run has one or a few; the cache is emptied beyond this)."""
@@ -93,8 +94,8 @@ class Structure:
 _STRUCTURES: dict[tuple, Structure] = {}
 LOCK = threading.RLock()
 """Held while a structure's shared graph grows (plans compile on first use, possibly in
-the engine's worker threads). Read it as ``_structure.LOCK``: a forked child gets a new
-one (:func:`_after_fork`)."""
+the engine's worker threads). A forked child gets a new one (:func:`_after_fork`), so it
+is read here at call time, never imported."""
 
 
 def _after_fork() -> None:
@@ -135,3 +136,23 @@ def parameter_values(engine) -> list[float]:
 
     chain_numbers(engine, collect)
     return values
+
+
+def shared_plan(engine, key: tuple, request: tuple) -> _Plan | None:
+    """The plan of ``request`` (``engine._build_plan``'s arguments; ``key`` its cache key)
+    compiled once for ``engine``'s structure and bound to ``engine``'s numbers, or None:
+    a chain over :data:`MAX_SHARED_JOINTS` joints, or numbers the shared plan cannot take
+    (the caller then compiles the chain's own)."""
+    if engine.nq > MAX_SHARED_JOINTS:
+        return None
+    with LOCK:
+        st = structure_of(engine)
+        if key not in st.plans:
+            if st.base is None:
+                st.base = engine._chain(st.numbers)
+            plan = engine._build_plan(*request, nums=st.numbers, base=st.base)
+            st.plans[key] = (plan, st.table.evaluator(list(plan.symbols)))
+        shared, evaluate = st.plans[key]
+    if engine._values is None:
+        engine._values = parameter_values(engine)
+    return bind(shared, evaluate(engine._values) if shared.symbols else ())

@@ -35,7 +35,6 @@ import numpy as np
 import pinocchio as pin
 
 from amdesign.errors import ConfigurationError, UrdfError
-from amdesign.kinematics import _structure
 from amdesign.kinematics._expr import (
     _c,
     _Chain,
@@ -52,15 +51,9 @@ from amdesign.kinematics._expr import (
     _Vec,
 )
 from amdesign.kinematics._params import exact
-from amdesign.kinematics._plan import _compile, _Plan, _run, bind
+from amdesign.kinematics._plan import _compile, _Plan, _run
 from amdesign.kinematics._scalars import Scalar, scalar_outputs
-from amdesign.kinematics._structure import (
-    MAX_SHARED_JOINTS,
-    Numbers,
-    chain_numbers,
-    parameter_values,
-    structure_of,
-)
+from amdesign.kinematics._structure import Numbers, chain_numbers, shared_plan
 from amdesign.robot import Robot
 
 __all__ = ["BatchKinematics", "BatchResult", "Scalar"]
@@ -161,19 +154,7 @@ class BatchKinematics:
         if com and not self.total_mass_kg > 0.0:
             raise UrdfError(f"robot '{self.robot_name}' has no mass (no <inertial> on any "
                             "link of its URDF): the CoG shift and the loads need masses")
-        plan = None
-        if self.nq <= MAX_SHARED_JOINTS:
-            with _structure.LOCK:
-                st = structure_of(self)
-                if key not in st.plans:
-                    if st.base is None:
-                        st.base = self._chain(st.numbers)
-                    plan = self._build_plan(*request, nums=st.numbers, base=st.base)
-                    st.plans[key] = (plan, st.table.evaluator(list(plan.symbols)))
-                shared, evaluate = st.plans[key]
-            if self._values is None:
-                self._values = parameter_values(self)
-            plan = bind(shared, evaluate(self._values) if shared.symbols else ())
+        plan = shared_plan(self, key, request)
         if plan is None:  # a long chain, or numbers the shared plan cannot take: its own
             plan = self._build_plan(*request, nums=chain_numbers(self, float))
         self._plans[key] = plan
