@@ -129,10 +129,15 @@ def atomic_write_text(path: Path, text: str) -> Path:
 
 @contextmanager
 def held_signals() -> Iterator[None]:
-    """Hold SIGINT, SIGTERM and SIGHUP for the block (delivered right after it)."""
+    """Hold SIGINT, SIGTERM and SIGHUP for the block (delivered right after it). A stop
+    asked for earlier whose interrupt was lost (:mod:`amdesign.stop`) is raised before the
+    block runs: nothing is committed after it."""
+    from amdesign import stop
+
     held = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
     old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
     try:
+        stop.check()
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)

@@ -1,8 +1,9 @@
 """The console entry point, ``amdesign``: the fast path first, then typer.
 
-:func:`main` turns SIGTERM and SIGHUP into the same clean stop as Ctrl-C (temporary
-output is removed), runs a plain ``fk``/``dh``/``ik`` call on the fast path
-(:mod:`amdesign.cli.fast`) and every other command line through the typer application
+:func:`main` turns SIGINT, SIGTERM and SIGHUP into one clean stop (temporary output is
+removed; the stop is remembered where its interrupt may be lost, :mod:`amdesign.stop`),
+runs a plain ``fk``/``dh``/``ik`` call on the fast path (:mod:`amdesign.cli.fast`) and
+every other command line through the typer application
 (:func:`amdesign.cli.app.main_typer`), and exits with the code. Nothing here imports
 typer before it is needed.
 
@@ -47,7 +48,7 @@ def main() -> None:
     """
     for name, value in SINGLE_THREAD_ENV.items():
         os.environ.setdefault(name, value)
-    _stop_cleanly_on(signal.SIGTERM, signal.SIGHUP)
+    _stop_cleanly_on(signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
     from amdesign.cli.edge import INTERRUPTED, fail, oserror_message
     from amdesign.cli.fast import run_fast
 
@@ -82,8 +83,14 @@ def _exit(code: int) -> None:
 def _stop_cleanly_on(*signums: int) -> None:
     """Make these signals stop the command as Ctrl-C does (``finally`` blocks run)."""
 
-    def handler(signum: int, frame: Any) -> None:
-        raise KeyboardInterrupt(signal.Signals(signum).name)
+    from amdesign import stop
 
+    def handler(signum: int, frame: Any) -> None:
+        name = signal.Signals(signum).name
+        stop.request(name)  # kept: a finaliser may swallow the interrupt (amdesign.stop)
+        raise KeyboardInterrupt(name)
+
+    stop.clear()
+    stop.quiet_lost_interrupts()
     for signum in signums:
         signal.signal(signum, handler)

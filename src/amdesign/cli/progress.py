@@ -38,7 +38,11 @@ class Progress:
         self._stages = 0
 
     def stage(self, name: str) -> None:
-        """A new stage begins: the previous one is complete (stage counting)."""
+        """A new stage begins: the previous one is complete (stage counting). A stop asked
+        for whose interrupt was lost stops the command here (:mod:`amdesign.stop`)."""
+        from amdesign import stop
+
+        stop.check()
         if self._bar is None:
             return
         if self._stages:
@@ -79,6 +83,9 @@ class StageLog(Progress):
             self._stage_started = now
 
     def stage(self, name: str) -> None:
+        from amdesign import stop
+
+        stop.check()  # as Progress.stage
         self._end_stage()
         self._stages += 1
         self._current = name
