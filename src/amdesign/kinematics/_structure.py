@@ -5,10 +5,11 @@ a plan as constants: joint placement translations, body masses, CoM levers, the
 end-effector frame's translation (with the same zero entries). Everything else — joint
 types, axes and columns, placement rotations, the end-effector frame's rotation, the
 gravity — is the same to the bit. The plans of a structure are compiled once, from
-symbols (:mod:`._params`) valued by the first chain, and each chain binds them to its
-own numbers: an optimiser's candidates, whose lengths and masses differ, compile once
-per run. A chain whose numbers a structure's plan cannot take (a run-time constant that
-divides by zero) compiles its own. Private to :mod:`amdesign.kinematics`.
+symbols (:mod:`._params`; no decision reads their values, so the plan is the same
+whichever chain compiled it), and each chain binds them to its own numbers: an
+optimiser's candidates, whose lengths and masses differ, compile once per run. A chain
+whose numbers a structure's plan cannot take (a run-time constant that is not finite
+for it, as a division by zero) compiles its own. Private to :mod:`amdesign.kinematics`.
 """
 
 from __future__ import annotations
