@@ -11,8 +11,8 @@ masses, compile once per run instead of once per candidate.
 A symbol is never taken for 0 or ±1 (only exact floats are), and its value decides
 nothing in a plan (no factor is chosen by its size), so a plan built on symbols is right
 for any values and the same whichever chain of the structure it was built from: every
-chain gets the same bits wherever it runs. :meth:`Table.evaluator` turns the symbols a
-plan uses into one generated straight-line function of the parameters. Private to
+chain gets the same bits wherever it runs. :meth:`Table.evaluator` evaluates the symbols
+a plan uses from a chain's parameters. Private to
 :mod:`amdesign.kinematics`.
 """
 
@@ -24,7 +24,6 @@ from collections.abc import Callable, Sequence
 
 _OPS = {"add": operator.add, "sub": operator.sub, "mul": operator.mul,
         "div": operator.truediv}
-_SIGN = {"add": "+", "sub": "-", "mul": "*", "div": "/"}
 
 
 class Sym:
@@ -165,8 +164,9 @@ class Table:
 
     def evaluator(self, wanted: list[Sym]) -> Callable[[Sequence[float]], tuple | None]:
         """A function of the parameter vector (sequence of floats) that returns the values
-        of ``wanted``, in order: the expressions they need, generated as straight-line
-        Python in creation order (the build's float operations, in its order)."""
+        of ``wanted``, in order, or None when one divides by zero: the expressions they
+        need, evaluated in creation order (the build's float operations, in its order; a
+        plan needs a few dozen, a few microseconds)."""
         need: set[int] = set()
         stack = [s.index for s in wanted]
         while stack:
@@ -177,32 +177,30 @@ class Table:
             s = self.syms[k]
             if s.op != "p":
                 stack += [x.index for x in s.args if isinstance(x, Sym)]
-        consts: list[float] = []
-
-        def operand(x) -> str:
-            if isinstance(x, Sym):
-                return f"v{x.index}"
-            if math.isfinite(x):
-                return repr(float(x))
-            consts.append(float(x))
-            return f"c[{len(consts) - 1}]"
-
-        lines = ["def evaluate(p, c):"]
+        # each step: (index, parameter number) or (index, op, a, a is a symbol, b, b is one)
+        steps = []
         for k in sorted(need):
             s = self.syms[k]
-            rhs = f"p[{s.args[0]}]" if s.op == "p" else \
-                f"{operand(s.args[0])} {_SIGN[s.op]} {operand(s.args[1])}"
-            lines.append(f"    v{k} = {rhs}")
-        lines.append("    return (" + "".join(f"v{s.index}, " for s in wanted) + ")")
-        scope: dict = {}
-        exec(compile("\n".join(lines), "<amdesign plan constants>", "exec"), scope)  # noqa: S102
-        fn, frozen = scope["evaluate"], tuple(consts)
+            if s.op == "p":
+                steps.append((k, s.args[0]))
+            else:
+                a, b = s.args
+                steps.append((k, _OPS[s.op], a.index if isinstance(a, Sym) else a,
+                              isinstance(a, Sym), b.index if isinstance(b, Sym) else b,
+                              isinstance(b, Sym)))
+        out = [s.index for s in wanted]
 
-        def evaluate(params) -> tuple[float, ...] | None:
-            """The values, or None when one divides by zero (the caller compiles anew)."""
+        def evaluate(params: Sequence[float]) -> tuple[float, ...] | None:
+            v: dict[int, float] = {}
             try:
-                return fn(params, frozen)
+                for st in steps:
+                    if len(st) == 2:
+                        v[st[0]] = float(params[st[1]])
+                    else:
+                        k, f, a, a_sym, b, b_sym = st
+                        v[k] = f(v[a] if a_sym else a, v[b] if b_sym else b)
             except ZeroDivisionError:
                 return None
+            return tuple(v[k] for k in out)
 
         return evaluate
