@@ -72,19 +72,10 @@ def attitude(weight_N: float, force_N: float, mu: float, wall_normal) -> tuple[n
 @functools.lru_cache(maxsize=256)
 def _attitude(weight_N: float, force_N: float, mu: float, n0: float, n1: float, n2: float
               ) -> tuple[np.ndarray, float]:
-    """:func:`attitude` of plain floats, in plain float arithmetic (a 3-vector's numpy calls
-    cost more than its arithmetic); the result is kept, read-only."""
-    # the friction direction: the projection of −z on the wall plane (none on a floor)
-    dx, dy, dz = n2 * n0, n2 * n1, n2 * n2 - 1.0
-    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
-    if norm > 1e-9:
-        dx, dy, dz = dx / norm, dy / norm, dz / norm
-    else:
-        dx = dy = dz = 0.0
-    # T = M g z − (−F n + μ F d)
-    tx = force_N * n0 - mu * force_N * dx
-    ty = force_N * n1 - mu * force_N * dy
-    tz = weight_N + force_N * n2 - mu * force_N * dz
+    """:func:`attitude` of plain floats, the rotation in float arithmetic (a 3-vector's
+    numpy calls cost more than its arithmetic); the result is kept, read-only."""
+    fx, fy, fz = (float(v) for v in contact_force_world(force_N, mu, (n0, n1, n2)))
+    tx, ty, tz = -fx, -fy, weight_N - fz  # T = M g z − f
     total = math.sqrt(tx * tx + ty * ty + tz * tz)
     tx, ty, tz = tx / total, ty / total, tz / total
     s, c = math.hypot(tx, ty), tz  # the rotation's sine (|z × t|) and cosine

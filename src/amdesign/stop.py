@@ -28,11 +28,6 @@ def request(name: str) -> None:
         _REQUESTED.append(name)
 
 
-def requested() -> str | None:
-    """The signal that asked for a stop, or None."""
-    return _REQUESTED[0] if _REQUESTED else None
-
-
 def check() -> None:
     """Raise ``KeyboardInterrupt`` if a stop was asked for (its interrupt may have been
     lost in a finaliser)."""
