@@ -21,7 +21,7 @@ from amdesign.design import Design
 from amdesign.errors import DesignError
 from amdesign.layout import ROOT_LINK, _body_link
 from amdesign.robot_source import example_robot_data_dir
-from amdesign.urdf import _link
+from amdesign.urdf import _link, urdf_string
 from amdesign.urdf_read import check_urdf_file
 
 
@@ -108,8 +108,6 @@ def composed_urdf_string(design: Design) -> str:
 def design_urdf_string(design: Design) -> str:
     """The URDF text a design is analysed with: generated, the ``[robot] urdf`` file as it
     is, or the ``arm_urdf`` arm composed onto the generated body."""
-    from amdesign.urdf import urdf_string
-
     if design.robot is None:
         return urdf_string(design)
     if design.robot.urdf is not None:

@@ -23,6 +23,7 @@ from pydantic import (
 
 from amdesign.data import read_text as read_data
 from amdesign.errors import CatalogueError, DesignError
+from amdesign.io import note_input
 from amdesign.robot_source import RobotSource, fill_from_default
 from amdesign.servos import (
     Servo,
@@ -332,8 +333,6 @@ def load_design(path: str | Path | None = None) -> Design:
     if not p.is_file():
         raise DesignError(f"design file '{p}' does not exist")
     source = str(p)
-    from amdesign.io import note_input
-
     note_input(p)
     try:
         size = p.stat().st_size

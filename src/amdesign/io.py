@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 
+from amdesign import stop
 from amdesign.errors import AmdesignError
 
 _INPUTS: set[Path] = set()
@@ -169,8 +170,6 @@ def held_signals() -> Iterator[None]:
     """Hold SIGINT, SIGTERM and SIGHUP for the block (delivered right after it). A stop
     asked for earlier whose interrupt was lost (:mod:`amdesign.stop`) is raised before the
     block runs: nothing is committed after it."""
-    from amdesign import stop
-
     held = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
     old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
     try:

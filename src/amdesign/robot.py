@@ -27,9 +27,11 @@ import numpy as np
 import pinocchio as pin
 
 from amdesign.design import Design, default_design
-from amdesign.errors import AmdesignError, ConfigurationError, UrdfError
+from amdesign.errors import AmdesignError, ConfigurationError, DesignError, UrdfError
 from amdesign.gravity import set_gravity
-from amdesign.io import captured_native_stderr, note_input
+from amdesign.io import atomic_write_text, captured_native_stderr, note_input, safe_file_name
+from amdesign.layout import EE_FRAME, design_layout
+from amdesign.model import build_model
 from amdesign.robot_source import example_robot_data_dir, example_robot_urdf  # noqa: F401
 from amdesign.urdf_cache import cached_urdf
 from amdesign.urdf_read import (
@@ -129,12 +131,10 @@ class Robot:
     def write_urdf(self, path: str | Path) -> Path:
         """Write this robot's URDF to ``path`` (atomic; the robot is unchanged): the file it
         was loaded from, copied, or the design's URDF text."""
-        from amdesign.io import atomic_write_text
-
         if self.source_urdf is not None:
             text = Path(self.source_urdf).read_text(encoding="utf-8")
         else:
-            from amdesign.urdf import urdf_string  # yourdfpy: heavy, imported on use
+            from amdesign.urdf import urdf_string  # lazy: yourdfpy (heavy), only to write a URDF
 
             text = urdf_string(self.design)
         return atomic_write_text(Path(path), text)
@@ -328,13 +328,11 @@ def _load_robot(path: Path, ee_frame: str, design: Design | None, from_design: b
 def design_urdf_file(design: Design, workdir: Path | None = None) -> Path:
     """Write the design's URDF into ``workdir`` (as ``<name>.urdf``) or into the URDF cache
     (see :func:`cached_urdf`); returns its path."""
-    from amdesign.urdf import urdf_string
+    from amdesign.urdf import urdf_string  # lazy: yourdfpy (heavy), only to write a URDF
 
     text = urdf_string(design)
     if workdir is None:
         return cached_urdf(design.name, text)
-    from amdesign.io import atomic_write_text, safe_file_name
-
     return atomic_write_text(Path(workdir) / f"{safe_file_name(design.name)}.urdf", text)
 
 
@@ -346,14 +344,12 @@ def _robot_from_source(design: Design, workdir: Path | None) -> Robot:
         if src.borrowed else ""
     path = Path(src.urdf) if src.urdf is not None else None
     if path is None:
-        from amdesign.compose import composed_urdf_string
+        from amdesign.compose import composed_urdf_string  # lazy: yourdfpy (heavy)
 
         text = composed_urdf_string(design)
         if workdir is None:
             path = cached_urdf(design.name, text)
         else:
-            from amdesign.io import atomic_write_text, safe_file_name
-
             path = atomic_write_text(Path(workdir) / f"{safe_file_name(design.name)}.urdf",
                                      text)
     return load_robot(path, src.ee_frame, design=design, from_design=False, name=design.name,
@@ -367,9 +363,6 @@ def robot_from_design(design: Design, workdir: Path | None = None) -> Robot:
     loads that URDF (or composes its arm onto the generated body) with its frame."""
     if design.robot is not None:
         return _robot_from_source(design, workdir)
-    from amdesign.layout import EE_FRAME, design_layout
-    from amdesign.model import build_model
-
     layout = design_layout(design)
     model, collision_model = build_model(layout)
     set_gravity(model)
@@ -400,8 +393,6 @@ def robot_from_design(design: Design, workdir: Path | None = None) -> Robot:
 
 def _check_finite_model(design: Design, model: pin.Model) -> None:
     """A design whose numbers give a NaN or infinite mass or inertia is an error."""
-    from amdesign.errors import DesignError
-
     for name, inertia in zip(model.names, model.inertias, strict=True):
         # a finite sum has finite terms (one test per joint instead of three); a sum that
         # overflows from finite terms falls through to the full test
@@ -418,7 +409,5 @@ def _check_finite_model(design: Design, model: pin.Model) -> None:
 def robot_from_design_urdf(design: Design, workdir: Path | None = None) -> Robot:
     """The design's robot through its URDF file (write, parse, load): the reference that
     :func:`robot_from_design` is tested against."""
-    from amdesign.layout import EE_FRAME
-
     path = design_urdf_file(design, workdir)
     return load_robot(path, EE_FRAME, design=design, from_design=True)

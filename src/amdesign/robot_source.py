@@ -31,6 +31,7 @@ from typing import Annotated
 from pydantic import BaseModel, ConfigDict, Field
 
 from amdesign.errors import DesignError
+from amdesign.urdf_read import check_urdf_file
 
 ERD_PREFIX = "example-robot-data:"
 FILLED_SECTIONS = ("platform", "end_effector", "task")
@@ -93,9 +94,6 @@ def resolve_urdf(text: str, base_dir: Path, source: str) -> Path:
 def urdf_root_mass_kg(path: Path, source: str) -> float:
     """Mass (kg) of the URDF's root link (the link no joint has as child)."""
     import xml.etree.ElementTree as ET  # here: only a design around a URDF reads one
-
-    from amdesign.urdf_read import check_urdf_file
-
     check_urdf_file(path)  # no entities, bounded size, before ElementTree sees it
     try:
         root = ET.parse(path).getroot()

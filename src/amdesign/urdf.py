@@ -17,6 +17,7 @@ from lxml import etree
 
 from amdesign.design import Design
 from amdesign.errors import DesignError
+from amdesign.io import atomic_write_text
 from amdesign.layout import (  # noqa: F401  (names re-exported for callers of urdf)
     ARM_JOINTS,
     EE_FRAME,
@@ -116,6 +117,4 @@ def urdf_string(design: Design) -> str:
 
 def write_urdf(design: Design, path: str | Path) -> Path:
     """Write the design's URDF atomically (temporary file, then rename); returns the path."""
-    from amdesign.io import atomic_write_text
-
     return atomic_write_text(Path(path), urdf_string(design))

@@ -6,9 +6,13 @@ folder only this user owns (mode 0700), bounded to :data:`CACHE_FILES` files.
 
 from __future__ import annotations
 
+import hashlib
+import os
+import tempfile
 from pathlib import Path
 
 from amdesign.errors import UrdfError
+from amdesign.io import forget_input, held_signals, safe_file_name
 
 CACHE_FILES = 64
 """Most URDF files the cache keeps (the oldest are removed); each is a few kB."""
@@ -60,11 +64,6 @@ def _write_no_follow(folder: Path, path: Path, data: bytes) -> None:
     """Put ``data`` at ``path`` in ``folder``: a new temporary file (``O_CREAT | O_EXCL``,
     never an existing file or a link's target), then a rename, which replaces whatever
     ``path`` is (a planted symbolic link itself, not the file it points to)."""
-    import os
-    import tempfile
-
-    from amdesign.io import held_signals
-
     with held_signals():  # a few kB: no signal leaves a temporary file behind
         fd, tmp = tempfile.mkstemp(prefix=".cache-", suffix=".tmp", dir=folder)
         try:
@@ -81,10 +80,6 @@ def cached_urdf(name: str, text: str) -> Path:
     read back (without following a link) and compared before use (an edited or corrupt
     file, or a symbolic link planted in its place, is written anew, never through), and
     the cache kept to :data:`CACHE_FILES` files."""
-    import hashlib
-
-    from amdesign.io import forget_input, safe_file_name
-
     data = text.encode("utf-8")
     folder = cache_folder()
     path = folder / f"{safe_file_name(name, 60)}-{hashlib.sha256(data).hexdigest()}.urdf"

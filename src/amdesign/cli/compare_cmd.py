@@ -10,6 +10,7 @@ import typer
 from rich.markup import escape
 
 from amdesign.assessment import assess
+from amdesign.assumptions import assumptions
 from amdesign.cli.app import app, console, handle_errors, print_json
 from amdesign.cli.options import JsonOpt, resolve_design
 from amdesign.cli.progress import progress
@@ -18,14 +19,13 @@ from amdesign.cli.strict import IntOption
 from amdesign.cli.tables import findings, table
 from amdesign.errors import AmdesignError
 from amdesign.io import safe_file_name
+from amdesign.robot import robot_from_design
 
 
 def differences(assessments) -> list[dict]:
     """Every task field and every assumption whose value differs between the designs, in
     the order the first design states them: {what, values (one per design, as stated)}.
     Read before any number: designs asked different things are not comparable as-is."""
-    from amdesign.assumptions import assumptions
-
     rows: dict[str, list[str]] = {}
     for k, a in enumerate(assessments):
         stated = {f"task.{f}": repr(v) for f, v in a.task.to_dict().items()}
@@ -57,10 +57,9 @@ def compare_command(
     """Report on each design and write one page comparing them: key numbers, every
     finding, each figure side by side (index.html, report.md, report.json)."""
     # the report machinery pulls in matplotlib, jinja2 and trimesh: imported here
-    from amdesign.report.build import STEPS
-    from amdesign.report.compare import build_comparison
-    from amdesign.report.writer import write_report_folder
-    from amdesign.robot import robot_from_design
+    from amdesign.report.build import STEPS  # lazy: matplotlib (heavy), after the checks
+    from amdesign.report.compare import build_comparison  # lazy: as above
+    from amdesign.report.writer import write_report_folder  # lazy: as above
 
     if len(designs) < 2:
         raise AmdesignError(f"compare needs at least two design files, got {len(designs)}")

@@ -26,6 +26,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from amdesign.errors import AmdesignError, InvalidValue, UsageError
+from amdesign.io import clear_inputs
 
 _TRAILING = re.compile(r"[ \t]+(?=\n|$)")
 
@@ -149,8 +150,6 @@ def guard(func: Callable[..., Any],
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
-        from amdesign.io import clear_inputs
-
         clear_inputs()
         _NOTES.clear()
         _JSON_ERRORS["on"] = bool(kwargs.get("json_output", False))

@@ -22,6 +22,7 @@ import signal
 import sys
 from typing import Any
 
+from amdesign import stop
 from amdesign.threads import SINGLE_THREAD_ENV
 
 
@@ -49,8 +50,8 @@ def main() -> None:
     for name, value in SINGLE_THREAD_ENV.items():
         os.environ.setdefault(name, value)
     _stop_cleanly_on(signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-    from amdesign.cli.edge import INTERRUPTED, fail, oserror_message
-    from amdesign.cli.fast import run_fast
+    from amdesign.cli.edge import INTERRUPTED, fail, oserror_message  # lazy: start-up (rich)
+    from amdesign.cli.fast import run_fast  # lazy: start-up, after the environment is set
 
     try:
         code = run_fast(sys.argv[1:])
@@ -59,7 +60,7 @@ def main() -> None:
     except OSError as err:  # stdout itself failed (a full disk, /dev/full, a closed pipe)
         code = fail(oserror_message(err), 1, json_output=False).code
     if code is None:
-        from amdesign.cli.app import main_typer
+        from amdesign.cli.app import main_typer  # lazy: start-up (typer), off the fast path
 
         code = main_typer()
     _exit(code)
@@ -82,8 +83,6 @@ def _exit(code: int) -> None:
 
 def _stop_cleanly_on(*signums: int) -> None:
     """Make these signals stop the command as Ctrl-C does (``finally`` blocks run)."""
-
-    from amdesign import stop
 
     def handler(signum: int, frame: Any) -> None:
         name = signal.Signals(signum).name

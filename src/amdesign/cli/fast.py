@@ -90,9 +90,9 @@ def run_fast(argv: list[str]) -> int | None:
     if found is None:
         return None
     command, kwargs = found
-    from amdesign.cli import kinematics_out
-    from amdesign.cli.edge import Stop, guard
-    from amdesign.cli.progress import set_quiet
+    from amdesign.cli import kinematics_out  # lazy: start-up (Pinocchio), on the fast path only
+    from amdesign.cli.edge import Stop, guard  # lazy: start-up (rich), on the fast path only
+    from amdesign.cli.progress import set_quiet  # lazy: start-up (rich), on the fast path only
 
     body = {"dh": kinematics_out.dh_output, "fk": kinematics_out.fk_output,
             "ik": kinematics_out.ik_output}[command]

@@ -33,7 +33,7 @@ def dh_output(design: Path | None, lengths: str | None, urdf: Path | None,
               ee_frame: str | None, json_output: bool) -> None:
     """Print the standard DH table with the base and tool transforms (``--json``: one
     document)."""
-    from amdesign.kinematics.dh import dh_table  # here: `fk` does not need it (start-up)
+    from amdesign.kinematics.dh import dh_table  # lazy: start-up, `fk` does not need it
 
     robot = build_robot(design, lengths, urdf, ee_frame)
     table_ = dh_table(robot)
@@ -102,7 +102,7 @@ def ik_output(target: str, method: str, seed: int, design: Path | None, lengths:
     unreachable target is a one-line error (``--json``: the error with the result)."""
     robot = build_robot(design, lengths, urdf, ee_frame)
     xyz = parse_xyz(target, "--target", "metres, e.g. 0.4,0,0.2")
-    from amdesign.kinematics.ik import solve_ik  # here: `fk` does not need it (start-up)
+    from amdesign.kinematics.ik import solve_ik  # lazy: start-up, `fk` does not need it
 
     result = solve_ik(robot, xyz, seed=seed, method=method)
     doc = {**result.to_dict(), "joints": robot.joint_names}

@@ -25,6 +25,7 @@ from contextlib import contextmanager
 from rich.console import Console
 from rich.markup import escape
 
+from amdesign import stop
 from amdesign.cli.edge import PlainConsole
 
 _STATE = {"quiet": False}
@@ -111,8 +112,6 @@ class Progress:
     def stage(self, name: str) -> None:
         """A new stage begins: the previous one is complete (stage counting). A stop asked
         for whose interrupt was lost stops the command here (:mod:`amdesign.stop`)."""
-        from amdesign import stop
-
         stop.check()
         if self._bar is None:
             return
@@ -166,8 +165,6 @@ class StageLog(Progress):
             self._stage_started = now
 
     def stage(self, name: str) -> None:
-        from amdesign import stop
-
         stop.check()  # as Progress.stage
         self._end_stage()
         self._stages += 1

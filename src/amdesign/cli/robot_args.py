@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 from rich.markup import escape
 
-from amdesign.cli.edge import note_on_success
+from amdesign.cli.edge import err_console, note_on_success
+from amdesign.cli.progress import quiet
 from amdesign.cli.task_args import TaskArgs, parse_xyz  # noqa: F401 (parse_xyz re-exported)
 from amdesign.design import Design, load_design, read_servo_entries
 from amdesign.errors import AmdesignError, ConfigurationError, ConfigurationFormError, DesignError
@@ -122,9 +123,6 @@ def parse_config(text: str, robot: Robot, degrees: bool = False) -> np.ndarray:
         raise ConfigurationError(f"--config '{text}' is outside the joint limits read as "
                                  f"radians {hint}")
     if hint is not None:
-        from amdesign.cli.edge import err_console
-        from amdesign.cli.progress import quiet
-
         if not quiet():
             err_console.print(f"[yellow]hint:[/] {escape('--config is read in radians ' + hint)}",
                               highlight=False)

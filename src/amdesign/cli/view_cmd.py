@@ -66,7 +66,7 @@ def view_command(
     seed: Annotated[int, IntOption("--seed", help="Seed of the workspace samples.")] = 0,
 ) -> None:
     """Live 3-D view: joint sliders, tool frame, CoM and contact equilibrium pitch."""
-    from amdesign.report.live import LOOPBACK, LiveViewer
+    from amdesign.report.live import LOOPBACK, LiveViewer  # lazy: viser (heavy), on a run only
 
     if port is not None:
         check_port(port, LOOPBACK)

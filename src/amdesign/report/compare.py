@@ -17,6 +17,7 @@ from amdesign.assessment import Assessment
 from amdesign.formatting import number
 from amdesign.report.build import build_report
 from amdesign.report.document import Figure, ReportDocument, Section, Table
+from amdesign.report.writer import render_html, render_markdown
 from amdesign.verdict import FAIL, OK, WARN, design_summary
 
 _ORDER = {FAIL: 0, WARN: 1, OK: 2}
@@ -75,8 +76,6 @@ def _slugs(names: list[str]) -> list[str]:
 
 def _write_pages(folder: Path, doc: ReportDocument) -> None:
     """One design's pages in its sub-folder, as ``amdesign report`` writes them."""
-    from amdesign.report.writer import render_html, render_markdown
-
     (folder / "index.html").write_text(render_html(doc), encoding="utf-8")
     (folder / "report.md").write_text(render_markdown(doc), encoding="utf-8")
     (folder / "report.json").write_text(json.dumps(doc.to_dict(), indent=2, allow_nan=False)

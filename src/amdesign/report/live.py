@@ -17,7 +17,7 @@ import numpy as np
 
 from amdesign.equilibrium import contact_equilibrium
 from amdesign.errors import AmdesignError
-from amdesign.report.scene import _load_urdf, painted, rotor_disks, section_slab
+from amdesign.report.scene import _load_urdf, painted, point_cloud, rotor_disks, section_slab
 from amdesign.robot import Robot
 from amdesign.task import Task
 
@@ -113,8 +113,6 @@ class LiveViewer:
                  max_points: int = 20_000, seed: int = 0) -> None:
         import viser
         from viser.extras import ViserUrdf
-
-        from amdesign.report.scene import point_cloud
 
         self.robot, self.task = robot, task
         self.server = viser.ViserServer(host=LOOPBACK, port=port, verbose=False)

@@ -19,9 +19,12 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+import shapely
 
 from amdesign.robot import Robot
 from amdesign.workspace.appspace import GRID_MAX_JOINTS, WALL_NORMAL, Constraints
+from amdesign.workspace.cells import cells_union
+from amdesign.workspace.geometry import joint_axes_world
 from amdesign.workspace.region_area import RegionArea, region_area
 
 BAND_MAX_DIMS = 3
@@ -38,8 +41,6 @@ def pitch_parametrisation(robot: Robot, fixed: dict[int, float]):
     """For chains whose moving joints (those not in ``fixed``) all turn about body ±y:
     (free joint indices, solved joint index, phi0, signs) such that the tool pitch is
     ``phi0 + sum(signs * q)`` (rad); None for any other chain."""
-    from amdesign.workspace.geometry import joint_axes_world
-
     q = np.zeros(robot.nq)
     for i, v in fixed.items():
         q[i] = v
@@ -141,10 +142,6 @@ class RegionGrid:
 
     def section(self):
         """The X-Z region (shapely, m): the union of the valid cells of every sheet."""
-        import shapely
-
-        from amdesign.workspace.cells import cells_union
-
         if not self.sheets:
             return shapely.Polygon()
         parts = [cells_union(P2, ok) for P2, ok in self.sheets]

@@ -25,6 +25,7 @@ import numpy as np
 
 from amdesign.kinematics.batch import BatchKinematics, Scalar
 from amdesign.sampling import block_within_limits, joint_sample_block
+from amdesign.workspace.appspace import ANGLE_SLACK
 from amdesign.workspace.cog import manipulability
 from amdesign.workspace.occupancy import CellAccumulator
 
@@ -99,16 +100,10 @@ class SweepSpec:
             scalars += (Scalar("det", "det_J", (0.0, 0.0, 0.0)),)
         return cls(engine, np.asarray(r.q_lower, dtype=float), np.asarray(r.q_upper,
                    dtype=float), seed, sampler,
-                   math.cos(cons.orientation_tolerance_rad) - _angle_slack(),
+                   math.cos(cons.orientation_tolerance_rad) - ANGLE_SLACK,
                    float(cons.tip_min_m), np.asarray(c0, dtype=float)[:2], keep, starts,
                    face_starts, scalars, block,
                    not block_within_limits(r.q_lower, r.q_upper), voxels, pixels)
-
-
-def _angle_slack() -> float:
-    from amdesign.workspace.appspace import ANGLE_SLACK
-
-    return ANGLE_SLACK
 
 
 class _Buffers:
