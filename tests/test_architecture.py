@@ -1,7 +1,9 @@
 """The architecture holds: the import graph of ``src/amdesign`` (imports inside functions
 counted, ``TYPE_CHECKING`` blocks not) has no circle and no arrow from a lower layer of
 :data:`imports.LAYERS` to a higher one; no module outside ``cli/`` names a command's flag
-in what it tells users."""
+in what it tells users; the project's own modules are imported at module top, except
+where a comment ``# lazy: <why>`` on the import says why not (a heavy library behind it,
+or the start-up of a command that does not need it)."""
 
 from __future__ import annotations
 
@@ -26,6 +28,37 @@ def test_every_module_is_in_a_layer() -> None:
     for name in set(imports.modules()) - {"amdesign"}:
         assert any(name == p or name.startswith(p + ".") for p in prefixes if p != "amdesign"), \
             name
+
+
+LAZY = re.compile(r"#\s*lazy:\s*\S")
+"""The comment that gives a function-level import of a project module its reason."""
+
+
+def unexplained_local_imports(arrows: list[imports.Arrow]) -> list[str]:
+    """``module:line`` of each import of a project module inside a function whose line has
+    no ``# lazy: <why>`` comment."""
+    mods = imports.modules()
+    out = []
+    for a in arrows:
+        if not a.local:
+            continue
+        line = mods[a.source].read_text(encoding="utf-8").splitlines()[a.line - 1]
+        if not LAZY.search(line):
+            out.append(f"{a.source}:{a.line}: {line.strip()}")
+    return sorted(set(out))
+
+
+def test_project_modules_are_imported_at_module_top() -> None:
+    left = unexplained_local_imports(imports.arrows())
+    assert left == [], "import these at module top, or say why not (# lazy: ...):\n" \
+        + "\n".join(left)
+
+
+def test_the_lazy_check_can_fail() -> None:
+    """An import inside a function without the comment is named; with it, it is not."""
+    name = "amdesign.robot"  # any module; its line 1 has no lazy comment
+    assert unexplained_local_imports([imports.Arrow(name, "amdesign.io", 1, True)]) != []
+    assert unexplained_local_imports([imports.Arrow(name, "amdesign.io", 1, False)]) == []
 
 
 def test_the_checker_sees_a_circle_and_an_upward_arrow() -> None:

@@ -1,10 +1,14 @@
 """Whole-vehicle mass, CoM and inertia include the root body: checked against a free-flyer model."""
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
 from helpers import robot_fixture
 
+from amdesign.cli.robot_args import build_robot
+from amdesign.design import default_design
 from amdesign.errors import FrameNotFound, UrdfError
 from amdesign.robot import load_robot
 
@@ -86,3 +90,22 @@ def test_public_api_names_resolve():
 
     for name in amdesign.__all__:
         assert getattr(amdesign, name) is not None, name
+
+
+def test_a_robot_is_frozen(default_robot):
+    """No field of a Robot is reassigned (issue 23): a variant is a new Robot."""
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        default_robot.design = default_robot.design  # type: ignore[misc]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        default_robot.name = "other"  # type: ignore[misc]
+
+
+def test_a_bare_urdf_takes_its_own_body_mass(borinot_path):
+    """A bare URDF borrows the default design's platform limits but keeps its body's mass:
+    a new Robot with that design, the loaded one unchanged."""
+    robot = build_robot(urdf=borinot_path, ee_frame="flying_arm_2__ee")
+    assert robot.platform_mass_kg > 0.0
+    assert robot.design.platform.mass_kg == robot.platform_mass_kg
+    assert robot.design.platform.mass_kg != default_design().platform.mass_kg
+    assert robot.design.platform.max_takeoff_mass_kg == \
+        default_design().platform.max_takeoff_mass_kg

@@ -61,9 +61,14 @@ def _package_dirs(urdf_path: Path) -> list[str]:
     return dirs
 
 
-@dataclass
+@dataclass(frozen=True)
 class Robot:
     """A multirotor-with-arm model: Pinocchio model, data, collision geometry, frames.
+
+    Frozen: a field is never reassigned (a variant is a new Robot, :func:`dataclasses.replace`);
+    ``data`` and ``collision_data`` are Pinocchio's work buffers, written by every
+    computation, and ``source_urdf`` is filled once by :meth:`urdf_file` (the file the
+    robot already stands for, written on first need).
 
     Attributes:
         name: robot name (design name or URDF robot name).
@@ -108,7 +113,6 @@ class Robot:
     pinocchio_xml: str | None = field(default=None, repr=False)
     """The URDF text Pinocchio was given when the file needed rewriting (continuous joints,
     a joint named like a link); None when the file is read as it is."""
-    _fixed_inertia: pin.Inertia = field(repr=False, default=None)  # type: ignore[assignment]
 
     @property
     def urdf_path(self) -> Path:
@@ -125,7 +129,8 @@ class Robot:
         the design's URDF in the cache (:func:`design_urdf_file`; the same text is the same
         file), remembered as :attr:`source_urdf`."""
         if self.source_urdf is None:
-            self.source_urdf = design_urdf_file(self.design)
+            # the memo of a file the robot stands for; its value is unchanged
+            object.__setattr__(self, "source_urdf", design_urdf_file(self.design))
         return self.source_urdf
 
     def write_urdf(self, path: str | Path) -> Path:

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -56,8 +57,8 @@ def build_robot(
                 f"'{d.name}'; a design file with [robot] sets them")
         robot = load_robot(urdf, ee_frame, design=d, from_design=False, source_note=note)
         if robot.platform_mass_kg > 0.0:  # the body is the URDF's: its mass, not the lender's
-            robot.design = d.model_copy(update={"platform": d.platform.model_copy(
-                update={"mass_kg": robot.platform_mass_kg})})
+            robot = dataclasses.replace(robot, design=d.model_copy(update={
+                "platform": d.platform.model_copy(update={"mass_kg": robot.platform_mass_kg})}))
         return robot
     d = resolve_design(design, lengths, servos)
     if ee_frame is not None:
