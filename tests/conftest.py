@@ -1,4 +1,5 @@
-"""Shared fixtures: the default robot and example-robot-data's borinot (built once).
+"""Shared fixtures: the default robot, example-robot-data's borinot and the default design's
+quick report (each built once per test process).
 
 ``robot`` is the default design's robot, the one most modules test; a module that tests
 other robots defines its own ``robot`` (e.g. ``robot = helpers.robot_fixture("default",
@@ -12,10 +13,15 @@ from pathlib import Path
 
 import pytest
 
+from amdesign.assessment import assess
 from amdesign.design import default_design
+from amdesign.report.build import build_report
+from amdesign.report.writer import write_report_folder
 from amdesign.robot import example_robot_urdf, load_robot, robot_from_design
 
 sys.path.insert(0, str(Path(__file__).parent))
+
+from helpers import QUICK, QuickReport  # noqa: E402 (the tests folder is on the path now)
 
 BORINOT_URDF = "borinot_description/urdf/borinot_flying_arm_2.urdf"
 BORINOT_EE = "flying_arm_2__ee"
@@ -58,3 +64,11 @@ def params(default_robot):
 
     return planar_params(default_robot, default_robot.design.task,
                          horizontal_tool_config(default_robot), True)
+
+
+@pytest.fixture(scope="session")
+def quick_report(tmp_path_factory, default_robot) -> QuickReport:
+    a = assess(default_robot, options=QUICK)
+    folder = tmp_path_factory.mktemp("quick") / "m100"
+    doc = write_report_folder(folder, lambda tmp: build_report(a, tmp))
+    return QuickReport(a, folder, doc)

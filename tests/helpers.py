@@ -16,14 +16,19 @@ import json
 import os
 import signal
 import sys
+from dataclasses import dataclass
+from html.parser import HTMLParser
+from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import Result
 from typer.testing import CliRunner
 
+from amdesign.assessment import Assessment, AssessOptions
 from amdesign.cli import main
 from amdesign.cli.app import app
+from amdesign.report.document import ReportDocument
 
 runner = CliRunner()
 
@@ -170,3 +175,58 @@ def q_contact(robot):
     if key not in _Q_CONTACT:
         _Q_CONTACT[key] = (robot, assessment(robot).contact_config)
     return _Q_CONTACT[key][1]
+
+
+class _Images(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.src: list[str] = []
+        self.ids: set[str] = set()
+        self.hrefs: list[str] = []
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            self.src.append(a["src"])
+        if "id" in a:
+            self.ids.add(a["id"])
+        if tag == "a" and a.get("href", "").startswith("#"):
+            self.hrefs.append(a["href"][1:])
+
+
+def check_report_folder(folder: Path) -> _Images:
+    """A report folder is whole: every image on its page is a file in it, every in-page
+    link has its target, report.md shows the same images, and the URDF, mesh and JSON are
+    there; returns the page's images, ids and links."""
+    html = (folder / "index.html").read_text()
+    parser = _Images()
+    parser.feed(html)
+    assert parser.src, "the report shows no figure"
+    for src in parser.src:
+        assert not src.startswith(("http:", "https:", "/")), src
+        assert (folder / src).is_file(), f"missing image {src}"
+    for ref in parser.hrefs:
+        assert ref in parser.ids, f"dangling link #{ref}"
+    md = (folder / "report.md").read_text()
+    for src in parser.src:
+        assert f"]({src})" in md, f"{src} missing from report.md"
+    for name in ("robot.urdf", "workspace.stl", "report.json"):
+        assert (folder / name).is_file()
+    return parser
+
+
+QUICK = AssessOptions(samples=8_000, seed=1, sweep_grid=6, select=True)
+"""The options of the shared quick report: few samples, a small feasibility map, the
+servos chosen (every section of a default report is there)."""
+
+
+@dataclass(frozen=True)
+class QuickReport:
+    """The default design's report at :data:`QUICK`: the assessment it views, its folder
+    and its document. Shared by every test module that reads a default report (a report
+    costs ~10 s of CPU, most of it the 3-D runs and the figures): tests read it, never
+    write into its folder (a test that changes a report copies the folder first)."""
+
+    assessment: Assessment
+    folder: Path
+    doc: ReportDocument

@@ -10,6 +10,7 @@ keep, rather than refuse and ask for ``--force``).
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -144,12 +145,11 @@ def test_item11_an_overlong_report_folder_name_is_refused_before_the_work(tmp_pa
     assert called == [] and list(tmp_path.iterdir()) == []
 
 
-def test_item4_11_cli_rerun_after_a_sigkill(tmp_path):
+def test_item4_11_cli_rerun_after_a_sigkill(tmp_path, quick_report):
     """The issue's sequence: a report, the user's notes, a run killed with SIGKILL, a run
-    again: the notes are there, no staging folder is left."""
-    fast = ["-q", "report", "-o", "T", "--samples", "1000", "--grid", "5"]
-    subprocess.run([*MAIN, *fast], cwd=tmp_path, check=True, capture_output=True,
-                   timeout=180)
+    again: the notes are there, no staging folder is left. (The first report is the shared
+    quick report's folder, copied: what an earlier run leaves is a report folder.)"""
+    shutil.copytree(quick_report.folder, tmp_path / "T")
     (tmp_path / "T" / "my_notes.txt").write_text("mine")
     (tmp_path / "T" / "figures" / "annotated.png").write_bytes(b"my figure")
     proc = subprocess.Popen([*MAIN, "-q", "report", "-o", "T", "--samples", "300000"],

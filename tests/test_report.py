@@ -1,82 +1,34 @@
-"""The report: builds on the default design and on a third-party URDF, references only
-files it wrote, round-trips its JSON, agrees with the analyses, and loads in a browser."""
+"""The report: builds on the default design (a third-party URDF's report: test_robot_source),
+references only files it wrote, round-trips its JSON, agrees with the analyses, and loads
+in a browser."""
 
 from __future__ import annotations
 
 import json
 import os
-from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
+from helpers import QUICK, check_report_folder
 from typer.testing import CliRunner
 
-from amdesign.assessment import AssessOptions, assess
+from amdesign.assessment import assess
 from amdesign.cli.app import app
 from amdesign.errors import AmdesignError
 from amdesign.fullsystem.planar.simulate import CASE_A, CASE_B, simulate
-from amdesign.report.build import build_report
 from amdesign.report.writer import MARKER, write_report_folder
 from amdesign.results import jsonable
 
-FAST = AssessOptions(samples=20_000, seed=3,
-                     sweep_grid=8, select=True)
-
-
-class _Images(HTMLParser):
-    def __init__(self) -> None:
-        super().__init__()
-        self.src: list[str] = []
-        self.ids: set[str] = set()
-        self.hrefs: list[str] = []
-
-    def handle_starttag(self, tag, attrs):
-        a = dict(attrs)
-        if tag == "img":
-            self.src.append(a["src"])
-        if "id" in a:
-            self.ids.add(a["id"])
-        if tag == "a" and a.get("href", "").startswith("#"):
-            self.hrefs.append(a["href"][1:])
-
 
 @pytest.fixture(scope="module")
-def default_report(tmp_path_factory, default_robot):
-    folder = tmp_path_factory.mktemp("rep") / "m100"
-    doc = write_report_folder(folder, lambda tmp: build_report(assess(default_robot,
-                                                                      options=FAST), tmp))
-    return folder, doc
-
-
-@pytest.fixture(scope="module")
-def borinot_report(tmp_path_factory, borinot):
-    robot = borinot
-    folder = tmp_path_factory.mktemp("rep") / "borinot"
-    doc = write_report_folder(folder, lambda tmp: build_report(assess(robot, options=FAST), tmp))
-    return folder, doc
-
-
-def _check_folder(folder: Path) -> _Images:
-    html = (folder / "index.html").read_text()
-    parser = _Images()
-    parser.feed(html)
-    assert parser.src, "the report shows no figure"
-    for src in parser.src:
-        assert not src.startswith(("http:", "https:", "/")), src
-        assert (folder / src).is_file(), f"missing image {src}"
-    for ref in parser.hrefs:
-        assert ref in parser.ids, f"dangling link #{ref}"
-    md = (folder / "report.md").read_text()
-    for src in parser.src:
-        assert f"]({src})" in md, f"{src} missing from report.md"
-    for name in ("robot.urdf", "workspace.stl", "report.json"):
-        assert (folder / name).is_file()
-    return parser
+def default_report(quick_report):
+    """The shared quick report (conftest), as (folder, document)."""
+    return quick_report.folder, quick_report.doc
 
 
 def test_default_report_files(default_report):
     folder, doc = default_report
-    parser = _check_folder(folder)
+    parser = check_report_folder(folder)
     for section in ("design", "workspace", "cog", "sizing", "statics", "simulation",
                     "transition", "feasibility"):
         assert section in parser.ids
@@ -99,7 +51,7 @@ def test_report_agrees_with_the_analyses(default_report, default_robot):
     """report.json holds the stages of an assessment with the same options, computed anew."""
     folder, _ = default_report
     rep = json.loads((folder / "report.json").read_text())
-    a = assess(default_robot, options=FAST)
+    a = assess(default_robot, options=QUICK)  # a new assessment, not the report's
     ws = a.workspace.to_dict()
     for key in ("reach_max_m", "xz_area_m2", "volume_m3", "cog_shift_max_m"):
         assert rep["workspace"][key] == pytest.approx(ws[key], rel=1e-12)
@@ -132,12 +84,6 @@ def test_default_report_findings_name_the_paper_servo_shortfall(default_report):
     assert [f["code"] for f in on_disk] == [f.code for f in doc.findings]
     for f in on_disk:
         assert {"level", "code", "subject", "value", "limit", "unit", "message"} <= set(f)
-
-
-def test_third_party_report(borinot_report):
-    folder, doc = borinot_report
-    _check_folder(folder)
-    assert "third-party URDF" in (folder / "index.html").read_text()
 
 
 def test_report_never_replaces_a_folder_of_other_files(tmp_path):
@@ -203,7 +149,7 @@ def test_report_with_optimization_section(tmp_path):
     res = CliRunner().invoke(app, ["report", "-o", str(out), "--samples", "5000", "--grid", "6",
                                    "--optimize", "--optimize-grid", "3", "--json"])
     assert res.exit_code == 0, res.output
-    parser = _check_folder(out)
+    parser = check_report_folder(out)
     assert "optimization" in parser.ids
     assert "figures/pareto.png" in parser.src and "figures/map.png" in parser.src
     rep = json.loads((out / "report.json").read_text())

@@ -1,7 +1,7 @@
 """One story in the report: one contact pose, one pitch, angles in rad, and the
 reconciliation table's numbers equal to the stages' (issue 27, item 1).
 
-One quick report is built for the module; every occurrence of the contact pose and of the
+The shared quick report (conftest) is read; every occurrence of the contact pose and of the
 pitch in report.md and report.json is found by pattern and compared with the assessment's
 value, to the printed digits.
 """
@@ -15,15 +15,10 @@ import re
 import numpy as np
 import pytest
 
-from amdesign.assessment import AssessOptions, assess
 from amdesign.fullsystem.cases import CASE_A
 from amdesign.fullsystem.wholebody.scenario import rest_equilibrium
 from amdesign.gravity import GRAVITY_M_S2
-from amdesign.report.build import build_report
 from amdesign.report.document import ANGLE_DECIMALS, angles, cell
-from amdesign.report.writer import write_report_folder
-
-FAST = AssessOptions(samples=8_000, seed=2, sweep_grid=6, select=False)
 
 POSE = re.compile(r"contact (?:pose|configuration) (?:q = )?\(([^)]*)\) rad")
 """A contact pose as the report prints it: ``contact pose (0.000, 0.235, 0.071) rad``."""
@@ -32,10 +27,9 @@ PITCH = re.compile(r"pitch(?:es)? (-?\d+\.\d+) rad")
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory, default_robot):
-    a = assess(default_robot, options=FAST)
-    folder = tmp_path_factory.mktemp("story") / "m100"
-    doc = write_report_folder(folder, lambda tmp: build_report(a, tmp))
+def built(quick_report):
+    """The shared quick report (conftest) with its assessment, markdown and JSON."""
+    a, folder, doc = quick_report.assessment, quick_report.folder, quick_report.doc
     md = (folder / "report.md").read_text(encoding="utf-8")
     data = json.loads((folder / "report.json").read_text(encoding="utf-8"))
     return a, doc, md, data

@@ -10,14 +10,7 @@ import matplotlib
 import numpy as np
 import pytest
 
-from amdesign.assessment import AssessOptions, assess
-from amdesign.report.build import build_report
-from amdesign.report.writer import write_report_folder
-
 matplotlib.use("Agg")
-
-FAST = AssessOptions(samples=8_000, seed=1,
-                     sweep_grid=6, select=True)
 
 
 class _Links(HTMLParser):
@@ -40,10 +33,9 @@ class _Links(HTMLParser):
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory, default_robot):
-    folder = tmp_path_factory.mktemp("content") / "m100"
-    doc = write_report_folder(folder, lambda tmp: build_report(assess(default_robot,
-                                                                      options=FAST), tmp))
+def report(quick_report):
+    """The shared quick report (conftest), its page and the page's links."""
+    folder, doc = quick_report.folder, quick_report.doc
     html = (folder / "index.html").read_text()
     parser = _Links()
     parser.feed(html)

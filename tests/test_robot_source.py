@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from chains import SIX_DOF, chain_urdf
+from helpers import check_report_folder
 from typer.testing import CliRunner
 
 from amdesign.cli.app import app
@@ -141,8 +142,10 @@ def test_report_on_a_bare_urdf_names_it_and_what_it_borrowed(tmp_path):
                               "--samples", "1000", "--grid", "5", "-o", str(tmp_path / "b"),
                               "--json"])
     assert res.exit_code == 0, res.output
+    check_report_folder(tmp_path / "b")
     text = (tmp_path / "b" / "report.md").read_text()
     assert "Paper reference design" not in text and "third-party URDF" in text
+    assert "third-party URDF" in (tmp_path / "b" / "index.html").read_text()
     assert "borrowed from the default design 'm100-rrr'" in text
     doc = json.loads(res.stdout)
     a = doc["workspace"]["application_space"]
