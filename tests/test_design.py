@@ -149,3 +149,47 @@ def test_a_force_override_below_the_trigger_keeps_the_trigger_ratio():
     assert high.task.trigger_force_N == d.task.trigger_force_N
     with pytest.raises(DesignError, match="must not exceed"):
         d.with_task(force_N=1.5, trigger_force_N=2.0)
+
+
+def test_optimize_table_gives_the_ranges(data):
+    d = design_from_dict({**data, "optimize": {"l2_m": [0.16, 0.48],
+                                               "mount_x_m": [-0.05, 0.05]}})
+    assert d.optimize.ranges() == {"mount_x_m": (-0.05, 0.05), "l2_m": (0.16, 0.48)}
+    assert design_from_dict(d.model_dump()) == d  # a dump (unset variables None) reads back
+    assert default_design().optimize is None
+
+
+@pytest.mark.parametrize(("table", "needles"), [
+    ({"l4_m": [0.1, 0.2]}, ("unknown key 'l4_m'", "allowed: mount_x_m, mount_z_m, l1_m, "
+                                                  "l2_m, l3_m, tool_m")),
+    ({"l2_m": [0.4, 0.2]}, ("l2_m = [0.4, 0.2]", "lower end 0.4 must be below")),
+    ({"l2_m": [0.3, 0.3]}, ("l2_m = [0.3, 0.3]", "must be below")),
+    ({"l3_m": [0.0, 0.2]}, ("l3_m = [0.0, 0.2]", "> 0 m at both ends")),
+    ({"tool_m": [-0.01, 0.05]}, ("tool_m", "> 0 m")),
+    ({"mount_x_m": [-3.0, 0.1]}, ("mount_x_m", "within ±2 m")),
+    ({"l2_m": [0.3]}, ("l2_m = [0.3]", "[lower, upper]")),
+    ({"l2_m": "0.3,0.4"}, ("l2_m = '0.3,0.4'", "[lower, upper]")),
+    ({"l2_m": [0.3, math.inf]}, ("l2_m", "finite")),
+])
+def test_bad_optimize_table_is_one_line_naming_the_key(data, table, needles):
+    from amdesign.errors import OptimizeTableError, UsageError
+
+    d = copy.deepcopy(data)
+    d["optimize"] = table
+    with pytest.raises(OptimizeTableError) as err:
+        design_from_dict(d, source="test")
+    msg = str(err.value)
+    assert isinstance(err.value, UsageError) and isinstance(err.value, DesignError)
+    assert msg.startswith("test: field 'optimize'") and "\n" not in msg
+    for n in needles:
+        assert n in msg
+
+
+def test_an_error_elsewhere_stays_a_design_error(data):
+    from amdesign.errors import UsageError
+
+    msg = _bad(data, lambda d: d["platform"].update(mass_kg=-1))
+    assert "platform.mass_kg" in msg
+    with pytest.raises(DesignError) as err:
+        design_from_dict({**data, "platform": {**data["platform"], "mass_kg": -1}})
+    assert not isinstance(err.value, UsageError)

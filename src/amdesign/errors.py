@@ -39,6 +39,11 @@ class DesignError(AmdesignError):
     """A design file or override is invalid (unknown field, bad value)."""
 
 
+class OptimizeTableError(DesignError, UsageError):
+    """A malformed ``[optimize]`` table of a design file (unknown key, not a range, lower
+    end not below the upper, a length range not > 0): the CLI exits 2 for it."""
+
+
 class UrdfError(AmdesignError):
     """A URDF cannot be read, parsed or built into a robot."""
 

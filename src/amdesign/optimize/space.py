@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from amdesign.design import Design
+from amdesign.design import RANGE_LENGTH_LIMIT_M, RANGE_MOUNT_LIMIT_M, Design
 from amdesign.errors import AmdesignError, InvalidValue
 from amdesign.optimize.variables import DECIMALS, FLAGS, POSITIVE, VARIABLES, design_values
 from amdesign.results import dataclass_dict
@@ -62,10 +62,13 @@ ROBUST_BAND = 0.10
 """Robustness: the recommendation's margins at ±10 % force, friction and servo torque."""
 COG_LIMIT_RANGE_M = (1e-4, 10.0)
 HEIGHT_LIMIT_M = 20.0
-MOUNT_LIMIT_M = 2.0
-"""Largest |mount x|, |mount z| of a range, m."""
-LENGTH_LIMIT_M = 5.0
-"""Largest link or tool length of a range, m."""
+MOUNT_LIMIT_M = RANGE_MOUNT_LIMIT_M
+"""Largest |mount x|, |mount z| of a range, m (the design file's ``[optimize]`` too)."""
+LENGTH_LIMIT_M = RANGE_LENGTH_LIMIT_M
+"""Largest link or tool length of a range, m (the design file's ``[optimize]`` too)."""
+SOURCES = ("cli", "design file", "default")
+"""Where a variable's range comes from, in precedence order: the command line, the design
+file's ``[optimize]`` table, the optimiser's default."""
 
 
 @dataclass(frozen=True)
@@ -185,11 +188,14 @@ class DesignSpace:
     """The ranged variables (m), the fixed ones (the design's), the grid per ranged
     variable and the search method: a grid for up to two ranged variables, NSGA-II from
     three on. ``step`` of a variable is its range over ``grid - 1`` (the resolution: the
-    local-optimum check's step and the distance under which front designs merge)."""
+    local-optimum check's step and the distance under which front designs merge).
+    ``sources`` says, per variable, where its range (or fixed value) came from: one of
+    :data:`SOURCES`."""
 
     ranges: dict[str, tuple[float, float]]
     fixed: dict[str, float]
     grid: int
+    sources: dict[str, str] = field(default_factory=dict)
 
     @property
     def ranged(self) -> list[str]:
@@ -243,14 +249,27 @@ class DesignSpace:
     def to_dict(self) -> dict:
         return {"method": self.method, "grid": self.grid,
                 "ranges_m": {k: list(v) for k, v in self.ranges.items()},
-                "steps_m": {k: self.step(k) for k in self.ranged}, "fixed_m": self.fixed}
+                "steps_m": {k: self.step(k) for k in self.ranged}, "fixed_m": self.fixed,
+                "sources": dict(self.sources)}
+
+    def source_text(self, name: str) -> str:
+        """Where ``name``'s range or value came from, in words."""
+        src = self.sources.get(name, "default")
+        if src != "default":
+            return src
+        if name in self.ranges:
+            lo, hi = DEFAULT_RANGE_FACTORS
+            return f"default: {lo:g} to {hi:g} x the design's"
+        return "default: the design's value, fixed"
 
 
 def design_space(design: Design, grid: int = DEFAULT_GRID,
                  ranges: dict[str, tuple[float, float] | None] | None = None) -> DesignSpace:
-    """The space: ``ranges`` {variable: (lo, hi)} where given; l2 and l3 default to
-    :func:`default_range` of the design's, every other variable to the design's value
-    (fixed). A range with lo == hi fixes the variable at that value."""
+    """The space. Each variable's range, in precedence order: ``ranges`` {variable: (lo,
+    hi)} (the command line), the design file's ``[optimize]`` table, the default (l2 and
+    l3: :func:`default_range` of the design's; every other variable fixed at the design's
+    value). A range with lo == hi (command line) fixes the variable at that value. The
+    space's ``sources`` name which one each variable took (:data:`SOURCES`)."""
     if isinstance(grid, bool) or not 2 <= grid <= 200:
         raise InvalidValue("grid", grid, "must be a whole number in [2, 200]")
     own = design_values(design)
@@ -259,10 +278,18 @@ def design_space(design: Design, grid: int = DEFAULT_GRID,
     if unknown:
         raise AmdesignError(f"unknown design variable(s) {sorted(unknown)}; known: "
                             f"{', '.join(VARIABLES)}")
+    from_file = design.optimize.ranges() if design.optimize is not None else {}
     out: dict[str, tuple[float, float]] = {}
     fixed: dict[str, float] = {}
+    sources: dict[str, str] = {}
     for k in VARIABLES:
-        r = given.get(k) or (default_range(own[k]) if k in ("l2_m", "l3_m") else None)
+        if k in given:
+            r, sources[k] = given[k], "cli"
+        elif k in from_file:
+            r, sources[k] = from_file[k], "design file"
+        else:
+            r = default_range(own[k]) if k in ("l2_m", "l3_m") else None
+            sources[k] = "default"
         if r is None:
             fixed[k] = own[k]
         elif r[0] == r[1]:
@@ -271,4 +298,4 @@ def design_space(design: Design, grid: int = DEFAULT_GRID,
             if k in POSITIVE and r[0] <= 0.0:
                 raise AmdesignError(f"{FLAGS[k]} {r[0]:g},{r[1]:g}: lengths must be > 0 m")
             out[k] = (float(r[0]), float(r[1]))
-    return DesignSpace(ranges=out, fixed=fixed, grid=int(grid))
+    return DesignSpace(ranges=out, fixed=fixed, grid=int(grid), sources=sources)

@@ -9,11 +9,12 @@ servos that pass the peak and heat checks, :mod:`amdesign.optimize.evaluation`).
 
 from __future__ import annotations
 
-from amdesign.design import Design, design_from_dict
+from amdesign.design import OPTIMIZE_LENGTHS, OPTIMIZE_VARIABLES, Design, design_from_dict
 from amdesign.errors import DesignError
 
-VARIABLES = ("mount_x_m", "mount_z_m", "l1_m", "l2_m", "l3_m", "tool_m")
-"""Every continuous design variable, m, in this order everywhere (tables, JSON, CSV)."""
+VARIABLES = OPTIMIZE_VARIABLES
+"""Every continuous design variable, m, in this order everywhere (tables, JSON, CSV, the
+design file's ``[optimize]`` keys)."""
 
 LABELS = {"mount_x_m": "mount x", "mount_z_m": "mount z", "l1_m": "l1", "l2_m": "l2",
           "l3_m": "l3", "tool_m": "tool"}
@@ -23,7 +24,7 @@ FLAGS = {"mount_x_m": "--mount-x", "mount_z_m": "--mount-z", "l1_m": "--l1", "l2
          "l3_m": "--l3", "tool_m": "--tool"}
 """The command-line option that sets each variable's range."""
 
-POSITIVE = ("l1_m", "l2_m", "l3_m", "tool_m")
+POSITIVE = OPTIMIZE_LENGTHS
 """Variables that are lengths (> 0); the mount coordinates may be any sign."""
 
 DECIMALS = 4
