@@ -4,7 +4,8 @@ robustness band and the re-assessment at the report's samples.
 - :func:`local_check`: each ranged variable one step (the space's resolution) either way,
   within the ranges, re-evaluated; a better feasible neighbour replaces the design and the
   check repeats (at most :data:`POLISH_ROUNDS`), so the design returned is a local optimum
-  on that lattice, or the result says it is not.
+  on that lattice, or the result says it is not. A design rejected at the re-assessment
+  (``exclude``) is never moved to: the optimum is among the designs not rejected.
 - :func:`bound_flags`: a ranged variable at its range's end, and one step beyond it
   evaluated: whether the objective still improves that way.
 - :func:`robustness`: the as-built design's margins at ±10 % force and friction
@@ -22,6 +23,7 @@ from amdesign.optimize.evaluation import Evaluation
 from amdesign.optimize.rule import Requirements, feasible, rank_key
 from amdesign.optimize.search import Evaluator
 from amdesign.optimize.space import ROBUST_BAND, DesignSpace, OptimizeOptions
+from amdesign.optimize.variables import key
 from amdesign.results import dataclass_dict
 
 POLISH_ROUNDS = 6
@@ -31,8 +33,8 @@ POLISH_ROUNDS = 6
 @dataclass(frozen=True)
 class LocalCheck:
     """The perturbation check: steps per ranged variable (m), the neighbours evaluated in
-    the last round (variable, direction, values, feasible, better), the moves made and
-    whether no neighbour was better."""
+    the last round (variable, direction, values, feasible, better, rejected: failed the
+    re-assessment, so never better), the moves made and whether no neighbour was better."""
 
     steps_m: dict[str, float]
     neighbours: list[dict]
@@ -61,16 +63,21 @@ def neighbours(space: DesignSpace, values: dict[str, float]) -> list[tuple[str, 
 
 
 def local_check(space: DesignSpace, best: Evaluation, evaluate: Evaluator,
-                req: Requirements, opts: OptimizeOptions) -> tuple[Evaluation, LocalCheck]:
-    """The local-optimum check (see the module); returns the design it ends at."""
+                req: Requirements, opts: OptimizeOptions,
+                exclude: set[tuple] | frozenset = frozenset()) -> tuple[Evaluation, LocalCheck]:
+    """The local-optimum check (see the module); returns the design it ends at. ``exclude``:
+    keys (:func:`~amdesign.optimize.variables.key`) of designs rejected at the
+    re-assessment, never moved to."""
     moves = 0
     while True:
         nb = neighbours(space, best.values)
         evals = evaluate([v for _, _, v in nb])
         rows = [{"variable": k, "direction": s, "values": e.values,
-                 "feasible": feasible(e, req), "better": _better(e, best, req, opts)}
+                 "feasible": feasible(e, req), "rejected": key(e.values) in exclude,
+                 "better": key(e.values) not in exclude and _better(e, best, req, opts)}
                 for (k, s, _), e in zip(nb, evals, strict=True)]
-        better = [e for e in evals if _better(e, best, req, opts)]
+        better = [e for e in evals
+                  if key(e.values) not in exclude and _better(e, best, req, opts)]
         if not better or moves >= POLISH_ROUNDS:
             steps = {k: space.step(k) for k in space.ranged}
             return best, LocalCheck(steps, rows, moves, not better)

@@ -217,7 +217,9 @@ def runner(workers: int, dask: str | None):
 
 
 VERIFY_TRIES = 3
-"""Recommendations re-assessed at the report's samples at most before giving up."""
+"""Recommendations re-assessed at the re-assessment's samples at most: a design that fails
+there is rejected (never picked or moved to again) and the next is re-assessed; the third
+re-assessed design stays the recommendation even when it fails (its FAILs are shown)."""
 
 
 def expected_total(space: DesignSpace, opts: OptimizeOptions, design: Design) -> int:
@@ -278,28 +280,34 @@ def run_optimize(design: Design, space: DesignSpace, opts: OptimizeOptions,
         local = rob = verified = None
         bounds: list[dict] = []
         rejected: list[dict] = []
+        gone: set[tuple] = set()  # keys of the designs rejected at the re-assessment
+        checked = 0
         while best_i is not None:
-            best, local = local_check(space, evals[best_i], ev, req, opts)
+            best, local = local_check(space, evals[best_i], ev, req, opts, exclude=gone)
             if opts.verify_samples <= 0:
                 break
             fails = run.map([(verify, (design, best, opts))])[0]
-            verified = {"samples": opts.verify_samples, "fails": fails}
-            if not fails or len(rejected) + 1 >= VERIFY_TRIES:
-                break
+            checked += 1
+            verified = {"samples": opts.verify_samples, "fails": fails, "checked": checked,
+                        "rejected": len(rejected), "cap": VERIFY_TRIES}
+            if not fails or checked >= VERIFY_TRIES:
+                break  # at the cap, the last re-checked design stays, its FAILs shown
             rejected.append({"values": best.values, "fails": fails})
+            gone.add(key(best.values))
             evals = ev.evaluations
-            outside |= {i for i, e in enumerate(evals)
-                        if not space.inside(e.values) or e.values == best.values
-                        or e.values == evals[best_i].values}
+            outside = {i for i, e in enumerate(evals)
+                       if not space.inside(e.values) or key(e.values) in gone}
             best_i = pick(evals, req, opts, exclude=outside)
+        if verified is not None:
+            verified["rejected"] = len(rejected)
+            verified["recommended_fails"] = best_i is not None and bool(verified["fails"])
         if best_i is not None:
             bounds = bound_flags(space, best, ev, req, opts)
             rob = run.map([(robustness, (design, best, opts))])[0]
         evals = ev.evaluations
         keys = [e.values for e in evals]
         best_i = None if best_i is None else keys.index(best.values)
-        gone = [x["values"] for x in rejected]  # failed at the report's samples
-        inside_evals = [e if space.inside(e.values) and e.values not in gone else None
+        inside_evals = [e if space.inside(e.values) and key(e.values) not in gone else None
                         for e in evals]
         fr = front([e for e in inside_evals if e is not None], req, opts, space)
         index = [i for i, e in enumerate(inside_evals) if e is not None]

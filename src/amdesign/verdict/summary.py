@@ -21,15 +21,21 @@ def design_summary(design: str, items: list[Finding], where: str) -> Finding:
 
 def optimization_findings(result) -> list[Finding]:
     """The verdict on an optimisation (an OptimizeResult): WARN when no design meets every
-    constraint or the recommendation is fragile, else OK naming the recommended design."""
+    constraint, the recommendation is fragile or it FAILs at the re-assessment (the cap of
+    re-checks reached), else OK naming the recommended design."""
     if result.best is None:
         return [Finding(WARN, "optimization", "design space", None, None, "", "fig-pareto",
                         "No design in the ranges does the task and meets every requirement.")]
     b = result.recommended
     rb = result.robustness
-    level = WARN if rb is not None and rb.fragile else OK
+    v = result.verified
+    fails_there = v is not None and bool(v["fails"])
+    level = WARN if (rb is not None and rb.fragile) or fails_there else OK
     tail = (f"; fragile: worst margin {rb.worst_margin:.2f} at {rb.worst_case}"
-            if level == WARN else "")
+            if rb is not None and rb.fragile else "")
+    if fails_there:
+        tail += (f"; {len(v['fails'])} FAIL(s) at the re-assessment's {v['samples']} "
+                 "samples (the cap of re-checks reached)")
     return [Finding(level, "optimization", "recommended design", None, None, "", "fig-pareto",
                     f"Recommended link lengths {b.lengths} m with servos "
                     f"{' / '.join(b.servos or [])} (arm {b.arm_mass_kg * 1000:.0f} g, "
