@@ -32,7 +32,10 @@ FRONT_KEYS = ("arm_mass_kg", "cog_shift_max_m", "margin")
 
 @dataclass(frozen=True)
 class Requirements:
-    """What every design must meet (SI units) and where each figure comes from."""
+    """What every design must meet (SI units) and where each figure comes from. When the
+    area and the band come from the default design, ``area_tolerance`` (fraction) with
+    ``reference_area_m2`` and ``band_tolerance_m`` with ``reference_run_m`` (its covered
+    heights, m) say how (the tolerance break points start from them); None otherwise."""
 
     cog_limit_m: float
     height_band_m: tuple[float, float] | None
@@ -40,6 +43,10 @@ class Requirements:
     max_arm_mass_kg: float | None
     payload_limit_kg: float
     sources: dict[str, str]
+    area_tolerance: float | None = None
+    reference_area_m2: float | None = None
+    band_tolerance_m: float | None = None
+    reference_run_m: list[float] | None = None
 
     def to_dict(self) -> dict:
         return dataclass_dict(self)
@@ -57,10 +64,12 @@ def requirements(opts: OptimizeOptions, reference: Evaluation | None,
     :data:`BAND_TOLERANCE_M`; its arm mass caps the others when the objective is not mass."""
     src = {"cog_limit_m": "the paper's 2 cm" if opts.cog_limit_m == 0.02 else "--cog-limit"}
     band = opts.height_band_m
+    basis: dict = {}
     if band is None:
         run = longest_run(reference.covered_runs_m) if reference is not None else None
         if run is not None and run[1] - run[0] > 2 * BAND_TOLERANCE_M:
             band = (round(run[0] + BAND_TOLERANCE_M, 4), round(run[1] - BAND_TOLERANCE_M, 4))
+            basis.update(band_tolerance_m=BAND_TOLERANCE_M, reference_run_m=list(run))
             src["height_band_m"] = (f"the default design's covered heights {run[0]:g}..{run[1]:g}"
                                     f" m, {BAND_TOLERANCE_M * 100:g} cm in at each end")
         else:
@@ -73,6 +82,8 @@ def requirements(opts: OptimizeOptions, reference: Evaluation | None,
         area = (1.0 - AREA_TOLERANCE) * own if own else 0.0
         src["min_application_area_m2"] = (f"the default design's {own * 1e4:.1f} cm² less "
                                           f"{AREA_TOLERANCE * 100:g} %" if own else "none")
+        if own:
+            basis.update(area_tolerance=AREA_TOLERANCE, reference_area_m2=float(own))
     else:
         src["min_application_area_m2"] = "--min-area"
     mass = opts.max_arm_mass_kg
@@ -80,7 +91,7 @@ def requirements(opts: OptimizeOptions, reference: Evaluation | None,
         mass = reference.arm_mass_kg
         src["max_arm_mass_kg"] = "the default design's arm (servos chosen)"
     return Requirements(float(opts.cog_limit_m), band, float(area), mass,
-                        float(payload_limit_kg), src)
+                        float(payload_limit_kg), src, **basis)
 
 
 def constraints(e: Evaluation, req: Requirements) -> dict[str, bool]:
