@@ -32,6 +32,7 @@ from amdesign.cli.tables import bullets, table
 from amdesign.errors import AmdesignError
 from amdesign.formatting import number
 from amdesign.numbers import parse_number
+from amdesign.optimize.breaks import BREAK_RULE
 from amdesign.optimize.evaluation import Evaluation
 from amdesign.optimize.execution import expected_total, run_optimize
 from amdesign.optimize.result import OptimizeResult
@@ -49,7 +50,7 @@ from amdesign.optimize.space import (
     design_space,
     parse_range,
 )
-from amdesign.optimize.variables import FLAGS, LABELS, POSITIVE
+from amdesign.optimize.variables import FLAGS, LABELS, POSITIVE, VARIABLES
 
 RangeOpt = Annotated[str | None, typer.Option(help="Range a,b [m].")]
 
@@ -99,6 +100,9 @@ def _checks(r: OptimizeResult) -> list[str]:
         out.append(f"local optimum: {'yes' if r.local.local_optimum else 'NO'} — {n} "
                    f"neighbour(s) one step away ({steps}) re-evaluated, "
                    f"{sum(x['better'] for x in r.local.neighbours)} better"
+                   + (f" ({nr} rejected at the re-assessment: not counted)"
+                      if (nr := sum(x.get('rejected', False) for x in r.local.neighbours))
+                      else "")
                    + (f"; moved {r.local.moves} step(s) from the search's pick"
                       if r.local.moves else ""))
     if r.robustness is not None:
@@ -107,17 +111,33 @@ def _checks(r: OptimizeResult) -> list[str]:
                    f"margin {rb.worst_margin:.3f} at {rb.worst_case}; "
                    + ("FRAGILE: a check fails inside the band" if rb.fragile else
                       "every check passes inside the band"))
-    if r.verified is not None:
-        v = r.verified
-        out.append(f"re-assessed with {v['samples']} samples: "
-                   + ("no FAIL" if not v["fails"] else f"{len(v['fails'])} FAIL(s): "
-                      + "; ".join(v["fails"][:2])))
+    out.append(r.verify_text())
     names = r.space.ranged
     for x in r.rejected:
         out.append("rejected (FAILs at the re-assessment's samples): "
                    + "/".join(f"{x['values'][k] * 1000:g}" for k in names) + " mm: "
                    + "; ".join(x["fails"][:1]))
     return out
+
+
+def _space_text(r: OptimizeResult) -> str:
+    """Each variable's range or fixed value and where it came from (cli / design file /
+    default)."""
+    sp = r.space
+    parts = []
+    for k in VARIABLES:
+        if k in sp.ranges:
+            lo, hi = sp.ranges[k]
+            parts.append(f"{LABELS[k]} {lo * 1000:g}..{hi * 1000:g} mm ({sp.source_text(k)})")
+        else:
+            parts.append(f"{LABELS[k]} {sp.fixed[k] * 1000:g} mm fixed ({sp.source_text(k)})")
+    return "ranges: " + "; ".join(parts)
+
+
+def _breaks_text(r: OptimizeResult) -> list[str]:
+    """The tolerance break points, one line each, and their rule."""
+    return ([f"break point, {b.text}" for b in r.break_points]
+            + [f"break points rule: {BREAK_RULE}"])
 
 
 def _ranges(design, texts: dict[str, str | None]) -> dict:
@@ -241,6 +261,7 @@ def _print(result: OptimizeResult, doc: dict) -> None:
         + ("" if req.max_arm_mass_kg is None else
            f"; arm <= {req.max_arm_mass_kg * 1000:.0f} g ({req.sources['max_arm_mass_kg']})")),
         highlight=False)
+    console.print(escape(_space_text(r)), highlight=False)
     rows = []
     if r.recommended is not None:
         rows.append(("recommended", r.recommended, True))
@@ -258,6 +279,7 @@ def _print(result: OptimizeResult, doc: dict) -> None:
                           highlight=False)
     else:
         console.print(bullets(_checks(r), bullet="•", style="bold"))
+    console.print(bullets(_breaks_text(r), bullet="•", style="bold"))
     ref = doc["reference"]
     if ref["violations"]:
         console.print(escape("default design (servos chosen): " + "; ".join(

@@ -176,8 +176,11 @@ def report_command(
 
         def extra(folder: Path):
             base = robot.design.model_copy(update={"task": task})
+            # the recommendation is re-checked at this report's --samples (its own report
+            # at the same samples then passes --strict), the search at a tenth of them
             result = run_optimize(base, design_space(base, optimize_grid), OptimizeOptions(
-                task=task, samples=max(1000, samples // 10), seed=seed))
+                task=task, samples=max(1000, samples // 10), seed=seed,
+                verify_samples=samples))
             return optimization_section(result, base, folder)
 
     folder = out if out is not None else Path("reports") / folder_name(robot.name, overrides)

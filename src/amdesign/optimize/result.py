@@ -5,15 +5,18 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass
+from functools import cached_property
 
 from amdesign.design import Design
 from amdesign.errors import AmdesignError
+from amdesign.optimize.breaks import BREAK_RULE, BreakPoint, break_points
 from amdesign.optimize.checks import LocalCheck, Robustness
 from amdesign.optimize.evaluation import Evaluation
 from amdesign.optimize.rule import Requirements, constraints, feasible, shortfall, violations
 from amdesign.optimize.space import HEIGHT_STEP_M, SENSES, DesignSpace, OptimizeOptions
-from amdesign.optimize.variables import LABELS, with_values
+from amdesign.optimize.variables import LABELS, key, with_values
 from amdesign.results import jsonable
 
 
@@ -51,9 +54,9 @@ class OptimizeResult:
     def feasible(self) -> list[int]:
         """Indices of the feasible evaluations inside the ranges (a design rejected at the
         report's samples is not)."""
-        gone = [x["values"] for x in self.rejected]
+        gone = {key(x["values"]) for x in self.rejected}
         return [i for i, e in enumerate(self.evaluations)
-                if self.space.inside(e.values) and e.values not in gone
+                if self.space.inside(e.values) and key(e.values) not in gone
                 and feasible(e, self.requirements)]
 
     @property
@@ -72,6 +75,29 @@ class OptimizeResult:
         cost = [sum(max(0.0, s) for s in shortfall(e, self.requirements))
                 for e in self.evaluations]
         return self.evaluations[min(range(len(cost)), key=cost.__getitem__)]
+
+    @cached_property
+    def break_points(self) -> list[BreakPoint]:
+        """Where each tolerance changes the recommendation, from these evaluations
+        (:mod:`amdesign.optimize.breaks`)."""
+        return break_points(self.evaluations, self.best, self.requirements, self.options,
+                            self.space, self.rejected)
+
+    def verify_text(self) -> str:
+        """The re-assessment in words: the samples, designs re-checked and rejected."""
+        v = self.verified
+        if v is None:
+            return ("not re-assessed (--verify-samples 0)" if self.options.verify_samples <= 0
+                    else "not re-assessed (nothing to recommend)")
+        n, k = v.get("checked", 1), v.get("rejected", len(self.rejected))
+        head = (f"re-assessed at {v['samples']} samples: {n} design(s) re-checked, "
+                f"{k} rejected (FAILs there; never re-checked or picked again)")
+        if self.best is None:
+            return head + "; no design is left to recommend"
+        if not v["fails"]:
+            return head + "; the recommendation: no FAIL"
+        return (head + f"; the cap of {v.get('cap', n)} re-checks reached, the recommendation "
+                f"FAILs there ({len(v['fails'])}): " + "; ".join(v["fails"][:2]))
 
     def counts_text(self) -> str:
         """The one count, everywhere (figure, table, text)."""
@@ -127,17 +153,42 @@ class OptimizeResult:
             "bounds": self.bounds,
             "robustness": None if self.robustness is None else self.robustness.to_dict(),
             "verified": self.verified,
+            "verify_text": self.verify_text(),
             "rejected": self.rejected,
+            "rejected_count": len(self.rejected),
+            "break_rule": BREAK_RULE,
+            "break_points": [b.to_dict() for b in self.break_points],
             "wall_time_s": self.wall_time_s,
             "executor": self.executor,
             "workers": self.workers,
         })
 
 
+NAME_LENGTH = 64
+"""A design's name is at most 64 characters (a report folder's name)."""
+
+
+def servo_label(name: str) -> str:
+    """A servo's short name: the model, the catalogue name's last word ("Dynamixel
+    MX-64AT" -> "MX-64AT")."""
+    return name.split()[-1] if name.split() else name
+
+
+def built_name(design_name: str, evaluation: Evaluation, servos: list[str]) -> str:
+    """``<name>-opt-<l1>-<l2>-<l3 in mm>-<servo>_<servo>_<servo>`` (models, see
+    :func:`servo_label`), characters a name may not hold made ``_``; the original name is
+    shortened first when the whole is over :data:`NAME_LENGTH`."""
+    mm = "-".join(f"{v * 1000:g}" for v in evaluation.lengths)
+    tail = f"-opt-{mm}-" + "_".join(servo_label(s) for s in servos)
+    tail = re.sub(r"[^A-Za-z0-9_.-]", "_", tail)[:NAME_LENGTH - 1]
+    return design_name[:NAME_LENGTH - len(tail)] + tail
+
+
 def as_built(design: Design, evaluation: Evaluation, rename: bool = False) -> Design:
     """The design with the evaluation's values and servos; ``rename`` gives it its own
-    name and description (``<name>-opt-<values in mm>``), so that its report does not
-    overwrite the original's."""
+    name (:func:`built_name`: lengths and servos, so that its report does not overwrite
+    the original's and two builds of the same lengths differ) and a description
+    (``... l2 320 mm, l3 205 mm, MX-64AT/MX-106T/STS3215``)."""
     from amdesign.design import design_from_dict
 
     d = with_values(design, evaluation.values)
@@ -145,12 +196,13 @@ def as_built(design: Design, evaluation: Evaluation, rename: bool = False) -> De
     if evaluation.servos is not None:
         data["arm"]["servos"] = list(evaluation.servos)
     if rename:
-        mm = "-".join(f"{v * 1000:g}" for v in evaluation.lengths)
-        data["name"] = f"{design.name}-opt-{mm}"[:64]
+        servos = list(data["arm"]["servos"])
+        data["name"] = built_name(design.name, evaluation, servos)
         data["description"] = (
             f"{design.name} optimised by amdesign optimize: "
-            + ", ".join(f"{LABELS[k]} {v:g} m" for k, v in evaluation.values.items())
-            + f"; servos {', '.join(data['arm']['servos'])}")
+            + ", ".join(f"{LABELS[k]} {v * 1000:g} mm" for k, v in evaluation.values.items())
+            + ", " + "/".join(servo_label(s) for s in servos)
+            + f" ({', '.join(servos)})")
     return design_from_dict(data, source="optimize")
 
 

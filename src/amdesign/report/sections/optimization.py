@@ -10,10 +10,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from amdesign.design import Design
+from amdesign.optimize.breaks import BREAK_RULE
 from amdesign.optimize.figures import write_all
 from amdesign.optimize.result import OptimizeResult
 from amdesign.optimize.rule import feasible
-from amdesign.optimize.variables import LABELS
+from amdesign.optimize.variables import LABELS, VARIABLES
 from amdesign.report.context import Part
 from amdesign.report.document import Figure, Section, Table, cell
 from amdesign.verdict import optimization_findings
@@ -50,6 +51,13 @@ def optimization_section(result: OptimizeResult, design: Design, folder: Path) -
         rb = result.robustness
         checks.append(f"robustness ±{rb.band * 100:g} %: worst margin {rb.worst_margin:.3f} "
                       f"at {rb.worst_case}" + ("; fragile" if rb.fragile else ""))
+    checks.append(result.verify_text()[0].upper() + result.verify_text()[1:] + ".")
+    space = result.space
+    ranges = "; ".join(
+        (f"{LABELS[k]} {space.ranges[k][0]:g}..{space.ranges[k][1]:g} m" if k in space.ranges
+         else f"{LABELS[k]} {space.fixed[k]:g} m fixed") + f" ({space.source_text(k)})"
+        for k in VARIABLES)
+    breaks = [f"Break point, {b.text}." for b in result.break_points]
     section = Section(
         id="optimization", title="Design optimisation",
         paragraphs=[
@@ -59,7 +67,10 @@ def optimization_section(result: OptimizeResult, design: Design, folder: Path) -
             f"{result.counts_text()}; {result.wall_time_s:.1f} s on {result.workers} "
             "worker(s).",
             f"Rule: {result.options.rule}.",
+            f"Ranges: {ranges}.",
             *checks,
+            *breaks,
+            f"Break points rule: {BREAK_RULE}.",
             "The recommended design is written as figures/best_design.toml; "
             "`amdesign report --design figures/best_design.toml` reports on it.",
         ],
