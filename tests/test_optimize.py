@@ -111,7 +111,8 @@ def test_default_design_is_a_candidate_and_is_beaten_or_matched(small_run):
     assert r.recommended is not None
     assert rank_key(r.recommended, r.options) <= rank_key(r.reference, r.options)
     assert r.given.fails  # the paper's servos do not pass: shown beside it
-    assert r.verified == {"samples": 3000, "fails": []}
+    assert r.verified == {"samples": 3000, "fails": [], "checked": 1, "rejected": 0, "cap": 3,
+                          "recommended_fails": False}
 
 
 def test_the_recommendation_is_a_local_optimum(small_run, design):
