@@ -64,8 +64,8 @@ def test_the_break_values_by_hand(space):
     assert band.better_from == pytest.approx(0.02) and band.better["values"]["l2_m"] == 0.28
     assert cog.holds_from == 0.015 and cog.next_below["values"]["l2_m"] == 0.40
     assert cog.better_from == 0.025 and cog.better["values"]["l2_m"] == 0.20
-    assert "holds for area tolerance >= 5.0 %" in area.text
-    assert "becomes allowed at >= 25.0 %" in area.text
+    assert "holds for area tolerance ≥ 5.0 %" in area.text
+    assert "becomes allowed at ≥ 25.0 %" in area.text
 
 
 @pytest.mark.parametrize(("param", "at", "below", "better", "before", "pick_at",
@@ -96,7 +96,7 @@ def test_nothing_recommended_names_the_first_design_allowed(space):
                if b.parameter == "cog_limit_m")
     assert cog.holds_from is None and cog.better_from == 0.012
     assert cog.better["values"]["l2_m"] == 0.40  # D, the least CoG shift of those left
-    assert "a first evaluated design becomes allowed at CoG limit >= 12.0 mm" in cog.text
+    assert "a first evaluated design becomes allowed at CoG limit ≥ 12.0 mm" in cog.text
 
 
 def test_rejected_designs_and_outside_ones_do_not_count(space):

@@ -209,6 +209,12 @@ def test_report_with_optimization_section(tmp_path):
     rep = json.loads((out / "report.json").read_text())
     opt = rep["optimization"]
     assert opt["evaluated"] == 9  # 3 x 3 over (l2, l3); the design itself is the reference
+    # the recommendation is re-checked at the report's --samples, and the report says so
+    assert opt["options"]["verify_samples"] == 5000
+    if opt["best"] is not None:
+        assert opt["verified"]["samples"] == 5000
+        assert "re-assessed at 5000 samples" in (out / "report.md").read_text().lower()
+    assert {b["parameter"] for b in opt["break_points"]} >= {"cog_limit_m"}
     for rel in opt["files"]:
         assert (out / rel).is_file(), rel
     if opt["best"] is not None:

@@ -162,17 +162,17 @@ def _text(name: str, param: str, value: float, holds: float | None, nxt: dict | 
             if param == "band_tolerance_m" else "")
     head = f"{word} (in use {_shown(value, param)}{grid}): "
     if none_picked:
-        return head + (f"a first evaluated design becomes allowed at {word} >= "
+        return head + (f"a first evaluated design becomes allowed at {word} ≥ "
                        f"{_shown(better_from, param)} ({better['label']})" if better else
                        "no evaluated design meets the other requirements at any value")
     if holds is None:
         return head + "the recommendation does not meet the other requirements (no break point)"
-    parts = [f"the recommendation holds for {word} >= {_shown(holds, param)}"]
+    parts = [f"the recommendation holds for {word} ≥ {_shown(holds, param)}"]
     if param == "area_tolerance" and holds < 0:
         parts[0] += " (its area is above the default design's)"
     parts.append(f"below that the pick is {nxt['label']}" if nxt else
                  "below that no evaluated design meets every requirement")
-    parts.append(f"a better-ranked design becomes allowed at >= "
+    parts.append(f"a better-ranked design becomes allowed at ≥ "
                  f"{_shown(better_from, param)} ({better['label']})" if better else
                  "no evaluated better-ranked design is held back by it")
     return head + "; ".join(parts)
