@@ -12,6 +12,8 @@ Modules (one concept each):
 - :mod:`.search`: the grid and pymoo's NSGA-II over one remembering evaluator.
 - :mod:`.checks`: bound flags, the local-optimum check, the robustness band, the
   re-assessment at the report's samples.
+- :mod:`.breaks`: each tolerance's break point (where the recommendation changes), from
+  the evaluations made.
 - :mod:`.pareto`: non-dominated sets.
 - :mod:`.result`: :class:`OptimizeResult`, the recommended design as TOML.
 - :mod:`.execution`: :func:`run_optimize`, in-process, a local pool or a Dask cluster.
