@@ -179,7 +179,8 @@ def test_bad_optimize_table_is_one_line_naming_the_key(data, table, needles):
     with pytest.raises(OptimizeTableError) as err:
         design_from_dict(d, source="test")
     msg = str(err.value)
-    assert isinstance(err.value, UsageError) and isinstance(err.value, DesignError)
+    # a design-file error (exit 1), not a malformed command line (exit 2)
+    assert isinstance(err.value, DesignError) and not isinstance(err.value, UsageError)
     assert msg.startswith("test: field 'optimize'") and "\n" not in msg
     for n in needles:
         assert n in msg

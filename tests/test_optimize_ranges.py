@@ -141,12 +141,12 @@ def test_optimize_reads_the_file_and_the_flag_wins(tmp_path):
     ('l2_m = [0.4, 0.2]', "l2_m = [0.4, 0.2]: the lower end 0.4 must be below"),
     ('l1_m = [-0.1, 0.2]', "l1_m = [-0.1, 0.2]: a length range must be > 0 m"),
 ])
-def test_a_bad_table_is_exit_2_one_line(tmp_path, table, needle):
+def test_a_bad_table_is_exit_1_one_line(tmp_path, table, needle):
     text = _toml(default_design(), tmp_path).read_text() + f"\n[optimize]\n{table}\n"
     p = tmp_path / "bad.toml"
     p.write_text(text)
     res = runner.invoke(app, ["optimize", "--design", str(p), "--grid", "2"])
-    assert res.exit_code == 2, res.output
+    assert res.exit_code == 1, res.output  # a design file's value, as every design error
     err = res.stderr.strip()
     assert needle in err and "field 'optimize'" in err and str(p) in err
     assert len(err.splitlines()) == 1 and "Traceback" not in res.output

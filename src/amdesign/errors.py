@@ -39,9 +39,10 @@ class DesignError(AmdesignError):
     """A design file or override is invalid (unknown field, bad value)."""
 
 
-class OptimizeTableError(DesignError, UsageError):
+class OptimizeTableError(DesignError):
     """A malformed ``[optimize]`` table of a design file (unknown key, not a range, lower
-    end not below the upper, a length range not > 0): the CLI exits 2 for it."""
+    end not below the upper, a length range not > 0): a design-file error like any other
+    (the CLI exits 1; 2 is for a malformed command line)."""
 
 
 class UrdfError(AmdesignError):

@@ -31,6 +31,7 @@ from amdesign.cli.strict import FloatOption, IntOption
 from amdesign.cli.tables import bullets, table
 from amdesign.errors import AmdesignError
 from amdesign.formatting import number
+from amdesign.io import write_file_set
 from amdesign.numbers import parse_number
 from amdesign.optimize.breaks import BREAK_RULE
 from amdesign.optimize.evaluation import Evaluation
@@ -235,8 +236,7 @@ def optimize_command(
         result = run_optimize(d, space, opts, workers, dask, progress=bar.done)
     doc = {"task": task.to_dict(), **result.to_dict()}
     if out is not None:
-        from amdesign.io import write_file_set
-        from amdesign.optimize.figures import write_all
+        from amdesign.optimize.figures import write_all  # lazy: matplotlib (heavy), with -o
 
         doc["files"] = [str(p) for p in write_file_set(out, lambda tmp: write_all(result, d,
                                                                                    tmp))]

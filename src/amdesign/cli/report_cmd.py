@@ -42,6 +42,10 @@ from amdesign.cli.progress import progress
 from amdesign.cli.strict import IntOption
 from amdesign.cli.verdict_out import finish, print_findings
 from amdesign.errors import AmdesignError
+from amdesign.io import safe_file_name
+from amdesign.optimize.execution import run_optimize
+from amdesign.optimize.space import OptimizeOptions, design_space
+from amdesign.report.chromium import print_pdf, require_chromium
 
 
 def report_options(samples: int, seed: int, grid: int, envelope: bool = False
@@ -85,8 +89,6 @@ def folder_name(name: str, overrides: list[str]) -> str:
     input (a URDF's robot name is anything): it is made a safe folder name
     (:func:`~amdesign.io.safe_file_name`), never a path, and the whole is at most 128
     characters."""
-    from amdesign.io import safe_file_name
-
     parts = [safe_file_name(name)]
     for o in overrides:
         flag, _, value = o.partition(" ")
@@ -142,8 +144,9 @@ def report_command(
     strict: StrictOpt = False,
 ) -> None:
     """Write the design report: index.html, report.md, report.json, figures, URDF, mesh."""
-    from amdesign.report.build import STEP_SECONDS, STEPS, build_report
-    from amdesign.report.writer import write_report_folder
+    # lazy: matplotlib, jinja2 and trimesh (heavy), after the options are checked
+    from amdesign.report.build import STEP_SECONDS, STEPS, build_report  # lazy: see above
+    from amdesign.report.writer import write_report_folder  # lazy: see above
 
     gc.freeze()  # what the imports made lives to the end: never traversed again
 
@@ -170,9 +173,9 @@ def report_command(
         overrides.append(f"--config {config}" + (" --degrees" if degrees else ""))
     extra = None
     if optimize:
-        from amdesign.optimize.execution import run_optimize
-        from amdesign.optimize.space import OptimizeOptions, design_space
-        from amdesign.report.sections.optimization import optimization_section
+        from amdesign.report.sections.optimization import (  # lazy: matplotlib (heavy)
+            optimization_section,
+        )
 
         def extra(folder: Path):
             base = robot.design.model_copy(update={"task": task})
@@ -221,8 +224,6 @@ def report_command(
 def _pdf_step():
     """The step that prints index.html to report.pdf inside the report's temporary folder
     (checked for Chromium before any work, so a missing browser costs nothing)."""
-    from amdesign.report.chromium import print_pdf, require_chromium
-
     chromium = require_chromium("--pdf")
 
     def pdf_step(tmp: Path) -> None:

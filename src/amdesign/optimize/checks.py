@@ -18,13 +18,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from amdesign.assessment import AssessOptions, assess
 from amdesign.design import Design
-from amdesign.optimize.evaluation import Evaluation
+from amdesign.optimize.evaluation import Evaluation, assessment_figures
 from amdesign.optimize.rule import Requirements, feasible, rank_key
 from amdesign.optimize.search import Evaluator
 from amdesign.optimize.space import ROBUST_BAND, DesignSpace, OptimizeOptions
-from amdesign.optimize.variables import key
+from amdesign.optimize.variables import key, with_values
 from amdesign.results import dataclass_dict
+from amdesign.robot import robot_from_design
+from amdesign.sizing.selection import with_servos
+from amdesign.verdict import FAIL
 
 POLISH_ROUNDS = 6
 """Moves to a better neighbour at most before the check reports "not a local optimum"."""
@@ -132,12 +136,6 @@ def robustness(design: Design, best: Evaluation, opts: OptimizeOptions,
     """The robustness band of ``best`` (see the module). Force and friction changes are
     re-assessed on the as-built design (its attitude, application space and contact pose
     move with them); a servo torque change scales both margins by the same factor."""
-    from amdesign.assessment import AssessOptions, assess
-    from amdesign.optimize.evaluation import assessment_figures
-    from amdesign.optimize.variables import with_values
-    from amdesign.robot import robot_from_design
-    from amdesign.sizing.selection import with_servos
-
     opts = opts.for_design(design)
     robot = robot_from_design(with_values(design, best.values))
     if best.servos:
@@ -172,12 +170,6 @@ def robustness(design: Design, best: Evaluation, opts: OptimizeOptions,
 def verify(design: Design, best: Evaluation, opts: OptimizeOptions) -> list[str]:
     """The as-built design's FAILs at the report's samples (``opts.verify_samples``), the
     full verdict scope a report states (touch-down runs included); [] passes."""
-    from amdesign.assessment import AssessOptions, assess
-    from amdesign.optimize.variables import with_values
-    from amdesign.robot import robot_from_design
-    from amdesign.sizing.selection import with_servos
-    from amdesign.verdict import FAIL
-
     opts = opts.for_design(design)
     robot = robot_from_design(with_values(design, best.values))
     if best.servos:

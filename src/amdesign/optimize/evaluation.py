@@ -29,11 +29,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from amdesign.assessment import AssessOptions, assess
 from amdesign.design import Design, design_from_dict
 from amdesign.errors import AmdesignError
 from amdesign.optimize.space import HEIGHT_STEP_M, OptimizeOptions
 from amdesign.optimize.variables import DECIMALS, VARIABLES, rounded, with_values
 from amdesign.results import dataclass_dict
+from amdesign.robot import robot_from_design
+from amdesign.sizing.selection import with_servos
+from amdesign.verdict import FAIL
 
 SCOPE = ("workspace", "contact", "sizing", "statics")
 """The verdict's scope every candidate must pass (the touch-down runs only ever WARN)."""
@@ -124,8 +128,6 @@ def margins(a) -> tuple[float, float]:
 
 def assessment_figures(a) -> dict:
     """An assessment's figures for an :class:`Evaluation` (see the module)."""
-    from amdesign.verdict import FAIL
-
     fails = [f.message for f in a.findings(SCOPE) if f.level == FAIL]
     ws = a.workspace.summary
     section = a.application.region.section
@@ -146,10 +148,6 @@ def evaluate_design(design: Design, values: dict[str, float], opts: OptimizeOpti
     """Evaluate ``design`` with the variables' ``values`` (m): servos chosen (``choose``;
     else its own), the as-built assessment's figures and FAILs. Analysis failures (no
     design, no application space) give an evaluation with ``error`` set."""
-    from amdesign.assessment import AssessOptions, assess
-    from amdesign.robot import robot_from_design
-    from amdesign.sizing.selection import with_servos
-
     vals = rounded(values)
     opts = opts.for_design(design)
     n = opts.samples if samples is None else int(samples)

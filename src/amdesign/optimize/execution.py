@@ -63,9 +63,9 @@ def single_threaded_here() -> bool:
 
 def _worker_init() -> None:
     """Pool worker start-up: the heavy imports, once per process."""
-    import amdesign.fullsystem  # noqa: F401
-    import amdesign.optimize.space  # noqa: F401
-    import amdesign.sizing.selection  # noqa: F401
+    import amdesign.fullsystem  # noqa: F401  # lazy: the worker's heavy imports, at its start
+    import amdesign.optimize.space  # noqa: F401  # lazy: as above
+    import amdesign.sizing.selection  # noqa: F401  # lazy: as above
 
 
 def _ready() -> None:

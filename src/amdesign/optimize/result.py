@@ -9,7 +9,7 @@ import re
 from dataclasses import dataclass
 from functools import cached_property
 
-from amdesign.design import Design
+from amdesign.design import Design, design_from_dict
 from amdesign.errors import AmdesignError
 from amdesign.optimize.breaks import BREAK_RULE, BreakPoint, break_points
 from amdesign.optimize.checks import LocalCheck, Robustness
@@ -189,8 +189,6 @@ def as_built(design: Design, evaluation: Evaluation, rename: bool = False) -> De
     name (:func:`built_name`: lengths and servos, so that its report does not overwrite
     the original's and two builds of the same lengths differ) and a description
     (``... l2 320 mm, l3 205 mm, MX-64AT/MX-106T/STS3215``)."""
-    from amdesign.design import design_from_dict
-
     d = with_values(design, evaluation.values)
     data = d.model_dump()
     if evaluation.servos is not None:
