@@ -9,7 +9,7 @@ import re
 
 import numpy as np
 
-from amdesign.figfiles import PNG_OPTIONS
+from amdesign.figfiles import PNG_OPTIONS, tight_png
 
 CAUSE_COLOURS = {
     "": "#7fc97f", "thrust_above_limit": "#e41a1c", "thrust_below_zero": "#377eb8",
@@ -56,13 +56,15 @@ def pyplot() -> _Figures:
 
 
 def png(fig) -> bytes:
-    """The figure as PNG bytes (120 dpi), cropped to what it draws (``bbox_inches="tight"``;
-    measured on the report's figures 7-15 % less CPU than the constrained layout, which
-    lays the axes out twice per render). A figure with a layout engine keeps it."""
-    buf = io.BytesIO()
-    tight = {} if fig.get_layout_engine() is not None else {"bbox_inches": "tight"}
-    fig.savefig(buf, dpi=120, **PNG_OPTIONS, **tight)
-    return buf.getvalue()
+    """The figure as PNG bytes (120 dpi), cropped to what it draws
+    (:func:`amdesign.figfiles.tight_png`; measured on the report's figures 7-15 % less CPU
+    than the constrained layout, which lays the axes out twice per render). A figure with a
+    layout engine keeps it."""
+    if fig.get_layout_engine() is not None:
+        buf = io.BytesIO()
+        fig.savefig(buf, dpi=120, **PNG_OPTIONS)
+        return buf.getvalue()
+    return tight_png(fig, 120)
 
 
 def fit_title(ax, text: str, fontsize: float = 9) -> None:

@@ -6,14 +6,13 @@ mass g, CoG shift mm, area cm², margins as ratios (>= 1 passes).
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
 import numpy as np
 
 from amdesign.design import Design
-from amdesign.figfiles import PNG_OPTIONS
+from amdesign.figfiles import tight_png
 from amdesign.io import atomic_write_bytes, atomic_write_text
 from amdesign.optimize.evaluation import Evaluation
 from amdesign.optimize.result import OptimizeResult, as_built, design_toml
@@ -38,9 +37,7 @@ def _figure(size):
 
 
 def _png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, bbox_inches="tight", **PNG_OPTIONS)
-    return buf.getvalue()
+    return tight_png(fig)
 
 
 def _value(e: Evaluation, key: str) -> float:

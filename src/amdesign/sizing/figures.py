@@ -10,14 +10,13 @@ with matplotlib's Agg canvas (no display, no pyplot state) and written atomicall
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from amdesign.figfiles import PNG_OPTIONS
+from amdesign.figfiles import tight_png
 from amdesign.io import atomic_write_bytes
 
 
@@ -26,9 +25,7 @@ def torque_map_png(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.nda
                    safety_factor: float | None = None) -> bytes:
     """PNG bytes of :func:`torque_map_figure`."""
     fig = torque_map_figure(radial_m, height_m, torque_Nm, joint_name, rated_Nm, safety_factor)
-    buf = io.BytesIO()
-    fig.savefig(buf, bbox_inches="tight", **PNG_OPTIONS)
-    return buf.getvalue()
+    return tight_png(fig)
 
 
 def torque_colours(torque_Nm: np.ndarray, limit: float | None):

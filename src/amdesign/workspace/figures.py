@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from amdesign.figfiles import PNG_OPTIONS
+from amdesign.figfiles import tight_png
 from amdesign.formatting import number
 from amdesign.io import atomic_write_bytes
 from amdesign.robot import Robot
@@ -38,9 +38,7 @@ def _new_figure(size):
 
 
 def _save(fig, path: Path) -> Path:
-    buf = io.BytesIO()
-    fig.savefig(buf, bbox_inches="tight", **PNG_OPTIONS)
-    return atomic_write_bytes(Path(path), buf.getvalue())
+    return atomic_write_bytes(Path(path), tight_png(fig))
 
 
 def _fill(ax, geom, **kw) -> None:
