@@ -10,6 +10,7 @@ import pytest
 from amdesign.sizing.fixes import BISECTIONS
 from amdesign.sizing.loads import make_load_case, torques
 from amdesign.sizing.rating import ratings, rms_torque
+from amdesign.sizing.selection import with_servos
 from amdesign.verdict import FAIL
 
 
@@ -79,3 +80,23 @@ def test_the_lightest_passing_servos_pass_every_check(a):
     names = [x.name for x in v.assumptions]
     assert {"force", "friction", "servo ratings", "safety factor", "duty cycle"} <= set(names)
     assert any(x.estimate and "HS-77BB" in x.name for x in v.assumptions)
+
+
+@pytest.mark.parametrize("changes", [{}, {"force_N": 9.0}, {"friction_coefficient": 0.9}])
+def test_the_servo_fix_is_the_full_reassessment_of_the_built_design(default_robot, changes):
+    # the fix's re-assessment skips the whole-workspace servo check and the cvxpy
+    # cross-check: what it reports must be what a full assessment of the same build says
+    a = helpers.assessment(default_robot, helpers.task_of(default_robot, **changes),
+                           samples=3000)
+    sf = a.servo_fix
+    if not sf.servos:
+        pytest.skip(f"no passing servos: {sf.message}")
+    built = with_servos(a.vehicle, sf.servos)
+    b = helpers.assessment(built, a.task, samples=3000)
+    assert b.sizing.workspace_joints is not None and b.sizing.capacity.agree is not None
+    fails = [f.message for f in b.findings(("workspace", "contact", "sizing", "statics"))
+             if f.level == FAIL]
+    assert sf.remaining_fails == fails
+    assert sf.arm_mass_kg == built.arm_mass_kg
+    assert sf.cog_shift_max_m == b.workspace.summary.cog_shift_max_m
+    assert sf.application_area_m2 == b.workspace.summary.application_space.area_m2

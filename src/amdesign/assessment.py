@@ -97,6 +97,10 @@ class AssessOptions:
         cross_check: solve the force capacity again as a convex program (cvxpy), the
             independent check every command shows; the optimiser's candidates skip it
             (a third of an evaluation's time, and the closed form is what is judged).
+        workspace_servo_check: the sizing also checks the servos at their worst over the
+            whole sampled workspace (WARN findings only, never a FAIL); the servo fix's
+            re-assessment, which reports the FAILs left, skips it and the cross-check (none
+            of its figures reads them; 0.3-0.5 s of a default report).
     """
 
     samples: int = DEFAULT_SAMPLES
@@ -110,6 +114,7 @@ class AssessOptions:
     sweep_grid: int = 40
     cross_check: bool = True
     envelope: bool = False
+    workspace_servo_check: bool = True
 
 
 @dataclass(frozen=True)
@@ -201,8 +206,8 @@ class Assessment:
     def sizing(self) -> SizingReport:
         """Servo torques, margins, force capacity, mass budget (and selection)."""
         o = self.options
-        ws = uniform_configs(self.vehicle, o.samples, o.seed) \
-            if self.contact.rule != "given" and self.application.size else None
+        ws = uniform_configs(self.vehicle, o.samples, o.seed) if o.workspace_servo_check \
+            and self.contact.rule != "given" and self.application.size else None
         return size_robot(self.vehicle, self.task, self.load, self.application, self.contact,
                           self.application_torques, ws, o.select, self.statics_engine,
                           cross_check=o.cross_check)
@@ -357,12 +362,14 @@ class Assessment:
     @cached_property
     def servo_fix(self) -> ServoFix:
         """The lightest passing servos and the design they make, assessed anew (its arm
-        mass, CoG shift, application space and the FAILs left)."""
+        mass, CoG shift, application space and the FAILs left; without what gives no FAIL
+        and no figure of it: the whole-workspace servo check and the cvxpy cross-check)."""
         sel = self.selection
         if not sel.feasible:
             return ServoFix([], None, None, None, [], sel.message)
         built = with_servos(self.vehicle, sel.servos)
-        b = Assessment(built, self.task, replace(self.options, select=False))
+        b = Assessment(built, self.task, replace(self.options, select=False, cross_check=False,
+                                                 workspace_servo_check=False))
         fails = [f.message for f in b.findings(("workspace", "contact", "sizing", "statics"))
                  if f.level == FAIL]
         ws = b.workspace.summary
