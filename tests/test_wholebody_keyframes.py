@@ -54,3 +54,56 @@ def test_touchdown_key_frames_and_animation(robot):
     gif = animation_gif(robot, res, frames=5)
     img = Image.open(io.BytesIO(gif))
     assert img.format == "GIF" and img.n_frames == 5
+
+
+def _fresh_figure_frames(robot, res, n: int) -> list[bytes]:
+    """The animation's frames as the code before one shared figure drew them: a new figure
+    per frame, saved as a PNG (RGBA), read back."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from amdesign.fullsystem.wholebody.keyframes import PHASE_NAMES, _configs, _limits, _wall
+
+    view = SideView(robot)
+    s = res.series
+    Q = _configs(res, view.wb.nq)
+    idx = np.unique(np.linspace(0, len(Q) - 1, n).round().astype(int))
+    (x0, x1), (z0, z1) = _limits(view, Q[idx], res.wall_x_m)
+    out = []
+    for i in idx:
+        fig = Figure(figsize=(5.0, 3.6), dpi=80)
+        FigureCanvasAgg(fig)
+        ax = fig.subplots()
+        view.draw(ax, Q[i], "tab:blue", alpha=0.5, wall_x=res.wall_x_m)
+        _wall(ax, res.wall_x_m, x0, x1)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(z0, z1)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]", fontsize=7)
+        ax.set_ylabel("z [m]", fontsize=7)
+        ax.tick_params(labelsize=6)
+        phase = PHASE_NAMES[int(s["phase"][i])] if res.start != "touchdown" else "contact"
+        ax.set_title(f"t = {s['t'][i]:.2f} s  F = {s['normal_force'][i]:.2f} N  ({phase})",
+                     fontsize=8)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=80)
+        out.append(Image.open(io.BytesIO(buf.getvalue())).convert("RGBA").tobytes())
+    return out
+
+
+@pytest.mark.parametrize("lift_m", [0.0, 1e4])
+def test_animation_frames_are_those_of_a_new_figure_per_frame(robot, lift_m):
+    # lifted 10 km, the z axis gets an offset text above the axes: the title is then
+    # placed by matplotlib's search, as in a new figure
+    from PIL import Image
+
+    res = run_touchdown(robot, CASE_B, duration_s=0.3, q_contact=helpers.q_contact(robot),
+                        task=robot.design.task)
+    res.series["q2"] = np.asarray(res.series["q2"]) + lift_m
+    gif = Image.open(io.BytesIO(animation_gif(robot, res, frames=4)))
+    expected = [Image.frombytes("RGBA", gif.size, f).convert(
+        "P", palette=Image.Palette.ADAPTIVE) for f in _fresh_figure_frames(robot, res, 4)]
+    for k, want in enumerate(expected):
+        gif.seek(k)
+        assert gif.convert("RGB").tobytes() == want.convert("RGB").tobytes(), k

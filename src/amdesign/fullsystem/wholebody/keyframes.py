@@ -210,20 +210,39 @@ def animation_gif(robot, result, frames: int = ANIMATION_FRAMES) -> bytes:
     frame's bodies, wall and title are drawn on them, then removed; the frame is read
     from the canvas (RGBA, what a PNG of it holds, without encoding and decoding one).
     The frames are pixel for pixel those of a new figure per frame, at about half the
-    CPU (its ticks and axes were most of a frame's time: ~2.9 s of 24 frames before)."""
+    CPU (its ticks and axes were most of a frame's time: ~2.9 s of 24 frames before).
+    The title is drawn at the top of the axes (y = 1) without matplotlib's search for
+    what it might overlap (the y axis's tight box, redone each frame) when nothing can be
+    above the axes: no offset text on the y axis, no tick labels or label on top, and the
+    title's lowest point above the axes; otherwise (any frame) the search runs."""
     from PIL import Image  # lazy: matplotlib's own dependency, for the animation only
 
-    plt = _pyplot()
     view = SideView(robot)
-    s = result.series
     Q = _configs(result, view.wb.nq)
     idx = np.unique(np.linspace(0, len(Q) - 1, max(2, frames)).round().astype(int))
-    (x0, x1), (z0, z1) = _limits(view, Q[idx], result.wall_x_m)
-    fig, ax = plt.subplots(figsize=(5.0, 3.6), dpi=80)
+    limits = _limits(view, Q[idx], result.wall_x_m)
+    images = _frames(view, result, Q, idx, limits, pinned_title=True) or \
+        _frames(view, result, Q, idx, limits, pinned_title=False)
+    gif = [Image.frombuffer("RGBA", (w, h), rgba, "raw", "RGBA", 0, 1)
+           .convert("P", palette=Image.Palette.ADAPTIVE) for rgba, (w, h) in images]
+    out = io.BytesIO()
+    gif[0].save(out, format="GIF", save_all=True, append_images=gif[1:], duration=100,
+                loop=0)
+    return out.getvalue()
+
+
+def _frames(view: SideView, result, Q: np.ndarray, idx: np.ndarray, limits,
+            pinned_title: bool) -> list | None:
+    """The frames' RGBA bytes and (width, height) px (:func:`animation_gif`); None when
+    ``pinned_title`` and the title could overlap something above the axes."""
+    s = result.series
+    (x0, x1), (z0, z1) = limits
+    fig, ax = _pyplot().subplots(figsize=(5.0, 3.6), dpi=80)
     ax.set_xlabel("x [m]", fontsize=7)
     ax.set_ylabel("z [m]", fontsize=7)
     ax.tick_params(labelsize=6)
-    images = []
+    title = {"fontsize": 8, "y": 1.0} if pinned_title else {"fontsize": 8}
+    out = []
     for i in idx:
         view.draw(ax, Q[i], "tab:blue", alpha=0.5, wall_x=result.wall_x_m)
         _wall(ax, result.wall_x_m, x0, x1)
@@ -231,16 +250,16 @@ def animation_gif(robot, result, frames: int = ANIMATION_FRAMES) -> bytes:
         ax.set_ylim(z0, z1)
         ax.set_aspect("equal")
         phase = PHASE_NAMES[int(s["phase"][i])] if result.start != "touchdown" else "contact"
-        ax.set_title(f"t = {s['t'][i]:.2f} s  F = {s['normal_force'][i]:.2f} N  ({phase})",
-                     fontsize=8)
+        text = ax.set_title(f"t = {s['t'][i]:.2f} s  F = {s['normal_force'][i]:.2f} N  "
+                            f"({phase})", **title)
         fig.canvas.draw()
+        if pinned_title and (
+                ax.yaxis.offsetText.get_text() or ax.xaxis.get_label_position() == "top"
+                or any(t.label2.get_visible() for t in ax.xaxis.get_major_ticks())
+                or text.get_window_extent().ymin < ax.bbox.ymax):
+            return None
         rgba = fig.canvas.buffer_rgba()
-        images.append(Image.frombuffer("RGBA", (rgba.shape[1], rgba.shape[0]), rgba, "raw",
-                                       "RGBA", 0, 1)
-                      .convert("P", palette=Image.Palette.ADAPTIVE))
+        out.append((bytes(rgba), (rgba.shape[1], rgba.shape[0])))
         for artist in [*ax.patches, *ax.lines]:
             artist.remove()
-    out = io.BytesIO()
-    images[0].save(out, format="GIF", save_all=True, append_images=images[1:], duration=100,
-                   loop=0)
-    return out.getvalue()
+    return out
