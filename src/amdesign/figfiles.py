@@ -10,7 +10,8 @@ legend placement of a real draw, no pixels), then measures the figure's tight bo
 lays the same artists out again), then draws it. A figure with no layout engine and no
 3-D axes needs nothing from that first pass to be measured, so its box is measured
 directly, at the saving dpi, and given to ``savefig`` as an explicit box: the same box, so
-the same PNG bytes (checked on every PNG of the default report), for one draw fewer.
+the same PNG bytes (checked on the 13 PNGs of the default report that take this
+path), for one draw fewer.
 A figure with a layout engine (laid out during that pass) or 3-D axes (projected during
 it) is saved the usual way.
 """
