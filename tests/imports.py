@@ -23,7 +23,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
      "amdesign.io", "amdesign.gravity", "amdesign.figfiles"),
     # what a user writes: the catalogue, the task, the design file
     ("amdesign.servos", "amdesign.task", "amdesign.urdf_read", "amdesign.robot_source",
-     "amdesign.design"),
+     "amdesign.optimize_ranges", "amdesign.platform", "amdesign.design"),
     # the vehicle: layout, model, URDF, Robot
     ("amdesign.inertia", "amdesign.layout", "amdesign.model", "amdesign.urdf",
      "amdesign.compose", "amdesign.urdf_cache", "amdesign.robot",

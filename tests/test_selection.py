@@ -19,10 +19,10 @@ from amdesign.sizing.selection import (
     brute_force_selection,
     required_lower_bound,
     select_servos,
-    selection_model,
     solve_selection,
     with_servos,
 )
+from amdesign.sizing.selection_model import selection_model
 from amdesign.workspace.application import application_space
 
 

@@ -9,10 +9,9 @@ fields and bad values raise :class:`~amdesign.errors.DesignError` naming the fie
 from __future__ import annotations
 
 import ast
-import math
 import tomllib
 from pathlib import Path
-from typing import Annotated, Literal, get_args
+from typing import Annotated, get_args
 
 from pydantic import (
     BaseModel,
@@ -24,6 +23,8 @@ from pydantic import (
 from amdesign.data import read_text as read_data
 from amdesign.errors import CatalogueError, DesignError, OptimizeTableError
 from amdesign.io import note_input
+from amdesign.optimize_ranges import OptimizeRanges
+from amdesign.platform import Platform
 from amdesign.robot_source import RobotSource, fill_from_default
 from amdesign.servos import (
     Servo,
@@ -52,86 +53,6 @@ LinkLength = Annotated[
         description="Arm link length, m; plausible 0.01 m (a servo's own size) to 5 m.",
     ),
 ]
-PositiveVec3 = Annotated[list[Positive], Field(min_length=3, max_length=3)]
-
-
-class Platform(_Strict):
-    """The multirotor: mass, geometry, rotors and actuation limits.
-
-    The body frame sits at the geometric centre in the rotor plane, z up, x towards
-    the wall. ``mass_kg`` includes the battery and the motors.
-    """
-
-    name: str
-    mass_kg: Positive
-    max_takeoff_mass_kg: Positive
-    body_size_m: PositiveVec3
-    body_com_m: Vec3
-    wheelbase_m: Positive
-    rotor_count: Annotated[int, Field(ge=3, le=12)]
-    rotor_layout: Literal["x", "+"] = "x"
-    propeller_radius_m: Positive
-    motor_mass_kg: NonNegative
-    thrust_limit_N: Positive
-    thrust_rate_limit_N_per_s: Positive
-    pitch_rate_limit_rad_per_s: Positive
-    altitude_tolerance_m: Positive = 0.10
-    """Largest height loss (or gain) in contact before a simulation is infeasible, m."""
-    rotor_drag_torque_per_thrust_m: Positive = 0.016
-    """Rotor drag torque over thrust, c_Q / c_T, m (13-inch propellers: about 0.016 m)."""
-    rotor_thrust_coefficient_N_s2: Positive = 2.2e-5
-    """Rotor thrust over speed squared, c_T, N·s²/rad² (for the reported rotor speeds)."""
-    motor_time_constant_s: Positive = 0.03
-    """First-order lag from a thrust command to the rotor's thrust, s."""
-
-    @model_validator(mode="after")
-    def _check(self) -> Platform:
-        if self.max_takeoff_mass_kg < self.mass_kg:
-            raise ValueError(
-                f"max_takeoff_mass_kg ({self.max_takeoff_mass_kg}) must be at least "
-                f"mass_kg ({self.mass_kg})"
-            )
-        if self.rotor_count * self.motor_mass_kg >= self.mass_kg:
-            raise ValueError("rotor_count * motor_mass_kg must be less than mass_kg")
-        return self
-
-    @property
-    def rotor_arm_m(self) -> float:
-        """Distance from the body centre to each rotor axis, m (half the wheelbase)."""
-        return 0.5 * self.wheelbase_m
-
-    @property
-    def rotor_angles_rad(self) -> list[float]:
-        """Azimuth of each rotor about the body z axis, rad (x layout: rotors at ±45°)."""
-        n = self.rotor_count
-        start = math.pi / n if self.rotor_layout == "x" else 0.0
-        return [start + 2.0 * math.pi * i / n for i in range(n)]
-
-    @property
-    def rotor_pair_separation_m(self) -> float:
-        """Lever arm L between the front and rear thrust of the planar pitch model, m.
-
-        The planar model lumps the rotors in front of and behind the body's y axis
-        into T1 and T2; L is the x distance between the two groups' mean positions.
-        """
-        xs = [self.rotor_arm_m * math.cos(a) for a in self.rotor_angles_rad]
-        front = [x for x in xs if x > 1e-9]
-        rear = [x for x in xs if x < -1e-9]
-        if not front or not rear:
-            return 2.0 * self.rotor_arm_m
-        return sum(front) / len(front) - sum(rear) / len(rear)
-
-    @property
-    def rotor_thrust_limit_N(self) -> float:
-        """Largest thrust of one rotor, N: the planar model's per-side limit shared by the
-        rotors of one side (``thrust_limit_N`` / (rotor_count / 2)); 21 N / 2 = 10.5 N for the
-        M100's X layout, where each side of the pitch model holds two rotors."""
-        return self.thrust_limit_N / (0.5 * self.rotor_count)
-
-    @property
-    def payload_limit_kg(self) -> float:
-        """Largest payload the platform may carry, kg (max take-off − platform mass)."""
-        return self.max_takeoff_mass_kg - self.mass_kg
 
 
 class Arm(_Strict):
@@ -175,69 +96,6 @@ class EndEffector(_Strict):
     preload_N: NonNegative
     damping_N_s_per_m: NonNegative
     travel_m: Positive
-
-
-OPTIMIZE_VARIABLES = ("mount_x_m", "mount_z_m", "l1_m", "l2_m", "l3_m", "tool_m")
-"""The optimiser's design variables, m (``[optimize]`` keys, :mod:`amdesign.optimize`)."""
-OPTIMIZE_LENGTHS = ("l1_m", "l2_m", "l3_m", "tool_m")
-"""The variables that are lengths (> 0); the mount coordinates may have any sign."""
-RANGE_LENGTH_LIMIT_M = 5.0
-"""Largest link or tool length of a range, m."""
-RANGE_MOUNT_LIMIT_M = 2.0
-"""Largest |mount x|, |mount z| of a range, m."""
-
-
-def range_problem(name: str, value: object) -> str | None:
-    """Why ``value`` is not a range of the design variable ``name`` (m), or None: two
-    finite numbers, lower < upper, within the limits, both > 0 for a length."""
-    ok = (isinstance(value, list) and len(value) == 2
-          and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value))
-    if not ok:
-        return f"{name} = {value!r}: expected [lower, upper], two numbers in metres"
-    lo, hi = (float(v) for v in value)
-    limit = RANGE_LENGTH_LIMIT_M if name in OPTIMIZE_LENGTHS else RANGE_MOUNT_LIMIT_M
-    if not (math.isfinite(lo) and math.isfinite(hi)) or max(abs(lo), abs(hi)) > limit:
-        return f"{name} = {value!r}: values must be finite and within ±{limit:g} m"
-    if name in OPTIMIZE_LENGTHS and lo <= 0.0:
-        return f"{name} = {value!r}: a length range must be > 0 m at both ends"
-    if lo >= hi:
-        return (f"{name} = {value!r}: the lower end {lo:g} must be below the upper end "
-                f"{hi:g} (a fixed variable is the design's own value: leave it out)")
-    return None
-
-
-class OptimizeRanges(_Strict):
-    """``[optimize]``: the optimiser's range [lower, upper] of each design variable, m
-    (``l2_m = [0.16, 0.48]``). A variable given here is searched over its range unless the
-    command line gives another; one left out takes the optimiser's default (l2, l3: 0.5 to
-    1.5 × the design's; the others fixed at the design's value)."""
-
-    mount_x_m: list[float] | None = None
-    mount_z_m: list[float] | None = None
-    l1_m: list[float] | None = None
-    l2_m: list[float] | None = None
-    l3_m: list[float] | None = None
-    tool_m: list[float] | None = None
-
-    @model_validator(mode="before")
-    @classmethod
-    def _check(cls, data: object) -> object:
-        if isinstance(data, dict):
-            for k, v in data.items():
-                if v is None and k in OPTIMIZE_VARIABLES:  # a dump's unset variable
-                    continue
-                if k not in OPTIMIZE_VARIABLES:
-                    raise ValueError(f"unknown key '{k}'; allowed: "
-                                     + ", ".join(OPTIMIZE_VARIABLES))
-                problem = range_problem(k, v)
-                if problem is not None:
-                    raise ValueError(problem)
-        return data
-
-    def ranges(self) -> dict[str, tuple[float, float]]:
-        """The ranges given, {variable: (lower, upper)}, m."""
-        return {k: (float(v[0]), float(v[1])) for k in OPTIMIZE_VARIABLES
-                if (v := getattr(self, k)) is not None}
 
 
 class Design(_Strict):

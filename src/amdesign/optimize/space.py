@@ -15,9 +15,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from amdesign.design import RANGE_LENGTH_LIMIT_M, RANGE_MOUNT_LIMIT_M, Design
+from amdesign.design import Design
 from amdesign.errors import AmdesignError, InvalidValue
 from amdesign.optimize.variables import DECIMALS, FLAGS, POSITIVE, VARIABLES, design_values
+from amdesign.optimize_ranges import RANGE_LENGTH_LIMIT_M, RANGE_MOUNT_LIMIT_M
 from amdesign.results import dataclass_dict
 from amdesign.task import Task
 

@@ -9,8 +9,9 @@ servos that pass the peak and heat checks, :mod:`amdesign.optimize.evaluation`).
 
 from __future__ import annotations
 
-from amdesign.design import OPTIMIZE_LENGTHS, OPTIMIZE_VARIABLES, Design, design_from_dict
+from amdesign.design import Design, design_from_dict
 from amdesign.errors import DesignError
+from amdesign.optimize_ranges import OPTIMIZE_LENGTHS, OPTIMIZE_VARIABLES
 
 VARIABLES = OPTIMIZE_VARIABLES
 """Every continuous design variable, m, in this order everywhere (tables, JSON, CSV, the

@@ -29,7 +29,8 @@ from amdesign.sizing.rating import (
     worst_case,
     worst_of,
 )
-from amdesign.sizing.selection import Duty, Selection, select_servos
+from amdesign.sizing.selection import Selection, select_servos
+from amdesign.sizing.selection_model import Duty
 from amdesign.task import Task
 from amdesign.workspace.application import ApplicationSpace
 
@@ -110,7 +111,7 @@ class DutySummary:
 
 def duty_of(task: Task, contact_q: np.ndarray) -> tuple[DutySummary, Duty]:
     """The task's duty cycle at the contact pose ``contact_q`` (rad): its summary and the
-    selection's :class:`~amdesign.sizing.selection.Duty`."""
+    selection's :class:`~amdesign.sizing.selection_model.Duty`."""
     rest = contact_q if task.rest_config_rad is None else np.asarray(task.rest_config_rad,
                                                                      dtype=float)
     if rest.size != contact_q.size:

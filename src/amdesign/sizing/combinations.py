@@ -5,7 +5,7 @@ generation; each round asks for the lightest combination that meets the requirem
 a few cut configurations. With a catalogue of tens of servos and three joints that is a
 few thousand combinations after :func:`candidates` prunes them, checked at once in
 numpy (HiGHS spent ~2 ms on the same 105-binary problem). ``model`` is a
-:class:`~amdesign.sizing.selection.SelectionModel`; torques N·m, masses kg.
+:class:`~amdesign.sizing.selection_model.SelectionModel`; torques N·m, masses kg.
 """
 
 from __future__ import annotations

@@ -37,8 +37,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from amdesign.design import Platform
 from amdesign.errors import AmdesignError
+from amdesign.platform import Platform
 from amdesign.results import dataclass_dict
 
 ROTOR_NAME = re.compile(r"(rotor|prop)[^0-9]*([0-9]+)", re.IGNORECASE)
