@@ -72,3 +72,13 @@ def quick_report(tmp_path_factory, default_robot) -> QuickReport:
     folder = tmp_path_factory.mktemp("quick") / "m100"
     doc = write_report_folder(folder, lambda tmp: build_report(a, tmp))
     return QuickReport(a, folder, doc)
+
+
+@pytest.fixture(scope="module")
+def optimiser_in_process():
+    """The optimiser's evaluations in this process (no worker start-up per run): its
+    "single-threaded here" test answers yes for the module. Use with
+    ``pytestmark = pytest.mark.usefixtures("optimiser_in_process")``."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("amdesign.optimize.execution.single_threaded_here", lambda: True)
+        yield

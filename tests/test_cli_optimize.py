@@ -13,12 +13,8 @@ SMALL = ["optimize", "--grid", "3", "--samples", "1500", "--verify-samples", "30
          "--workers", "1"]
 
 
-@pytest.fixture(scope="module", autouse=True)
-def in_process():
-    """CLI tests run the evaluations in this process: no worker start-up per invocation."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr("amdesign.optimize.execution.single_threaded_here", lambda: True)
-        yield
+pytestmark = pytest.mark.usefixtures("optimiser_in_process")
+"""The evaluations run in this process (conftest): no worker start-up per run."""
 
 
 @pytest.fixture(scope="module")

@@ -29,11 +29,8 @@ def design():
     return default_design()
 
 
-@pytest.fixture(scope="module", autouse=True)
-def in_process():
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr("amdesign.optimize.execution.single_threaded_here", lambda: True)
-        yield
+pytestmark = pytest.mark.usefixtures("optimiser_in_process")
+"""The evaluations run in this process (conftest): no worker start-up per run."""
 
 
 @pytest.fixture(scope="module")

@@ -20,11 +20,8 @@ from amdesign.optimize.variables import design_values, key
 FILE_RANGES = {"l2_m": [0.30, 0.34], "l3_m": [0.19, 0.22], "mount_x_m": [-0.02, 0.02]}
 
 
-@pytest.fixture(scope="module", autouse=True)
-def in_process():
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr("amdesign.optimize.execution.single_threaded_here", lambda: True)
-        yield
+pytestmark = pytest.mark.usefixtures("optimiser_in_process")
+"""The evaluations run in this process (conftest): no worker start-up per run."""
 
 
 @pytest.fixture(scope="module")
