@@ -113,14 +113,10 @@ def test_failed_build_leaves_nothing_and_keeps_the_old_report(tmp_path):
     assert (folder / "keep.txt").read_text() == "old"
 
 
-def test_cli_report_json_and_bad_options(tmp_path):
+def test_cli_report_bad_options(tmp_path):
+    """A bad option is one line and nothing is written (``report --json``'s document:
+    test_robot_source's report with config and task options)."""
     runner = CliRunner()
-    out = tmp_path / "cli"
-    res = runner.invoke(app, ["report", "-o", str(out), "--samples", "5000", "--grid", "6",
-                              "--json"])
-    assert res.exit_code == 0, res.output
-    doc = json.loads(res.stdout)
-    assert Path(doc["index"]).is_file()
     res = runner.invoke(app, ["report", "-o", str(tmp_path / "x"), "--grid", "1"])
     assert res.exit_code != 0
     assert "--grid" in res.output and "Traceback" not in res.output

@@ -128,7 +128,8 @@ def test_report_takes_config_and_task_options(tmp_path):
                               "--orientation-tolerance", "8", "--force", "6", "--mu", "0.2",
                               "-o", str(tmp_path / "r"), "--json"])
     assert res.exit_code == 0, res.output
-    doc = json.loads(res.stdout)
+    doc = json.loads(res.stdout)  # one JSON document on stdout, naming the page it wrote
+    assert Path(doc["index"]).is_file() and Path(doc["index"]).parent == tmp_path / "r"
     assert doc["sizing"]["load"]["force_N"] == 6.0
     assert doc["sizing"]["mode"] == "config"
     assert doc["workspace"]["application_space"]["clearance_m"] == 0.08
