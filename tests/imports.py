@@ -35,7 +35,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("amdesign.sizing",),
     ("amdesign.fullsystem",),
     ("amdesign.verdict", "amdesign.assumptions"),
-    ("amdesign.assess_options", "amdesign.assessment"),
+    ("amdesign.assess_options", "amdesign.assessment_3d", "amdesign.assessment"),
     ("amdesign.optimize",),
     ("amdesign.report",),
     ("amdesign.cli", "amdesign"),

@@ -118,3 +118,35 @@ def test_no_flag_names_in_the_library_s_messages() -> None:
 def test_the_flag_check_can_fail() -> None:
     tree = ast.parse('"""--config in a docstring"""\nraise ValueError(f"--config {q}: bad")\n')
     assert [t for _, t in _messages(tree) if FLAG.search(t)] == ["--config : bad"]
+
+
+RUNNERS = {"run_scenario", "run_touchdown", "run_envelope", "gentlest_approach",
+           "friction_study", "rest_equilibrium", "simulate", "run_sweep",
+           "free_flight_to_contact", "size_robot", "solve_statics", "analyse_workspace",
+           "application_space", "contact_pose", "select_servos", "contact_equilibrium"}
+"""The analyses' entry points: the assessment's stages run them, views read the stages."""
+
+VIEW_EXCEPTIONS = {
+    "amdesign.report.live": "the live viewer answers each slider move with the contact "
+                            "equilibrium of the pose shown (no assessment stage is per pose)",
+}
+"""Views allowed to run an analysis, and why."""
+
+
+def views_running_analyses() -> list[str]:
+    """``module: name`` for each analysis entry point a view (``cli/``, ``report/``)
+    imports, outside :data:`VIEW_EXCEPTIONS`."""
+    out = []
+    for name, path in imports.modules().items():
+        if not name.startswith(("amdesign.cli", "amdesign.report")) or name in VIEW_EXCEPTIONS:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("amdesign"):
+                out += [f"{name}: {a.name}" for a in node.names if a.name in RUNNERS]
+    return sorted(out)
+
+
+def test_views_read_the_assessment_and_run_no_analysis() -> None:
+    """Every command and report section is a view of one Assessment (issue 23): none
+    imports an analysis's entry point to run it itself."""
+    assert views_running_analyses() == []

@@ -96,9 +96,11 @@ def test_the_envelope_is_asked_for_not_run_by_default(robot, monkeypatch):
     """At the default sweep grid (40) the envelope and the approach search run only with
     ``report --envelope`` (they were most of a default report's CPU): without it the
     section says how to get them and runs nothing."""
+    import amdesign.assessment_3d as stages_3d
     import amdesign.report.fullsystem_section as fs
 
-    monkeypatch.setattr(fs, "run_envelope", lambda *a, **k: pytest.fail("the envelope ran"))
+    monkeypatch.setattr(stages_3d, "run_envelope",
+                        lambda *a, **k: pytest.fail("the envelope ran"))
     part = fs._envelope_part(helpers.assessment(robot, sweep_grid=40), 40, None)
     assert part["data"] == {"envelope": None, "approach": None}
     assert "not asked for" in part["paragraph"] and "report --envelope" in part["paragraph"]

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from amdesign import assessment_3d
 from amdesign.cli.app import app
 from amdesign.fullsystem.cases import CASE_A
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause
@@ -126,9 +127,7 @@ def test_the_report_verdict_carries_the_default_scenario(a, monkeypatch):
     """With ``scenario_3d`` the assessment's verdict judges its default 3-D scenario (the
     report's; here made short), once per joint; without it, not."""
     monkeypatch.setattr(scenario_mod, "Scenario", lambda: SHORT)
-    import amdesign.assessment as assessment_mod
-
-    monkeypatch.setattr(assessment_mod, "Scenario", lambda: SHORT)
+    monkeypatch.setattr(assessment_3d, "Scenario", lambda: SHORT)
     b = helpers.assessment(a.vehicle, samples=3000)
     codes = [f.code for f in b.findings(("simulations",), scenario_3d=True)]
     assert codes.count("servo_peak_dynamic") == a.vehicle.nq

@@ -15,7 +15,6 @@ pose, friction, force, wall or gravity. SI units throughout.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from functools import cached_property
@@ -23,6 +22,7 @@ from functools import cached_property
 import numpy as np
 
 from amdesign.assess_options import AssessOptions
+from amdesign.assessment_3d import WholeBodyStages
 from amdesign.assumptions import assumptions
 from amdesign.contact import ContactPose, contact_pose
 from amdesign.equilibrium import Equilibrium, contact_attitude, contact_equilibrium
@@ -33,9 +33,6 @@ from amdesign.fullsystem.planar.simulate import simulate
 from amdesign.fullsystem.planar.summary import SimulationResult
 from amdesign.fullsystem.planar.sweep import SweepResult, run_sweep
 from amdesign.fullsystem.planar.transition import TransitionResult, free_flight_to_contact
-from amdesign.fullsystem.wholebody.contact import simulated_wall
-from amdesign.fullsystem.wholebody.scenario import Scenario, Scenario3DResult, run_scenario
-from amdesign.fullsystem.wholebody.touchdown import run_touchdown
 from amdesign.robot import Robot
 from amdesign.sizing.analysis import (
     MassBudget,
@@ -57,8 +54,6 @@ from amdesign.verdict import (
     Finding,
     Verdict,
     findings,
-    run_3d_findings,
-    run_3d_words,
     verdict,
 )
 from amdesign.workspace.analysis import WorkspaceResult, analyse_workspace
@@ -76,7 +71,7 @@ SCOPES = ("workspace", "contact", "servos", "sizing", "statics", "simulations")
 
 
 @dataclass(frozen=True)
-class Assessment:
+class Assessment(WholeBodyStages):
     """A vehicle and a task, and every stage that answers the task (on first use, once).
 
     Build it with :func:`assess`. Stages are read as attributes (``a.sizing``); each is a
@@ -236,60 +231,6 @@ class Assessment:
                                         controller, duration_s=duration_s, progress=progress,
                                         model=model)
         return self._runs[key]
-
-    # --- the 3-D whole-body runs ------------------------------------------------------
-
-    @property
-    def simulates_3d(self) -> bool:
-        """Whether the 3-D model simulates the task's wall (else its runs are refused)."""
-        return simulated_wall(self.task.wall_normal)
-
-    def scenario_3d(self, scenario: Scenario | None = None) -> Scenario3DResult:
-        """The 3-D scenario (hover → approach → press → hold → retract) at the contact pose
-        pressing the task (``scenario`` None: the library's default, the report's and
-        ``simulate --model 3d``'s), remembered by its arguments. InvalidValue on a wall the
-        3-D model does not simulate."""
-        sc = Scenario() if scenario is None else scenario
-        key = ("scenario_3d", sc)
-        if key not in self._runs:
-            t = self.task
-            force = t.force_N if sc.desired_force_N is None else sc.desired_force_N
-            t0 = time.perf_counter()
-            self._runs[key] = run_scenario(
-                self.vehicle, replace(sc, desired_force_N=float(force)), self.contact_config,
-                friction_coefficient=float(t.friction_coefficient),
-                wall_normal=t.wall_normal,
-                in_application_space=self.contact.in_application_space, task=t)
-            self._runs[("wall_s", *key)] = time.perf_counter() - t0
-        return self._runs[key]
-
-    def scenario_3d_wall_s(self, scenario: Scenario | None = None) -> float:
-        """The wall time the 3-D scenario took (s; run now when it has not been)."""
-        self.scenario_3d(scenario)
-        return self._runs[("wall_s", "scenario_3d", Scenario() if scenario is None
-                           else scenario)]
-
-    def touchdown_3d(self, initial: InitialState = CASE_A, duration_s: float = 3.0,
-                     controller: str = "force") -> Scenario3DResult:
-        """A 3-D touch-down from ``initial`` for ``duration_s`` s under ``controller`` at
-        the contact pose pressing the task, remembered by its arguments."""
-        key = ("touchdown_3d", initial, float(duration_s), controller)
-        if key not in self._runs:
-            t = self.task
-            self._runs[key] = run_touchdown(
-                self.vehicle, initial, duration_s, controller, float(t.force_N),
-                self.contact_config, friction_coefficient=float(t.friction_coefficient),
-                wall_normal=t.wall_normal,
-                in_application_space=self.contact.in_application_space, task=t)
-        return self._runs[key]
-
-    def findings_3d(self, res: Scenario3DResult, scenario: Scenario | None = None
-                    ) -> list[Finding]:
-        """The verdict on a 3-D run ``res`` of this assessment (``scenario`` the one it
-        ran; None: the default): :func:`amdesign.verdict.run_3d_findings` with the design's
-        safety factor and the arm's joints."""
-        return run_3d_findings(res, float(self.vehicle.design.arm.safety_factor),
-                               run_3d_words(res, scenario), list(self.vehicle.joint_names))
 
     @cached_property
     def _runs(self) -> dict:

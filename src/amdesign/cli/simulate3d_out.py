@@ -22,13 +22,11 @@ from amdesign.fullsystem.cases import InitialState
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause
 from amdesign.fullsystem.planar.control import check_controller
 from amdesign.fullsystem.plotting import series_csv
-from amdesign.fullsystem.wholebody.approach import gentlest_approach
 from amdesign.fullsystem.wholebody.contact import check_wall_normal
 from amdesign.fullsystem.wholebody.envelope import (
     DEFAULT_GRID,
     ENVELOPE_DURATION_S,
     ENVELOPE_VARIABLES,
-    run_envelope,
 )
 from amdesign.fullsystem.wholebody.figures import envelope_figure, scenario_figure
 from amdesign.fullsystem.wholebody.keyframes import animation_gif, keyframes_figure
@@ -36,7 +34,7 @@ from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.io import write_files
 from amdesign.numbers import parse_number
 from amdesign.optimize.execution import runner
-from amdesign.verdict import envelope_findings, sort_findings
+from amdesign.verdict import sort_findings
 
 
 def _fmt(v) -> str:
@@ -181,7 +179,7 @@ def envelope_3d(a: Assessment, sweep: str, grid: int | None, ranges: str | None,
     """`--model 3d --sweep xdot0,theta0,thetadot0`: the touch-down envelope (and with
     ``approach`` the gentlest approach) of assessment ``a`` (its contact pose and task), on
     a process pool or Dask; JSON, table, files."""
-    robot, q, force = a.vehicle, a.contact_config, float(a.task.force_N)
+    robot = a.vehicle
     check_wall_normal(a.task.wall_normal)
     rng, _ = parse_envelope(sweep, ranges)
     if dask is not None and not dask.strip():
@@ -189,13 +187,11 @@ def envelope_3d(a: Assessment, sweep: str, grid: int | None, ranges: str | None,
     grid_n = DEFAULT_GRID if grid is None else (grid, grid, grid)
     total = int(np.prod(grid_n))
     with progress(json_output, "touch-downs", total, counts=True) as bar:
-        env = run_envelope(robot, grid_n, rng, q, ENVELOPE_DURATION_S if duration is None
-                           else duration, desired_force_N=force,
-                           friction_coefficient=float(a.task.friction_coefficient),
-                           workers=workers, dask=dask, runner=runner, progress=bar.done,
-                           task=a.task)
-    ap = gentlest_approach(robot, env, duration_s=env.duration_s, runner=runner,
-                           workers=workers, dask=dask, task=a.task) if approach else None
+        env = a.envelope_3d(grid_n, rng, ENVELOPE_DURATION_S if duration is None
+                            else duration, workers=workers, dask=dask, runner=runner,
+                            progress=bar.done)
+    ap = a.approach_3d(env, duration_s=env.duration_s, runner=runner, workers=workers,
+                       dask=dask) if approach else None
     doc = {"robot": robot.name, "task": a.task.to_dict(), "mode": "envelope-3d",
            **env.to_dict()}
     if ap is not None:
@@ -211,7 +207,7 @@ def envelope_3d(a: Assessment, sweep: str, grid: int | None, ranges: str | None,
                           "approach_animation3d.gif": animation_gif(robot, ap.run)})
         written += [str(p) for p in write_files(Path(out), blobs)]
         doc["files"] = written
-    items = envelope_findings(env, ap)
+    items = a.findings_envelope(env, ap)
     doc["findings"] = [f.to_dict() for f in items]
     if json_output:
         print_json(doc)

@@ -1,12 +1,11 @@
 """The report's full-system section: the three models side by side, why a touch-down differs
 in 3-D, the 3-D scenario, the touch-down envelope and the recommended approach.
 
-Every number here comes from a library result (no physics in the report): the planar runs
-(:func:`amdesign.fullsystem.planar.simulate.simulate`), the 3-D touch-downs and scenario
-(:mod:`amdesign.fullsystem.wholebody`), the friction study
-(:func:`~amdesign.fullsystem.wholebody.explain.friction_study`), the envelope
-(:func:`~amdesign.fullsystem.wholebody.envelope.run_envelope`) and the search
-(:func:`~amdesign.fullsystem.wholebody.approach.gentlest_approach`). Tables and figures of
+Every number here is a stage of the assessment (no physics in the report): the planar runs
+(:meth:`~amdesign.assessment.Assessment.simulation`), the 3-D touch-downs, scenario, rest
+equilibrium and friction study, the envelope and the search
+(:mod:`amdesign.assessment_3d`: ``touchdown_3d``, ``scenario_3d``, ``rest_3d``,
+``friction_study_3d``, ``envelope_3d``, ``approach_3d``). Tables and figures of
 a 3-D run are drawn from the same run, so they agree. The envelope's size and the search's
 budget follow the report's sweep grid (:func:`envelope_size`).
 """
@@ -19,19 +18,15 @@ from amdesign.assessment import Assessment
 from amdesign.errors import InvalidValue
 from amdesign.fullsystem.cases import CASE_A, CASE_B
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, sentence
-from amdesign.fullsystem.wholebody.approach import gentlest_approach
 from amdesign.fullsystem.wholebody.contact import check_wall_normal
-from amdesign.fullsystem.wholebody.envelope import run_envelope
-from amdesign.fullsystem.wholebody.explain import friction_study
 from amdesign.fullsystem.wholebody.figures import envelope_figure, scenario_figure
 from amdesign.fullsystem.wholebody.keyframes import animation_gif, keyframes_figure
-from amdesign.fullsystem.wholebody.scenario import Scenario, rest_equilibrium
+from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.io import atomic_write_bytes
 from amdesign.optimize.execution import runner
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Finding, Section, Table, cell
-from amdesign.robot import Robot
-from amdesign.verdict import envelope_findings, not_run_finding
+from amdesign.verdict import not_run_finding
 
 TOUCHDOWN_S = 3.0
 """Length of the 3-D touch-downs of the paper's cases, s (the planar runs' 3 s)."""
@@ -120,10 +115,10 @@ def _models_table(a: Assessment, res3d):
                  "saturating at their peak ratings)", header, rows), data, runs
 
 
-def _steady_table(robot: Robot, res3d) -> tuple[Table, dict]:
+def _steady_table(a: Assessment, res3d) -> tuple[Table, dict]:
     """The scenario's own hold (the figure's run, its last second) against the static
     equilibrium at rest (the arm where its servos hold it, the pad unloaded)."""
-    eq = rest_equilibrium(robot, res3d.desired_force_N, res3d.contact_config_rad)
+    eq = a.rest_3d(res3d.desired_force_N)
     rows = [["pitch rad", cell(eq.pitch_rad, 4), cell(res3d.steady_pitch_rad, 4)]]
     for i, (a, b) in enumerate(zip(eq.rotor_thrusts_N, res3d.steady_rotor_thrusts_N or
                                    [None] * len(eq.rotor_thrusts_N), strict=True)):
@@ -205,12 +200,9 @@ def _envelope_part(a: Assessment, sweep_grid: int, pool) -> dict:
                 "xdot0,theta0,thetadot0 --approach` runs them alone.",
                 "tables": [], "figures": [], "files": {}, "findings": [],
                 "data": {"envelope": None, "approach": None}}
-    robot, t = a.vehicle, a.task
-    env = run_envelope(robot, grid=(n, n, n), q_contact=a.contact_config, runner=pool,
-                       desired_force_N=float(t.force_N),
-                       friction_coefficient=float(t.friction_coefficient), task=t)
-    ap = gentlest_approach(robot, env, max_runs=nm_runs, pose_grid=pose_grid, runner=pool,
-                           task=t)
+    robot = a.vehicle
+    env = a.envelope_3d(grid=(n, n, n), runner=pool)
+    ap = a.approach_3d(env, max_runs=nm_runs, pose_grid=pose_grid, runner=pool)
     counts = ", ".join(f"{DESCRIPTIONS[Cause(c)]} {k}" for c, k in env.cause_counts.items())
     paragraph = (
         f"Touch-down envelope: {env.feasible.size} 3-D touch-downs over approach speed, "
@@ -230,7 +222,7 @@ def _envelope_part(a: Assessment, sweep_grid: int, pool) -> dict:
                 "touch-down: thrusts, forces, servo torques, height and pitch."),
                ("fig-approach-keyframes3d", "approach_keyframes3d.png",
                 "The recommended approach's key frames to scale.")]
-    findings = envelope_findings(env, ap)
+    findings = a.findings_envelope(env, ap)
     return {"paragraph": paragraph, "tables": [_approach_table(ap, env)],
             "figures": figures, "findings": findings,
             "files": {"envelope3d.png": envelope_figure(env, ap),
@@ -249,7 +241,7 @@ def fullsystem_section(a: Assessment, folder: Path, sweep_grid: int | None = Non
     envelope and the search; write figures; section, the envelope's findings (the
     verdict's), data, files (relative to ``folder``). ``sweep_grid`` None: the
     assessment's; ``pool``: where the envelope's and the search's grid points run (a
-    runner, :func:`~amdesign.fullsystem.wholebody.envelope.run_envelope`; None: here)."""
+    runner, :meth:`~amdesign.assessment.Assessment.envelope_3d`; None: here)."""
     robot = a.vehicle
     sweep_grid = a.options.sweep_grid if sweep_grid is None else int(sweep_grid)
     figs = folder / "figures"
@@ -261,9 +253,8 @@ def fullsystem_section(a: Assessment, folder: Path, sweep_grid: int | None = Non
              "animation3d.gif": animation_gif(robot, res3d,
                                               REPORT_GIF_FRAMES[int(sweep_grid >= 12)])}
     models, models_data, runs = _models_table(a, res3d)
-    steady, steady_data = _steady_table(robot, res3d)
-    study = friction_study(robot, CASE_A, a.contact_config, TOUCHDOWN_S,
-                           with_friction=runs["A"], task=a.task)
+    steady, steady_data = _steady_table(a, res3d)
+    study = a.friction_study_3d(CASE_A, TOUCHDOWN_S)
     extra = _envelope_part(a, sweep_grid, pool)
     files.update(extra["files"])
     for name, blob in files.items():
