@@ -162,8 +162,8 @@ def test_optimize_table_gives_the_ranges(data):
 @pytest.mark.parametrize(("table", "needles"), [
     ({"l4_m": [0.1, 0.2]}, ("unknown key 'l4_m'", "allowed: mount_x_m, mount_z_m, l1_m, "
                                                   "l2_m, l3_m, tool_m")),
-    ({"l2_m": [0.4, 0.2]}, ("l2_m = [0.4, 0.2]", "lower end 0.4 must be below")),
-    ({"l2_m": [0.3, 0.3]}, ("l2_m = [0.3, 0.3]", "must be below")),
+    ({"l2_m": [0.4, 0.2]}, ("l2_m = [0.4, 0.2]", "lower end 0.4 must not be above",
+                             "equal ends fix")),
     ({"l3_m": [0.0, 0.2]}, ("l3_m = [0.0, 0.2]", "> 0 m at both ends")),
     ({"tool_m": [-0.01, 0.05]}, ("tool_m", "> 0 m")),
     ({"mount_x_m": [-3.0, 0.1]}, ("mount_x_m", "within ±2 m")),

@@ -55,6 +55,16 @@ def test_the_command_line_overrides_the_file(ranged):
     assert space.sources["l2_m"] == "design file"
 
 
+def test_equal_ends_in_the_file_fix_the_variable():
+    """``l2_m = [0.3, 0.3]`` fixes l2 at 0.3 m, as ``--l2 0.3,0.3`` does: leaving l2 out
+    would give it the default range (0.5 to 1.5 x the design's), not the design's value."""
+    d = design_from_dict({**default_design().model_dump(), "optimize": {"l2_m": [0.3, 0.3]}})
+    space = design_space(d, 5)
+    assert "l2_m" not in space.ranges and space.fixed["l2_m"] == 0.3
+    assert space.sources["l2_m"] == "design file"
+    assert space.ranges["l3_m"] == (0.1025, 0.3075)  # l3 left out: the default range
+
+
 def test_without_a_table_the_defaults(ranged):
     space = design_space(default_design(), 11)
     assert space.ranges == {"l2_m": (0.16, 0.48), "l3_m": (0.1025, 0.3075)}
@@ -135,7 +145,7 @@ def test_optimize_reads_the_file_and_the_flag_wins(tmp_path):
 
 @pytest.mark.parametrize(("table", "needle"), [
     ('l4_m = [0.1, 0.2]', "unknown key 'l4_m'; allowed: mount_x_m"),
-    ('l2_m = [0.4, 0.2]', "l2_m = [0.4, 0.2]: the lower end 0.4 must be below"),
+    ('l2_m = [0.4, 0.2]', "l2_m = [0.4, 0.2]: the lower end 0.4 must not be above"),
     ('l1_m = [-0.1, 0.2]', "l1_m = [-0.1, 0.2]: a length range must be > 0 m"),
 ])
 def test_a_bad_table_is_exit_1_one_line(tmp_path, table, needle):

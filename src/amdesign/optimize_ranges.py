@@ -25,7 +25,8 @@ RANGE_MOUNT_LIMIT_M = 2.0
 
 def range_problem(name: str, value: object) -> str | None:
     """Why ``value`` is not a range of the design variable ``name`` (m), or None: two
-    finite numbers, lower < upper, within the limits, both > 0 for a length."""
+    finite numbers, lower <= upper (equal ends fix the variable at that value, as on the
+    command line), within the limits, both > 0 for a length."""
     ok = (isinstance(value, list) and len(value) == 2
           and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value))
     if not ok:
@@ -36,9 +37,9 @@ def range_problem(name: str, value: object) -> str | None:
         return f"{name} = {value!r}: values must be finite and within ±{limit:g} m"
     if name in OPTIMIZE_LENGTHS and lo <= 0.0:
         return f"{name} = {value!r}: a length range must be > 0 m at both ends"
-    if lo >= hi:
-        return (f"{name} = {value!r}: the lower end {lo:g} must be below the upper end "
-                f"{hi:g} (a fixed variable is the design's own value: leave it out)")
+    if lo > hi:
+        return (f"{name} = {value!r}: the lower end {lo:g} must not be above the upper end "
+                f"{hi:g} (equal ends fix the variable at that value)")
     return None
 
 
