@@ -64,7 +64,7 @@ def test_the_break_values_by_hand(space):
     assert band.better_from == pytest.approx(0.02) and band.better["values"]["l2_m"] == 0.28
     assert cog.holds_from == 0.015 and cog.next_below["values"]["l2_m"] == 0.40
     assert cog.better_from == 0.025 and cog.better["values"]["l2_m"] == 0.20
-    assert "holds for area tolerance ≥ 5.0 %" in area.text
+    assert "holds for area tolerance ≥ 5.0 % and < 25.0 %" in area.text
     assert "becomes allowed at ≥ 25.0 %" in area.text
 
 

@@ -95,6 +95,11 @@ def test_the_written_name_holds_the_servos():
     odd = built_name("d", e, ["My Servo #1", "My Servo #1", "Other"])
     assert odd == "d-opt-60-320-205-_1__1_Other"  # a name holds [A-Za-z0-9_.-] only
     design_from_dict({**d.model_dump(), "name": odd})  # and validates as one
+    # a build that moves the mount or the tool says so: it is not the same folder
+    moved = Evaluation({**e.values, "mount_x_m": 0.0111, "tool_m": 0.07}, e.servos, True)
+    assert as_built(d, moved, rename=True).name == \
+        "m100-rrr-opt-60-320-205-x11.1-t70-MX-64AT_MX-106T_STS3215"
+    assert as_built(d, moved, rename=True).name != built.name
 
 
 def test_the_recheck_never_returns_to_a_rejected_design(monkeypatch):

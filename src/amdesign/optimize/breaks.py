@@ -55,7 +55,7 @@ class BreakPoint:
             "cog_limit_m" (m)).
         value: the tolerance in use.
         holds_from: the recommendation's threshold: it stays the pick for tolerances >=
-            this (None: nothing is recommended).
+            this and below ``better_from`` (None: nothing is recommended).
         next_below: the design picked just below ``holds_from`` (values, servos, arm
             mass kg, threshold), None when no design with a lower threshold meets the rest.
         better_from: the least tolerance at which a design ranked better than the
@@ -167,7 +167,8 @@ def _text(name: str, param: str, value: float, holds: float | None, nxt: dict | 
                        "no evaluated design meets the other requirements at any value")
     if holds is None:
         return head + "the recommendation does not meet the other requirements (no break point)"
-    parts = [f"the recommendation holds for {word} ≥ {_shown(holds, param)}"]
+    parts = [f"the recommendation holds for {word} ≥ {_shown(holds, param)}"
+             + (f" and < {_shown(better_from, param)}" if better else "")]
     if param == "area_tolerance" and holds < 0:
         parts[0] += " (its area is above the default design's)"
     parts.append(f"below that the pick is {nxt['label']}" if nxt else

@@ -16,7 +16,7 @@ from amdesign.optimize.checks import LocalCheck, Robustness
 from amdesign.optimize.evaluation import Evaluation
 from amdesign.optimize.rule import Requirements, constraints, feasible, shortfall, violations
 from amdesign.optimize.space import HEIGHT_STEP_M, SENSES, DesignSpace, OptimizeOptions
-from amdesign.optimize.variables import LABELS, key, with_values
+from amdesign.optimize.variables import LABELS, design_values, key, with_values
 from amdesign.results import jsonable
 
 
@@ -174,11 +174,22 @@ def servo_label(name: str) -> str:
     return name.split()[-1] if name.split() else name
 
 
-def built_name(design_name: str, evaluation: Evaluation, servos: list[str]) -> str:
-    """``<name>-opt-<l1>-<l2>-<l3 in mm>-<servo>_<servo>_<servo>`` (models, see
-    :func:`servo_label`), characters a name may not hold made ``_``; the original name is
-    shortened first when the whole is over :data:`NAME_LENGTH`."""
+MOVED_TAGS = (("mount_x_m", "x"), ("mount_z_m", "z"), ("tool_m", "t"))
+"""The variables a built design's name states when they differ from the original's."""
+
+
+def built_name(design_name: str, evaluation: Evaluation, servos: list[str],
+               original: dict[str, float] | None = None) -> str:
+    """``<name>-opt-<l1>-<l2>-<l3 in mm>[-x<mount x>][-z<mount z>][-t<tool>]-<servo>_<servo>_
+    <servo>`` (mm; the mount and tool only where they differ from ``original``, the
+    original design's values; servo models, see :func:`servo_label`), characters a name
+    may not hold made ``_``; the original name is shortened first when the whole is over
+    :data:`NAME_LENGTH`. Two builds differ in name when any variable or servo differs."""
     mm = "-".join(f"{v * 1000:g}" for v in evaluation.lengths)
+    for k, tag in MOVED_TAGS if original is not None else ():
+        v = float(evaluation.values[k])
+        if abs(v - float(original[k])) > 1e-12:
+            mm += f"-{tag}{v * 1000:g}"
     tail = f"-opt-{mm}-" + "_".join(servo_label(s) for s in servos)
     tail = re.sub(r"[^A-Za-z0-9_.-]", "_", tail)[:NAME_LENGTH - 1]
     return design_name[:NAME_LENGTH - len(tail)] + tail
@@ -195,7 +206,7 @@ def as_built(design: Design, evaluation: Evaluation, rename: bool = False) -> De
         data["arm"]["servos"] = list(evaluation.servos)
     if rename:
         servos = list(data["arm"]["servos"])
-        data["name"] = built_name(design.name, evaluation, servos)
+        data["name"] = built_name(design.name, evaluation, servos, design_values(design))
         data["description"] = (
             f"{design.name} optimised by amdesign optimize: "
             + ", ".join(f"{LABELS[k]} {v * 1000:g} mm" for k, v in evaluation.values.items())
