@@ -136,17 +136,51 @@ VIEW_EXCEPTIONS = {
 def views_running_analyses() -> list[str]:
     """``module: name`` for each analysis entry point a view (``cli/``, ``report/``)
     imports, outside :data:`VIEW_EXCEPTIONS`."""
+    mods = imports.modules()
     out = []
-    for name, path in imports.modules().items():
+    for name, path in mods.items():
         if not name.startswith(("amdesign.cli", "amdesign.report")) or name in VIEW_EXCEPTIONS:
             continue
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("amdesign"):
-                out += [f"{name}: {a.name}" for a in node.names if a.name in RUNNERS]
+        out += [f"{name}: {r}" for r in analyses_used(ast.parse(path.read_text("utf-8")),
+                                                      set(mods))]
     return sorted(out)
+
+
+def analyses_used(tree: ast.AST, modules: set[str]) -> list[str]:
+    """The :data:`RUNNERS` a module's code reaches: imported by name from a project
+    module, or read as an attribute of a project module it imported (``import
+    amdesign.x as m`` or ``from amdesign import x``, then ``m.run_envelope``)."""
+    found, bound = [], set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("amdesign"):
+            found += [a.name for a in node.names if a.name in RUNNERS]
+            bound |= {a.asname or a.name for a in node.names
+                      if f"{node.module}.{a.name}" in modules}
+        elif isinstance(node, ast.Import):
+            bound |= {a.asname or a.name.split(".")[0] for a in node.names
+                      if a.name.startswith("amdesign")}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and node.attr in RUNNERS:
+            base = node.value
+            while isinstance(base, ast.Attribute):
+                base = base.value
+            if isinstance(base, ast.Name) and base.id in bound:
+                found.append(node.attr)
+    return found
 
 
 def test_views_read_the_assessment_and_run_no_analysis() -> None:
     """Every command and report section is a view of one Assessment (issue 23): none
     imports an analysis's entry point to run it itself."""
     assert views_running_analyses() == []
+
+
+def test_the_view_check_can_fail() -> None:
+    """Each way of reaching an entry point is seen; a stage read off the assessment is not."""
+    mods = set(imports.modules())
+    for code in ("from amdesign.fullsystem.wholebody.envelope import run_envelope",
+                 "import amdesign.fullsystem.wholebody.envelope as e\ne.run_envelope(r)",
+                 "from amdesign.fullsystem.wholebody import envelope\nenvelope.run_envelope(r)",
+                 "import amdesign\namdesign.fullsystem.wholebody.envelope.run_envelope(r)"):
+        assert analyses_used(ast.parse(code), mods) == ["run_envelope"], code
+    assert analyses_used(ast.parse("a.envelope_3d(grid)"), mods) == []

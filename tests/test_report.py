@@ -153,14 +153,20 @@ def test_report_with_optimization_section(tmp_path):
     assert opt["evaluated"] == 9  # 3 x 3 over (l2, l3); the design itself is the reference
     # the recommendation is re-checked at the report's --samples, and the report says so
     assert opt["options"]["verify_samples"] == 5000
-    if opt["best"] is not None:
-        assert opt["verified"]["samples"] == 5000
-        assert "re-assessed at 5000 samples" in (out / "report.md").read_text().lower()
-    assert {b["parameter"] for b in opt["break_points"]} >= {"cog_limit_m"}
+    # the grid holds the design itself, which passes with the servos chosen for it
+    assert opt["best"] is not None
+    assert opt["verified"]["samples"] == 5000
+    md = (out / "report.md").read_text()
+    assert "re-assessed at 5000 samples" in md.lower()
+    # one break point per tolerance the task implies, each stated with its value in use
+    points = {b["parameter"]: b for b in opt["break_points"]}
+    assert set(points) == {"area_tolerance", "band_tolerance_m", "cog_limit_m"}
+    for b in points.values():
+        assert "in use" in b["text"] and b["holds_from"] is not None
+        assert b["text"].split(": ", 1)[1][:40] in md
     for rel in opt["files"]:
         assert (out / rel).is_file(), rel
-    if opt["best"] is not None:
-        assert (out / "figures" / "best_design.toml").is_file()
+    assert (out / "figures" / "best_design.toml").is_file()
 
 
 def test_report_optimize_needs_a_design(tmp_path, borinot_path):
