@@ -5,6 +5,7 @@ servos, and the re-assessment loop that never re-checks a rejected design."""
 from __future__ import annotations
 
 import json
+from types import SimpleNamespace
 
 import pytest
 from helpers import runner
@@ -16,6 +17,8 @@ from amdesign.optimize.evaluation import Evaluation
 from amdesign.optimize.result import as_built, built_name, design_toml
 from amdesign.optimize.space import OptimizeOptions, design_space
 from amdesign.optimize.variables import design_values, key
+from amdesign.verdict import WARN
+from amdesign.verdict.summary import optimization_findings
 
 FILE_RANGES = {"l2_m": [0.30, 0.34], "l3_m": [0.19, 0.22], "mount_x_m": [-0.02, 0.02]}
 
@@ -162,3 +165,12 @@ def test_a_bad_table_is_exit_1_one_line(tmp_path, table, needle):
     err = res.stderr.strip()
     assert needle in err and "field 'optimize'" in err and str(p) in err
     assert len(err.splitlines()) == 1 and "Traceback" not in res.output
+
+
+def test_no_recommendation_says_how_many_were_rejected():
+    """With nothing left to recommend, the verdict says whether designs did the task in the
+    search and FAILed at the re-assessment (not only that none does it)."""
+    none = optimization_findings(SimpleNamespace(best=None, rejected=[]))[0]
+    assert none.level == WARN and "rejected" not in none.message
+    gone = optimization_findings(SimpleNamespace(best=None, rejected=[{}, {}]))[0]
+    assert "(2 that did in the search FAILed at the re-assessment" in gone.message

@@ -24,8 +24,12 @@ def optimization_findings(result) -> list[Finding]:
     constraint, the recommendation is fragile or it FAILs at the re-assessment (the cap of
     re-checks reached), else OK naming the recommended design."""
     if result.best is None:
+        k = len(result.rejected)
+        gone = (f" ({k} that did in the search FAILed at the re-assessment and were "
+                "rejected)" if k else "")
         return [Finding(WARN, "optimization", "design space", None, None, "", "fig-pareto",
-                        "No design in the ranges does the task and meets every requirement.")]
+                        "No design in the ranges does the task and meets every requirement"
+                        + gone + ".")]
     b = result.recommended
     rb = result.robustness
     v = result.verified
