@@ -29,7 +29,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from amdesign.errors import ConfigurationError
 from amdesign.results import dataclass_dict
@@ -167,6 +166,8 @@ def horizontal_tool_config(robot: Robot, shoulder_rad: float = DEFAULT_SHOULDER_
     lo, hi = float(robot.q_lower[-1]), float(robot.q_upper[-1])
     grid = np.linspace(lo, hi, 73)
     vals = np.array([tool_z(v) for v in grid])
+    from scipy.optimize import brentq  # lazy: scipy.optimize (~0.4 s), for this root only
+
     roots = []
     for i in range(grid.size - 1):
         if vals[i] == 0.0:

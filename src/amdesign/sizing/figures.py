@@ -11,13 +11,15 @@ with matplotlib's Agg canvas (no display, no pyplot state) and written atomicall
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from amdesign.figfiles import tight_png
 from amdesign.io import atomic_write_bytes
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 def torque_map_png(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.ndarray,
@@ -56,6 +58,9 @@ def torque_map_figure(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.
     """One joint's torque map: the configurations coloured by torque (a colour scale that
     holds the servo's limit, rated / safety factor, as the boundary between cool and warm
     colours, and the limit line on the colour bar), the worst one marked."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # lazy: matplotlib (heavy)
+    from matplotlib.figure import Figure  # lazy: as above, only when a map is drawn
+
     fig = Figure(figsize=(6.4, 5.0), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)

@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize
 
 from amdesign.fullsystem.cases import CASE_A, InitialState
 from amdesign.fullsystem.tool import tool_elevation_rad
@@ -108,6 +107,8 @@ def facing_config(robot: Robot, q_base, shoulder_rad: float, elevation_rad: floa
         qq = q.copy()
         qq[-1] = v
         return tool_elevation_rad(robot, qq, tool_axis) - elevation_rad
+
+    from scipy.optimize import brentq  # lazy: scipy.optimize (~0.4 s), on a search only
 
     grid = np.linspace(lo, hi, 49)
     vals = np.array([err(v) for v in grid])
@@ -245,6 +246,8 @@ def gentlest_approach(robot: Robot, envelope: TouchdownEnvelope, max_runs: int =
         u0 = search.unit(x_best)
         simplex = np.vstack([u0] + [np.clip(u0 + 0.15 * e * (1 if u0[i] < 0.85 else -1), 0, 1)
                                     for i, e in enumerate(np.eye(u0.size))])
+        from scipy.optimize import minimize  # lazy: scipy.optimize (~0.4 s), as above
+
         opt = minimize(cost, u0, method="Nelder-Mead", bounds=[(0.0, 1.0)] * u0.size,
                        options={"maxfev": int(max_runs), "initial_simplex": simplex,
                                 "xatol": 1e-3, "fatol": 1e-4})
