@@ -136,6 +136,11 @@ def test_simulate_sweep(soft_design, tmp_path):
     (["simulate", "--model", "paper", "--sweep", "theta0,x0", "--ranges", "1:0,0:1"],
      "lo < hi"),
     (["simulate", "--ranges", "0:1,0:1"], "--ranges goes with --sweep"),
+    # the planar and the 3-D ranges: one parser, plain decimal numbers as every option
+    (["simulate", "--sweep", "theta0,thetadot0", "--ranges", "1_0:2,0:1"],
+     "'1_0:2' for theta0 is not lo:hi"),
+    (["simulate", "--model", "3d", "--sweep", "xdot0,theta0,thetadot0", "--ranges",
+      "0:1,1_0:2,0:1"], "'1_0:2' for theta0 is not lo:hi"),
     (["simulate", "--from-free-flight", "--sweep", "theta0,x0"], "cannot be combined"),
     (["simulate", "--config", "0,3,0"], "outside the joint limits"),
     (["statics", "--max-force", "-5"], "--max-force"),

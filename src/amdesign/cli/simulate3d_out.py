@@ -14,6 +14,7 @@ from rich.markup import escape
 from amdesign.assessment import Assessment
 from amdesign.cli.app import console, print_json
 from amdesign.cli.progress import progress
+from amdesign.cli.sweep_args import parse_ranges
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_findings
 from amdesign.errors import AmdesignError
@@ -32,7 +33,6 @@ from amdesign.fullsystem.wholebody.figures import envelope_figure, scenario_figu
 from amdesign.fullsystem.wholebody.keyframes import animation_gif, keyframes_figure
 from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.io import write_files
-from amdesign.numbers import parse_number
 from amdesign.optimize.execution import runner
 from amdesign.verdict import sort_findings
 
@@ -157,19 +157,11 @@ def parse_envelope(sweep: str, ranges: str | None) -> tuple[dict | None, tuple[s
                             f"{','.join(ENVELOPE_VARIABLES)} (all three, any order)")
     if ranges is None:
         return None, names
-    parts = ranges.split(",")
-    if len(parts) != 3:
-        raise AmdesignError(f"--ranges '{ranges}': expected lo:hi,lo:hi,lo:hi for "
-                            f"{','.join(names)}")
-    out = {}
-    for name, part in zip(names, parts, strict=True):
-        try:
-            lo, hi = (parse_number(v) for v in part.split(":"))
-        except ValueError:
-            raise AmdesignError(f"--ranges: '{part}' for {name} is not lo:hi") from None
+    out = parse_ranges(ranges, names)
+    for name, (lo, hi) in out.items():
         if not (math.isfinite(lo) and math.isfinite(hi)) or lo >= hi:
+            part = ranges.split(",")[names.index(name)]
             raise AmdesignError(f"--ranges: {name} {part}: need finite lo < hi")
-        out[name] = (lo, hi)
     return out, names
 
 

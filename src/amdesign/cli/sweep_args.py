@@ -1,10 +1,12 @@
 """The planar sweep's variables and ranges as typed on the command line (``--sweep a,b``,
-``--ranges lo:hi,lo:hi``), checked: the flags' parsers, beside the commands."""
+``--ranges lo:hi,lo:hi``; the 3-D envelope's three ranges too), checked: the flags'
+parsers, beside the commands."""
 
 from __future__ import annotations
 
 from amdesign.errors import AmdesignError
 from amdesign.fullsystem.planar.sweep import SWEEP_VARIABLES
+from amdesign.numbers import parse_number
 
 
 def parse_variables(text: str) -> tuple[str, str]:
@@ -22,15 +24,17 @@ def parse_variables(text: str) -> tuple[str, str]:
     return names  # type: ignore[return-value]
 
 
-def parse_ranges(text: str, variables: tuple[str, str]) -> dict[str, tuple[float, float]]:
-    """Parse ``lo:hi,lo:hi`` (one range per swept variable, in order)."""
+def parse_ranges(text: str, variables: tuple[str, ...]) -> dict[str, tuple[float, float]]:
+    """Parse ``lo:hi,lo:hi,...`` (one range per swept variable, in order; plain decimal
+    numbers, as every number option)."""
     parts = text.split(",")
-    if len(parts) != 2:
-        raise AmdesignError(f"--ranges '{text}': expected lo:hi,lo:hi for {','.join(variables)}")
+    if len(parts) != len(variables):
+        raise AmdesignError(f"--ranges '{text}': expected {','.join(['lo:hi'] * len(variables))}"
+                            f" for {','.join(variables)}")
     out = {}
     for name, part in zip(variables, parts, strict=True):
         try:
-            lo, hi = (float(v) for v in part.split(":"))
+            lo, hi = (parse_number(v) for v in part.split(":"))
         except ValueError:
             raise AmdesignError(f"--ranges: '{part}' for {name} is not lo:hi") from None
         out[name] = (lo, hi)
