@@ -73,6 +73,8 @@ def test_support_and_deepest_point_match_the_shape_sampled(kind, size):
         assert ext == pytest.approx(float(np.max((world - c) @ n)), abs=2e-3 * max(size))
         assert body.support(R.T @ n) == pytest.approx(ext, abs=1e-12)
         assert float((p - c) @ n) == pytest.approx(ext, abs=1e-12)
+        # the same point found in the body's own frame (the contact loop's path)
+        assert np.allclose(c + R @ body.deepest_local(R.T @ n), p, atol=1e-12)
 
 
 def _fly_into_the_wall(robot, h: float):
@@ -150,3 +152,19 @@ def test_a_touchdown_that_lets_the_rotors_reach_the_wall_is_a_named_collision(ro
                                                    for c in res.collisions)
     text = sentence("collision", res.cause_details["collision"])
     assert "rotor" in text and "s)" in text and not math.isnan(first)
+
+
+def test_a_mesh_body_s_deepest_point_is_the_same_in_its_own_frame():
+    rng = np.random.default_rng(11)
+    pts = rng.normal(size=(30, 3)) * [0.1, 0.05, 0.02]
+    body = CollisionBody("m", "l", 1, pin.SE3.Identity(), "points", (), points=pts)
+    for _ in range(5):
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        R = pin.rpy.rpyToMatrix(*rng.uniform(-1, 1, 3))
+        c = rng.normal(size=3)
+        ext, p = body.deepest(R, c, n)
+        local = body.deepest_local(R.T @ n)
+        assert any(np.allclose(local, v) for v in pts)  # a vertex of the hull
+        assert np.allclose(c + R @ local, p, atol=1e-12)
+        assert float(local @ (R.T @ n)) == pytest.approx(ext, abs=1e-12)

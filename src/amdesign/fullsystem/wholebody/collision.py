@@ -95,6 +95,24 @@ class CollisionBody:
             return float(self.size[0])
         return float(np.max(self.points @ n_local))
 
+    def deepest_local(self, n_local: np.ndarray) -> np.ndarray:
+        """The body's deepest point along the unit direction ``n_local`` (its own frame)
+        from its centre, in its own frame, m (:meth:`deepest` without the placement)."""
+        if self.kind == "box":
+            return np.sign(n_local) * np.asarray(self.size)
+        if self.kind in ("cylinder", "capsule"):
+            r, h = self.size
+            nz = float(n_local[2])
+            p = np.array([0.0, 0.0, h if nz >= 0.0 else -h])
+            if self.kind == "capsule":
+                return p + r * n_local
+            side = n_local - np.array([0.0, 0.0, nz])
+            norm = math.sqrt(max(float(side @ side), 0.0))
+            return p + (r / norm) * side if norm > 1e-12 else p
+        if self.kind == "sphere":
+            return self.size[0] * n_local
+        return self.points[int(np.argmax(self.points @ n_local))].copy()
+
     def deepest(self, R: np.ndarray, c: np.ndarray, n: np.ndarray) -> tuple[float, np.ndarray]:
         """(support of the body along n from its centre, m; the deepest point, world) for the
         body's frame at rotation ``R`` and origin ``c`` (world)."""
@@ -275,18 +293,23 @@ class WallCollisions:
                 continue
             heights = base + T_local @ Rn
             near = np.nonzero(heights + bounds > 0.0)[0]
+            lin = None
             for k in near.tolist():
                 i = members[k]
                 b = self.bodies[i]
-                depth = float(heights[k]) + b.support(self._R_local[i].T @ Rn)
+                R_l = self._R_local[i]
+                n_l = Rn @ R_l  # the wall normal in the body's frame
+                depth = float(heights[k]) + b.support(n_l)
                 if depth <= 0.0:
                     continue
-                c = o + R @ T_local[k]
-                _, p = b.deepest(R @ self._R_local[i], c, n)
-                vj = data.v[joint]
-                omega = R @ vj.angular
-                v_p = R @ vj.linear + cross3(omega, p - o)
-                rate = float(v_p @ n)
+                # the deepest point in the joint's frame, then in the world
+                r = T_local[k] + R_l @ b.deepest_local(n_l)
+                p = o + R @ r
+                if lin is None:
+                    vj = data.v[joint]  # the joint's velocity in its own frame
+                    lin, ang = vj.linear, vj.angular
+                # δ̇ = n · R (v + ω × r): the point's velocity along the normal
+                rate = float((lin + cross3(ang, r)) @ Rn)
                 ramp = min(1.0, depth / DAMPING_RAMP_M)  # no force step at the touch
                 F = max(0.0, b.stiffness_N_per_m * depth + ramp * b.damping_N_s_per_m * rate)
                 out.append((i, depth, p, rate, F))
