@@ -163,10 +163,11 @@ def _configs(result, n: int) -> np.ndarray:
     return np.column_stack([s[f"q{k}"] for k in range(n)])
 
 
-def _wall(ax, wall_x: float, lo: float, hi: float) -> None:
-    ax.axvspan(wall_x, wall_x + max(0.05, 0.15 * (hi - lo)), color="0.55", alpha=0.35,
-               hatch="//", lw=0, label="wall")
-    ax.axvline(wall_x, color="k", lw=1.2)
+def _wall(ax, wall_x: float, lo: float, hi: float) -> tuple:
+    """Draw the wall (hatched band and its face line) on ``ax``; returns the two artists."""
+    band = ax.axvspan(wall_x, wall_x + max(0.05, 0.15 * (hi - lo)), color="0.55",
+                      alpha=0.35, hatch="//", lw=0, label="wall")
+    return band, ax.axvline(wall_x, color="k", lw=1.2)
 
 
 def _limits(view: SideView, Q: np.ndarray, wall_x: float):
@@ -214,15 +215,18 @@ def animation_gif(robot, result, frames: int = ANIMATION_FRAMES) -> bytes:
     The title is drawn at the top of the axes (y = 1) without matplotlib's search for
     what it might overlap (the y axis's tight box, redone each frame) when nothing can be
     above the axes: no offset text on the y axis, no tick labels or label on top, and the
-    title's lowest point above the axes; otherwise (any frame) the search runs."""
+    title's lowest point above the axes; otherwise (any frame) the search runs.
+    In the first case the axes are drawn once and each frame only draws what changes over
+    them (:func:`_blitted_frames`): the same pixels (a test compares them with a new
+    figure per frame) for about a third of the CPU again."""
     from PIL import Image  # lazy: matplotlib's own dependency, for the animation only
 
     view = SideView(robot)
     Q = _configs(result, view.wb.nq)
     idx = np.unique(np.linspace(0, len(Q) - 1, max(2, frames)).round().astype(int))
     limits = _limits(view, Q[idx], result.wall_x_m)
-    images = _frames(view, result, Q, idx, limits, pinned_title=True) or \
-        _frames(view, result, Q, idx, limits, pinned_title=False)
+    images = _blitted_frames(view, result, Q, idx, limits) or \
+        _frames(view, result, Q, idx, limits)
     gif = [Image.frombuffer("RGBA", (w, h), rgba, "raw", "RGBA", 0, 1)
            .convert("P", palette=Image.Palette.ADAPTIVE) for rgba, (w, h) in images]
     out = io.BytesIO()
@@ -231,17 +235,72 @@ def animation_gif(robot, result, frames: int = ANIMATION_FRAMES) -> bytes:
     return out.getvalue()
 
 
-def _frames(view: SideView, result, Q: np.ndarray, idx: np.ndarray, limits,
-            pinned_title: bool) -> list | None:
-    """The frames' RGBA bytes and (width, height) px (:func:`animation_gif`); None when
-    ``pinned_title`` and the title could overlap something above the axes."""
+def _frame_title(result, i: int) -> str:
     s = result.series
-    (x0, x1), (z0, z1) = limits
+    phase = PHASE_NAMES[int(s["phase"][i])] if result.start != "touchdown" else "contact"
+    return f"t = {s['t'][i]:.2f} s  F = {s['normal_force'][i]:.2f} N  ({phase})"
+
+
+def _animation_axes():
+    """The animation's figure and axes: size, dpi, labels and ticks."""
     fig, ax = _pyplot().subplots(figsize=(5.0, 3.6), dpi=80)
     ax.set_xlabel("x [m]", fontsize=7)
     ax.set_ylabel("z [m]", fontsize=7)
     ax.tick_params(labelsize=6)
-    title = {"fontsize": 8, "y": 1.0} if pinned_title else {"fontsize": 8}
+    return fig, ax
+
+
+def _blitted_frames(view: SideView, result, Q: np.ndarray, idx: np.ndarray, limits
+                    ) -> list | None:
+    """The frames' RGBA bytes and (width, height) px with the title pinned at the top of
+    the axes, drawn by blitting: the figure drawn once without the wall, the spines and
+    the title (its background kept: figure, axes face, ticks and labels), then per frame
+    that background restored and the frame's bodies, the wall, the spines and the title
+    drawn over it in the order a full draw takes (z-order: bodies and wall band 1, face
+    line 2, spines 2.5, title 3; the ticks and labels lie outside the axes, where nothing
+    of a frame reaches). None when the title could overlap something above the axes (as
+    :func:`_frames` with ``pinned_title``)."""
+    (x0, x1), (z0, z1) = limits
+    fig, ax = _animation_axes()
+    wall = _wall(ax, result.wall_x_m, x0, x1)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(z0, z1)
+    ax.set_aspect("equal")
+    text = ax.set_title("", fontsize=8, y=1.0)
+    over = [*wall, *ax.spines.values(), text]  # drawn per frame, in this order
+    for artist in over:
+        artist.set_visible(False)
+    canvas = fig.canvas
+    canvas.draw()
+    if (ax.yaxis.offsetText.get_text() or ax.xaxis.get_label_position() == "top"
+            or any(t.label2.get_visible() for t in ax.xaxis.get_major_ticks())):
+        return None
+    background = canvas.copy_from_bbox(fig.bbox)
+    for artist in over:
+        artist.set_visible(True)
+    out = []
+    for i in idx:
+        canvas.restore_region(background)
+        known = set(ax.patches)
+        view.draw(ax, Q[i], "tab:blue", alpha=0.5, wall_x=result.wall_x_m)
+        bodies = [a for a in ax.patches if a not in known]
+        text.set_text(_frame_title(result, i))
+        for artist in sorted(bodies, key=lambda a: a.get_zorder()) + over:
+            ax.draw_artist(artist)
+        if text.get_window_extent().ymin < ax.bbox.ymax:
+            return None
+        rgba = canvas.buffer_rgba()
+        out.append((bytes(rgba), (rgba.shape[1], rgba.shape[0])))
+        for artist in bodies:
+            artist.remove()
+    return out
+
+
+def _frames(view: SideView, result, Q: np.ndarray, idx: np.ndarray, limits) -> list:
+    """The frames' RGBA bytes and (width, height) px (:func:`animation_gif`), each a full
+    draw with matplotlib's placement of the title (something may be above the axes)."""
+    (x0, x1), (z0, z1) = limits
+    fig, ax = _animation_axes()
     out = []
     for i in idx:
         view.draw(ax, Q[i], "tab:blue", alpha=0.5, wall_x=result.wall_x_m)
@@ -249,15 +308,8 @@ def _frames(view: SideView, result, Q: np.ndarray, idx: np.ndarray, limits,
         ax.set_xlim(x0, x1)
         ax.set_ylim(z0, z1)
         ax.set_aspect("equal")
-        phase = PHASE_NAMES[int(s["phase"][i])] if result.start != "touchdown" else "contact"
-        text = ax.set_title(f"t = {s['t'][i]:.2f} s  F = {s['normal_force'][i]:.2f} N  "
-                            f"({phase})", **title)
+        ax.set_title(_frame_title(result, i), fontsize=8)
         fig.canvas.draw()
-        if pinned_title and (
-                ax.yaxis.offsetText.get_text() or ax.xaxis.get_label_position() == "top"
-                or any(t.label2.get_visible() for t in ax.xaxis.get_major_ticks())
-                or text.get_window_extent().ymin < ax.bbox.ymax):
-            return None
         rgba = fig.canvas.buffer_rgba()
         out.append((bytes(rgba), (rgba.shape[1], rgba.shape[0])))
         for artist in [*ax.patches, *ax.lines]:
