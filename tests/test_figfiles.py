@@ -1,11 +1,14 @@
-"""tight_png: the bytes of savefig(bbox_inches="tight"), measured without its first pass."""
+"""tight_png: the figure drawn once and cropped to what it draws, with matplotlib's padding;
+savefig(bbox_inches="tight") when something reaches the canvas' edge."""
 
 import io
 
+import matplotlib
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from PIL import Image
 
 from amdesign.figfiles import PNG_OPTIONS, tight_png
 
@@ -50,10 +53,53 @@ def _figure(kind: str, dpi: float = 100.0) -> Figure:
     return fig
 
 
-@pytest.mark.parametrize("kind", ["panels", "colourbar", "3d", "constrained"])
+def _pixels(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))
+
+
+def _plain(fig, dpi=None) -> np.ndarray:
+    """The whole canvas as savefig writes it without a box (the pixels a crop cuts from)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=dpi, **PNG_OPTIONS)
+    return _pixels(buf.getvalue())
+
+
+@pytest.mark.parametrize("kind", ["panels", "3d", "constrained"])
 @pytest.mark.parametrize("dpi", [None, 120])
-def test_tight_png_is_the_tight_savefig(kind, dpi):
-    assert tight_png(_figure(kind), dpi) == _tight(_figure(kind), dpi)
+def test_tight_png_is_the_figure_cut_to_its_drawing_with_the_padding(kind, dpi):
+    png = tight_png(_figure(kind), dpi)
+    got, whole = _pixels(png), _plain(_figure(kind), dpi)
+    pad = round(matplotlib.rcParams["savefig.pad_inches"] * (dpi or 100.0))
+    white = np.array([255, 255, 255, 255], dtype=np.uint8)
+    ink = np.any(whole != white, axis=2)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    drawing = whole[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
+    # exactly the drawn pixels of the plain savefig, with `pad` pixels of face around them
+    assert got.shape == (drawing.shape[0] + 2 * pad, drawing.shape[1] + 2 * pad, 4)
+    assert np.array_equal(got[pad:-pad, pad:-pad], drawing)
+    border = np.ones(got.shape[:2], bool)
+    border[pad:-pad, pad:-pad] = False
+    assert np.all(got[border] == white)
+    # no larger than matplotlib's tight box (which counts the artists' boxes, not ink)
+    tight = _pixels(_tight(_figure(kind), dpi))
+    assert got.shape[0] <= tight.shape[0] + 2 and got.shape[1] <= tight.shape[1] + 2
+
+
+def _far_legend(kind: str):
+    fig = _figure("panels")
+    if kind == "panels":  # wholly past the right edge: no drawn pixel reaches the edge
+        fig.axes[-1].legend(["far"], loc="center left", bbox_to_anchor=(1.15, 0.5))
+    elif kind == "text":
+        fig.text(1.02, 0.5, "past the edge")
+    return fig
+
+
+@pytest.mark.parametrize("kind", ["panels", "colourbar", "text"])
+@pytest.mark.parametrize("dpi", [None, 120])
+def test_a_drawing_past_the_canvas_is_saved_with_the_tight_box(kind, dpi):
+    # "colourbar" has its legend below the axes, past the canvas; a crop would cut it
+    figure = (lambda: _figure(kind)) if kind == "colourbar" else (lambda: _far_legend(kind))
+    assert tight_png(figure(), dpi) == _tight(figure(), dpi)
 
 
 def test_tight_png_keeps_the_figure_dpi():

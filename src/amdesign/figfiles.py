@@ -4,21 +4,29 @@ a PNG cropped to what the figure draws.
 zlib level 3 instead of PIL's default 6: over the default report's 16 PNGs, 7-10 % less
 CPU for the figures (0.5-0.8 s) for files 7 % larger (measured, Agg at 120 dpi).
 
-:func:`tight_png` is ``savefig(bbox_inches="tight")`` without its first pass: for "tight",
-matplotlib draws the whole figure once with drawing disabled (every tick, text layout and
-legend placement of a real draw, no pixels), then measures the figure's tight box (which
-lays the same artists out again), then draws it. A figure with no layout engine and no
-3-D axes needs nothing from that first pass to be measured, so its box is measured
-directly, at the saving dpi, and given to ``savefig`` as an explicit box: the same box, so
-the same PNG bytes (checked on the 13 PNGs of the default report that take this
-path), for one draw fewer.
-A figure with a layout engine (laid out during that pass) or 3-D axes (projected during
-it) is saved the usual way.
+:func:`tight_png` draws the figure once, at the saving dpi on its own canvas, and crops the
+pixels to what is drawn (every pixel that is not the figure's face colour) with
+matplotlib's padding (``savefig.pad_inches``) of face colour around it. That is what
+``savefig(bbox_inches="tight")`` shows, without its extra passes: for "tight" matplotlib
+draws the whole figure once with drawing disabled (every tick, text layout and legend
+placement of a real draw, no pixels), then measures the figure's tight box (which lays the
+same artists out again), then draws it; measured on the report's figures, the crop takes
+20-30 % less CPU per figure. The crop is of what is drawn, not of the artists' boxes, so it
+can be a few pixels tighter (a text's box is wider than its ink).
+
+When something drawn reaches the canvas' edge (a legend or a title placed past the
+figure, which a crop cannot bring back), or the face is not opaque (nothing tells the
+background from a drawing), the figure is saved with ``bbox_inches="tight"`` instead, its
+box measured directly when the figure has no layout engine and no 3-D axes (what the
+first pass would give it: the same box, so the same bytes, one draw fewer); a legend
+anchored outside its axes goes that way at once.
 """
 
 from __future__ import annotations
 
 import io
+
+import numpy as np
 
 PNG_OPTIONS: dict = {"format": "png", "pil_kwargs": {"compress_level": 3}}
 """Keyword arguments of ``Figure.savefig`` for a PNG (with a ``dpi`` and a target)."""
@@ -26,17 +34,26 @@ PNG_OPTIONS: dict = {"format": "png", "pil_kwargs": {"compress_level": 3}}
 
 def tight_png(fig, dpi: float | None = None) -> bytes:
     """PNG bytes of ``fig`` at ``dpi`` (None: the figure's own), cropped to what it draws
-    with matplotlib's padding (``savefig.pad_inches``): the bytes of
-    ``fig.savefig(..., bbox_inches="tight")`` (module docstring)."""
+    with matplotlib's padding (``savefig.pad_inches``) around it (module docstring)."""
     import matplotlib  # lazy: only figures need it (start-up time)
+    import matplotlib.colors
+    import matplotlib.image
 
-    buf = io.BytesIO()
-    if fig.get_layout_engine() is not None or any(ax.name == "3d" for ax in fig.axes):
-        fig.savefig(buf, dpi=dpi, bbox_inches="tight", **PNG_OPTIONS)
-        return buf.getvalue()
     saving_dpi = fig.dpi if dpi is None else float(dpi)
+    cropped = None if _anchored_outside(fig) else _ink_crop(fig, saving_dpi, matplotlib)
+    buf = io.BytesIO()
+    if cropped is not None:
+        matplotlib.image.imsave(buf, cropped, format="png", dpi=saving_dpi,
+                                pil_kwargs=dict(PNG_OPTIONS["pil_kwargs"]))
+        return buf.getvalue()
+    if fig.get_layout_engine() is not None or any(ax.name == "3d" for ax in fig.axes):
+        fig.savefig(buf, dpi=saving_dpi, bbox_inches="tight", **PNG_OPTIONS)
+        return buf.getvalue()
+    # no layout engine, no 3-D axes: nothing of the tight box's first pass is needed to
+    # measure it, so it is measured directly at the saving dpi (as savefig sets it): the
+    # bytes of savefig(bbox_inches="tight") for one pass fewer
     own_dpi = fig.dpi
-    fig.dpi = saving_dpi  # what savefig sets while it saves: the box measured as it draws
+    fig.dpi = saving_dpi
     try:
         box = fig.get_tightbbox(fig.canvas.get_renderer())
     finally:
@@ -44,3 +61,85 @@ def tight_png(fig, dpi: float | None = None) -> bytes:
     pad = matplotlib.rcParams["savefig.pad_inches"]
     fig.savefig(buf, dpi=saving_dpi, bbox_inches=box.padded(pad, pad), **PNG_OPTIONS)
     return buf.getvalue()
+
+
+def _anchored_outside(fig) -> bool:
+    """Whether a legend is anchored outside its axes (``bbox_to_anchor`` past the axes'
+    box, into the margin, as the torque maps' key below the plot): a legend placed
+    there commonly reaches past the canvas, so the crop's draw would be spent for
+    nothing; the tight box is measured at once."""
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        anchor, box = legend.get_bbox_to_anchor(), ax.bbox
+        if (anchor.x0 < box.x0 - 0.5 or anchor.y0 < box.y0 - 0.5
+                or anchor.x1 > box.x1 + 0.5 or anchor.y1 > box.y1 + 0.5):
+            return True
+    return False
+
+
+def _ink_crop(fig, dpi: float, matplotlib) -> np.ndarray | None:
+    """The figure drawn at ``dpi`` (RGBA, rows × columns × 4) cropped to its drawn pixels
+    and padded with its face colour; None when a drawn pixel touches the canvas' edge, the
+    face is not opaque, the canvas cannot give its pixels, or ``savefig`` would not use the
+    figure's own face and edge colours, or something placed freely (a legend, a text, a
+    title, an axis label, an inset) lies past the canvas (:func:`_placed_inside`)."""
+    face = matplotlib.colors.to_rgba(fig.get_facecolor())
+    if (face[3] < 1.0 or matplotlib.rcParams["savefig.transparent"]
+            or matplotlib.rcParams["savefig.facecolor"] != "auto"
+            or matplotlib.rcParams["savefig.edgecolor"] != "auto"
+            or not hasattr(fig.canvas, "buffer_rgba")):
+        return None
+    own_dpi = fig.dpi
+    fig.dpi = dpi  # what savefig sets while it saves
+    try:
+        fig.canvas.draw()
+        rgba = np.array(fig.canvas.buffer_rgba())
+        if not _placed_inside(fig, rgba.shape[1], rgba.shape[0]):
+            return None
+    finally:
+        fig.dpi = own_dpi
+    background = np.round(np.asarray(face) * 255.0).astype(np.uint8)
+    if not np.array_equal(rgba[0, 0], background):
+        return None
+    ink = np.any(rgba != background, axis=2)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    h, w = ink.shape
+    if not rows.size or rows[0] == 0 or cols[0] == 0 or rows[-1] == h - 1 \
+            or cols[-1] == w - 1:
+        return None
+    pad = int(round(matplotlib.rcParams["savefig.pad_inches"] * dpi))
+    crop = rgba[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
+    out = np.empty((crop.shape[0] + 2 * pad, crop.shape[1] + 2 * pad, 4), dtype=np.uint8)
+    out[:] = background
+    out[pad:pad + crop.shape[0], pad:pad + crop.shape[1]] = crop
+    return out
+
+
+def _placed_inside(fig, width: float, height: float) -> bool:
+    """Whether every artist the user places freely lies within the canvas (``width`` ×
+    ``height`` px, after a draw): the figure's legends and texts (its title), and of each
+    axes its box, legend, texts, titles, axis labels and insets. Such an artist can lie
+    wholly past the canvas, which no drawn pixel at the edge would show; what is drawn
+    next to the axes (ticks, tick labels) reaches past the canvas only across its edge."""
+    renderer = fig.canvas.get_renderer()
+    from matplotlib.axes import Axes  # lazy: with the figure (start-up time)
+    from matplotlib.legend import Legend
+    from matplotlib.offsetbox import AnnotationBbox, OffsetBox
+    from matplotlib.text import Text
+
+    free = (Axes, Legend, Text, OffsetBox, AnnotationBbox)
+    placed = [*fig.legends, *fig.texts]
+    for ax in fig.axes:
+        placed += [ax, *(c for c in ax.get_children() if isinstance(c, free)),
+                   *(getattr(ax, f"{k}axis").label for k in "xyz" if hasattr(ax, f"{k}axis"))]
+    for artist in placed:
+        if artist is None or not artist.get_visible():
+            continue
+        if hasattr(artist, "get_text") and not artist.get_text():
+            continue
+        box = artist.get_window_extent(renderer)
+        if box.x0 < 0.0 or box.y0 < 0.0 or box.x1 > width or box.y1 > height:
+            return False
+    return True

@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from amdesign.figfiles import PNG_OPTIONS
+from amdesign.figfiles import tight_png
 from amdesign.kinematics.dh import dh_table
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
@@ -31,7 +31,7 @@ def _side_view(robot: Robot, q, path: Path) -> None:
     ax.set_title(f"{robot.name} at the contact pose q = {angles(q)}", fontsize=11)
     fig.legend(loc="outside lower center", ncol=2, fontsize=8, frameon=False,
                handlelength=1.2)
-    fig.savefig(path, dpi=120, bbox_inches="tight", **PNG_OPTIONS)
+    path.write_bytes(tight_png(fig, 120))
     fig.savefig(path.with_suffix(".svg"), bbox_inches="tight")
     plt.close(fig)
 
