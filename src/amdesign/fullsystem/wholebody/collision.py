@@ -317,23 +317,47 @@ class WallCollisions:
             self._watched = watched
         return out
 
+    @property
+    def wall(self) -> Wall:
+        """The wall the bodies meet (setting it moves them to that wall)."""
+        return self._wall
+
+    @wall.setter
+    def wall(self, wall: Wall) -> None:
+        self._wall = wall
+        self._w0_m = float(wall.point_m @ self.n) if hasattr(self, "n") else None
+
     def _w0(self) -> float:
-        return float(self.wall.point_m @ self.n)
+        """The wall plane's offset along its normal, m (n · point)."""
+        if self._w0_m is None:
+            self._w0_m = float(self._wall.point_m @ self.n)
+        return self._w0_m
 
     def clearance_m(self, data) -> float:
         """The smallest distance of any body to the wall at the kinematics in ``data``, m
         (negative: that body is in the wall; inf: no bodies)."""
+        return self.clearance_and_energy(data)[0]
+
+    def clearance_and_energy(self, data) -> tuple[float, float]:
+        """At the kinematics in ``data``: the smallest distance of any body to the wall, m
+        (negative: in the wall; inf: no bodies), and ½ k δ² over the bodies in the wall,
+        J (:meth:`stored_energy_J`), in one pass over the bodies (a run records both at
+        every control instant)."""
         n, w0 = self.n, self._w0()
-        best = math.inf
+        best, energy = math.inf, 0.0
         for joint, _, _, members, T_local, _ in self._groups:
             oMj = data.oMi[joint]
             R, o = oMj.rotation, oMj.translation
             Rn = R.T @ n
-            heights = float(o @ n) - w0 + T_local @ Rn
+            heights = (float(o @ n) - w0) + T_local @ Rn
             for k, i in enumerate(members):
-                ext = self.bodies[i].support(self._R_local[i].T @ Rn)
-                best = min(best, -float(heights[k]) - ext)
-        return best
+                b = self.bodies[i]
+                h = float(heights[k])
+                depth = h + b.support(Rn @ self._R_local[i])
+                best = min(best, -depth)
+                if depth > 0.0:  # as contacts() finds it: the same depth, the same order
+                    energy += 0.5 * b.stiffness_N_per_m * depth * depth
+        return best, energy
 
     @property
     def _groups(self) -> list:
@@ -357,5 +381,4 @@ class WallCollisions:
 
     def stored_energy_J(self, data) -> float:
         """½ k δ² over the bodies in the wall (kinematics in ``data``), J."""
-        return float(sum(0.5 * self.bodies[i].stiffness_N_per_m * d * d
-                         for i, d, _, _, _ in self.contacts(data)))
+        return self.clearance_and_energy(data)[1]

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -171,10 +172,12 @@ class Wall:
                 U += STOP_STIFFNESS_FACTOR * k * k / ks * 0.5 * over * over
         return U
 
-    @property
+    @cached_property
     def _n(self) -> list:
+        """The normal as floats (read four times per step; a wall is never changed,
+        only replaced)."""
         return self.normal.tolist()
 
-    @property
+    @cached_property
     def _p(self) -> list:
         return self.point_m.tolist()

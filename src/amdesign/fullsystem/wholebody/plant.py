@@ -118,6 +118,7 @@ class Plant3D:
         self.T_cmd = np.zeros(self.nr)
         self.servo_enabled = True
         self.last: dict = {}
+        self.clearance_m = math.inf  # set by stored_energy
         n = wb.nq
         self._nq = n
         self._inv_tau = 1.0 / rotors.time_constant_s
@@ -207,7 +208,9 @@ class Plant3D:
     def stored_energy(self, y) -> dict:
         """The energies a state holds, J: kinetic, potential (gravity, from z = 0), the
         tool's spring and pad (:meth:`.contact.Wall.stored_energy_J`), the joints' end
-        stops (½ K over²) and the collisions' springs (½ k δ²)."""
+        stops (½ K over²) and the collisions' springs (½ k δ²). Sets :attr:`clearance_m`,
+        the smallest distance of any collision body to the wall there (m; inf: none),
+        found in the same pass."""
         wb = self.wb
         q, v, _ = self.split(y)
         pin.forwardKinematics(wb.model, wb.data, q, v)
@@ -220,9 +223,9 @@ class Plant3D:
         out["tool_spring_and_pad_J"] = tool
         over = np.maximum(q[7:] - self.q_upper, 0.0) + np.minimum(q[7:] - self.q_lower, 0.0)
         out["joint_stops_J"] = float(0.5 * np.sum(self.k_stop * over * over))
-        coll = 0.0
+        coll, self.clearance_m = 0.0, math.inf
         if self.collisions is not None:
-            coll = self.collisions.stored_energy_J(wb.data)
+            self.clearance_m, coll = self.collisions.clearance_and_energy(wb.data)
         out["collision_springs_J"] = coll
         return out
 

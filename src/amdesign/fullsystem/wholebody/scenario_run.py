@@ -207,9 +207,8 @@ class _Run:
         values = (*values, com[0], com[2], *stored.values(), *flows.values())
         for key, val in zip(RECORDED, values, strict=True):
             self.rec[key].append(float(val))
-        if self.plant.collisions is not None:  # the kinematics of y: stored_energy's
-            self.min_clearance = min(self.min_clearance,
-                                     self.plant.collisions.clearance_m(self.wb.data))
+        if self.plant.collisions is not None:  # found by stored_energy, at y
+            self.min_clearance = min(self.min_clearance, self.plant.clearance_m)
         dem = last["servo_demand"]
         for key, val in (("q", q), ("T", T), ("T_demand", T_cmd), ("tau_demand", dem),
                          ("tau", last["servo"])):

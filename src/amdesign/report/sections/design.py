@@ -5,12 +5,8 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
 from amdesign.figfiles import tight_png
+from amdesign.fullsystem.plotting import pyplot
 from amdesign.kinematics.dh import dh_table
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
@@ -21,7 +17,7 @@ from amdesign.robot import Robot
 
 def _side_view(robot: Robot, q, path: Path) -> None:
     """The side view, sized to the drawing (no empty canvas), its key below it."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.5), layout="constrained")
+    fig, ax = pyplot().subplots(figsize=(7.5, 4.5), layout="constrained")
     draw_side_view(robot, q, ax)
     ax.margins(0.06)  # room for the axis arrows, which do not count as data
     (x0, z0), (x1, z1) = ax.dataLim.get_points()
@@ -33,7 +29,6 @@ def _side_view(robot: Robot, q, path: Path) -> None:
                handlelength=1.2)
     path.write_bytes(tight_png(fig, 120))
     fig.savefig(path.with_suffix(".svg"), bbox_inches="tight")
-    plt.close(fig)
 
 
 def design_section(ctx: ReportContext) -> Part:
