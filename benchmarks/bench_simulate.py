@@ -22,6 +22,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from amdesign.assessment import AssessOptions, assess
 from amdesign.design import default_design, design_from_dict
 from amdesign.fullsystem.planar.control import Gains
 from amdesign.fullsystem.planar.params import planar_params
@@ -39,7 +40,10 @@ def main() -> None:
     args = ap.parse_args()
     d = default_design().model_dump()
     d["end_effector"].update(stiffness_N_per_m=50.0, damping_N_s_per_m=1.0, travel_m=0.15)
-    params = planar_params(robot_from_design(design_from_dict(d)))
+    soft = robot_from_design(design_from_dict(d))
+    a_soft = assess(soft, options=AssessOptions(samples=20_000, seed=1))
+    params = planar_params(soft, a_soft.task, a_soft.contact_config,
+                           a_soft.contact.in_application_space)
 
     for model in ("paper", "xz"):
         simulate(params, CASE_A, model=model)
@@ -49,15 +53,19 @@ def main() -> None:
         el = (time.perf_counter() - t0) / 5
         print(f"planar {model} model, 10 s case A: {el * 1e3:.1f} ms ({10.0 / el:.0f}x real time)")
     robot = robot_from_design(default_design())
+    a = assess(robot, options=AssessOptions(samples=20_000, seed=1))
+    q_c, task = a.contact_config, a.task  # the contact pose the 3-D runs press at
+    wb = whole_body(robot)  # the model built once (the URDF written, yourdfpy imported)
     t0, c0 = time.perf_counter(), time.process_time()
-    res3 = run_scenario(robot, task=robot.design.task)
+    res3 = run_scenario(robot, q_contact=q_c, task=task,
+                        friction_coefficient=float(task.friction_coefficient),
+                        in_application_space=a.contact.in_application_space)
     el3, cpu3 = time.perf_counter() - t0, time.process_time() - c0
     print(f"3-D scenario, {res3.duration_s:.2f} s simulated: {el3:.2f} s wall "
           f"({res3.duration_s / el3:.1f}x real time; target >= 5x; RK4 step "
           f"{res3.step_s * 1e3:g} ms), {cpu3:.2f} s CPU "
           f"({res3.duration_s / cpu3:.1f}x; the wall figure suffers when other processes "
           f"share the cores); causes {res3.causes}")
-    wb = whole_body(robot)
     q = pin.neutral(wb.model)
     v = np.zeros(wb.nv)
     tau = np.zeros(wb.nv)
@@ -83,8 +91,9 @@ def main() -> None:
     t0 = time.perf_counter()
     sweep = run_sweep(params, ("theta0", "thetadot0"), grid=50, model="paper")
     vec = time.perf_counter() - t0
-    print(f"50 x 50 map, vectorised: {vec:.2f} s (target < 10 s); "
-          f"smallest feasible theta0 = {sweep.smallest_feasible_theta0_rad:.4f} rad")
+    smallest = sweep.smallest_feasible_theta0_rad
+    print(f"50 x 50 map, vectorised: {vec:.2f} s (target < 10 s); smallest feasible theta0 "
+          + ("none (no grid point is feasible)" if smallest is None else f"{smallest:.4f} rad"))
 
     th = np.linspace(*DEFAULT_RANGES["theta0"], 50)
     thd = np.linspace(*DEFAULT_RANGES["thetadot0"], 50)
