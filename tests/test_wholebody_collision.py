@@ -63,11 +63,7 @@ def test_support_and_deepest_point_match_the_shape_sampled(kind, size):
                                        np.where(u[:, 2] > 0, h, -h)])
     else:
         pts = size[0] * u
-    for _ in range(5):
-        n = rng.normal(size=3)
-        n /= np.linalg.norm(n)
-        R = pin.rpy.rpyToMatrix(*rng.uniform(-1, 1, 3))
-        c = rng.normal(size=3)
+    for n, R, c in _placements(rng, 5):
         ext, p = body.deepest(R, c, n)
         world = pts @ R.T + c
         assert ext == pytest.approx(float(np.max((world - c) @ n)), abs=2e-3 * max(size))
@@ -154,15 +150,19 @@ def test_a_touchdown_that_lets_the_rotors_reach_the_wall_is_a_named_collision(ro
     assert "rotor" in text and "s)" in text and not math.isnan(first)
 
 
+def _placements(rng, count: int):
+    """``count`` seeded (unit wall normal, body rotation, body centre) triples."""
+    for _ in range(count):
+        n = rng.normal(size=3)
+        yield n / np.linalg.norm(n), pin.rpy.rpyToMatrix(*rng.uniform(-1, 1, 3)), \
+            rng.normal(size=3)
+
+
 def test_a_mesh_body_s_deepest_point_is_the_same_in_its_own_frame():
     rng = np.random.default_rng(11)
     pts = rng.normal(size=(30, 3)) * [0.1, 0.05, 0.02]
     body = CollisionBody("m", "l", 1, pin.SE3.Identity(), "points", (), points=pts)
-    for _ in range(5):
-        n = rng.normal(size=3)
-        n /= np.linalg.norm(n)
-        R = pin.rpy.rpyToMatrix(*rng.uniform(-1, 1, 3))
-        c = rng.normal(size=3)
+    for n, R, c in _placements(rng, 5):
         ext, p = body.deepest(R, c, n)
         local = body.deepest_local(R.T @ n)
         assert any(np.allclose(local, v) for v in pts)  # a vertex of the hull
