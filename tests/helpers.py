@@ -215,6 +215,14 @@ def check_report_folder(folder: Path) -> _Images:
     return parser
 
 
+KILLED_RUN = ["--samples", "1000", "--grid", "5"]
+"""The options of a report a test stops with a signal once its staging folder exists. The
+staging folder is made after the assessment, so the assessment's samples only delay the
+signal (300 000 samples cost seconds before it); from there the report still builds its
+3-D runs and figures (seconds at any --samples), so the signal lands while the report is
+being written, and the test asserts that it did (the process had not ended)."""
+
+
 QUICK = AssessOptions(samples=8_000, seed=1, sweep_grid=6, select=True)
 """The options of the shared quick report: few samples, a small feasibility map, the
 servos chosen (every section of a default report is there)."""

@@ -152,7 +152,7 @@ def test_item4_11_cli_rerun_after_a_sigkill(tmp_path, quick_report):
     shutil.copytree(quick_report.folder, tmp_path / "T")
     (tmp_path / "T" / "my_notes.txt").write_text("mine")
     (tmp_path / "T" / "figures" / "annotated.png").write_bytes(b"my figure")
-    proc = subprocess.Popen([*MAIN, "-q", "report", "-o", "T", "--samples", "300000"],
+    proc = subprocess.Popen([*MAIN, "-q", "report", "-o", "T", *helpers.KILLED_RUN],
                             cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while not _dot_entries(tmp_path) and proc.poll() is None and time.monotonic() < deadline:

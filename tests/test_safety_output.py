@@ -259,7 +259,7 @@ def test_case9_a_file_where_the_cache_folder_goes(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP])
 def test_case10_a_signal_during_report_leaves_nothing(tmp_path, signum):
-    proc = subprocess.Popen([*MAIN, "report", "--samples", "300000", "-o", "T"], cwd=tmp_path,
+    proc = subprocess.Popen([*MAIN, "report", *helpers.KILLED_RUN, "-o", "T"], cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not _leftovers(tmp_path) and proc.poll() is None and time.monotonic() < deadline:
