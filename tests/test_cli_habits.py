@@ -10,6 +10,7 @@ import sys
 
 import pytest
 from helpers import invoke as run
+from helpers import invoke_main
 
 from amdesign.cli.progress import StageLog
 
@@ -21,6 +22,15 @@ def entry(*args):
     """The installed entry point (cli.main) in a subprocess: stdout and stderr are pipes."""
     return subprocess.run([sys.executable, "-c", ENTRY, *map(str, args)], capture_output=True,
                           text=True, timeout=300)
+
+
+def entry_here(*args) -> tuple[int, str]:
+    """The entry point (cli.main) in this process, as :func:`entry` runs it but with no
+    interpreter start-up (~0.7-1 s a run): (exit code, stderr). For the tests of an error's
+    code and line; that the process exits with the code :func:`main` gives is
+    test_cli_fast's console-script test (codes 0, 1 and 2, typer's and the fast path's)."""
+    code, _, err = invoke_main([str(a) for a in args])
+    return code, err
 
 
 def test_bare_amdesign_prints_help_once_and_exits_2():
@@ -96,9 +106,9 @@ def test_stage_log_counts_every_tenth(capsys):
 
 
 def test_a_failed_stage_logs_only_the_error():
-    res = entry("workspace", "--samples", "100", "--seed", "-1")
-    assert res.returncode == 1
-    assert res.stderr.strip().splitlines() == [res.stderr.strip()]
+    code, err = entry_here("workspace", "--samples", "100", "--seed", "-1")
+    assert code == 1
+    assert err.strip().splitlines() == [err.strip()]
 
 
 # --- 80 columns -----------------------------------------------------------------------
@@ -156,9 +166,9 @@ def test_size_out_prints_wrote_lines(tmp_path):
 
 
 def test_config_in_degrees_without_the_flag_names_it():
-    res = entry("size", "--config", "0,35,-15", "--samples", "500")
-    assert res.returncode == 1
-    lines = res.stderr.strip().splitlines()
+    code, err = entry_here("size", "--config", "0,35,-15", "--samples", "500")
+    assert code == 1
+    lines = err.strip().splitlines()
     assert len(lines) == 1 and "--degrees" in lines[0] and "35 rad" in lines[0]
     ok = run("size", "--config", "0,0.6,-0.26", "--samples", "500")
     assert ok.exit_code == 0 and "--degrees" not in ok.stderr
@@ -272,8 +282,8 @@ def test_orientation_tolerance_is_radians_unless_degrees():
                          "--degrees", "--json").stdout)
     assert rad["task"]["orientation_tolerance_rad"] == 0.1
     assert deg["task"]["orientation_tolerance_rad"] == pytest.approx(0.10471975511965977)
-    res = entry("size", "--orientation-tolerance", "6")
-    assert res.returncode == 1 and "add --degrees" in res.stderr
+    code, err = entry_here("size", "--orientation-tolerance", "6")
+    assert code == 1 and "add --degrees" in err
     for cmd in ("workspace", "size", "statics", "simulate", "report", "optimize"):
         text = " ".join(run(cmd, "--help").stdout.split())
         assert "--orientation-tolerance FLOAT Task: tool axis within this angle of the wall " \
@@ -289,9 +299,9 @@ def test_orientation_tolerance_is_radians_unless_degrees():
     (["size", "--force", "-1"], 1), (["size", "--wall-normal", "0,0,0"], 1),
     (["workspace", "--samples", "0"], 1), (["report", "--grid", "3"], 1)])
 def test_usage_errors_exit_2_and_refused_values_1(args, code):
-    res = entry(*args)
-    assert res.returncode == code, (res.returncode, res.stderr)
-    assert len(res.stderr.strip().splitlines()) == 1
+    got, err = entry_here(*args)
+    assert got == code, (got, err)
+    assert len(err.strip().splitlines()) == 1
 
 
 def test_a_wrapped_verdict_line_stays_under_its_item():
