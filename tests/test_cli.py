@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers import invoke as run
+from helpers import invoke_main
 from helpers import one_line_error as _one_line_error
 
 from amdesign.cli.app import app
@@ -215,18 +216,14 @@ def test_analytic_ik_refused_on_borinot(borinot_path):
     ],
 )
 def test_entry_point_usage_errors_are_one_line(args, needle):
-    """The installed `amdesign` (cli.main) turns click's usage errors into one line."""
-    import subprocess
-    import sys
-
-    code = ("import sys; from amdesign.cli import main; "
-            "sys.argv = ['amdesign', *sys.argv[1:]]; main()")
-    res = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
-                         timeout=120)
-    assert res.returncode == 2
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error:") and needle in lines[0], res.stderr
-    assert "Traceback" not in res.stderr and res.stdout == ""
+    """The console entry point (cli.main, in this process: no interpreter start-up; the
+    process's own exit code is test_cli_fast's console-script test) turns click's usage
+    errors into one line."""
+    code, stdout, stderr = invoke_main(args)
+    assert code == 2
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and needle in lines[0], stderr
+    assert "Traceback" not in stderr and stdout == ""
 
 
 def test_bad_seed_is_a_one_line_error():
