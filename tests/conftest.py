@@ -27,6 +27,42 @@ BORINOT_URDF = "borinot_description/urdf/borinot_flying_arm_2.urdf"
 BORINOT_EE = "flying_arm_2__ee"
 
 
+SHARED_REPORT_UNIT = "quick_report"
+"""The work unit of every test module that reads the shared quick report (the fixture
+``quick_report``): they run on one worker, so the report is built once per run, not once
+per worker (a report costs ~10 s of CPU)."""
+
+LONGEST_FIRST = (
+    "test_robot_source.py", SHARED_REPORT_UNIT, "test_compare.py", "test_cli_habits.py",
+    "test_cli_optimize.py", "test_fuzz_names.py", "test_cli_fast.py", "test_verdict.py",
+    "test_safety_input.py", "test_fuzz_memory.py", "test_any_chain.py",
+    "test_batch_structure_props.py", "test_cli_property.py", "test_viewer.py",
+    "test_safety_output.py", "test_cli_statics_simulate.py", "test_viewer_live.py",
+)
+"""The work units handed out first, longest first (``--durations=0`` per module, 2026-12-21:
+each took 8-50 s of a 2-core run's ~320-520 s): a long module handed out last would run
+alone at the end while the other worker waits. Only the order changes; every other module
+follows in collection order."""
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """The suite's work units for pytest-xdist (``--dist loadgroup`` in pyproject): each
+    test module is one unit (one worker runs it, so its module fixtures are built once),
+    except that the modules reading the shared quick report are one unit together
+    (:data:`SHARED_REPORT_UNIT`). On a worker the units are ordered as
+    :data:`LONGEST_FIRST` says (the scheduler hands them out in collection order,
+    ``--no-loadscope-reorder``); ``pytest -n 0`` runs the tests in collection order."""
+    shared = {item.path.name for item in items if "quick_report" in item.fixturenames}
+    unit = {}
+    for item in items:
+        unit[item] = SHARED_REPORT_UNIT if item.path.name in shared else item.path.name
+        item.add_marker(pytest.mark.xdist_group(unit[item]))
+    if hasattr(config, "workerinput"):  # a pytest-xdist worker; sorted() is stable
+        rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+        items[:] = sorted(items, key=lambda item: rank.get(unit[item], len(rank)))
+
+
 @pytest.fixture(scope="session")
 def default_robot():
     return robot_from_design(default_design())
