@@ -81,12 +81,10 @@ def test_item1_6_report_of_a_urdf_named_like_a_path_and_markup(tmp_path, monkeyp
 # --- item 6: user text printed through rich is escaped ----------------------------------
 
 
-def test_item6_report_folder_with_markup_characters(tmp_path):
-    out = tmp_path / "x[/]" / "rep[v2]"  # a closing tag, and a tag rich took as a style
-    code, stdout, err = helpers.invoke_main(["-q", "report", "-o", str(out), *FAST_REPORT])
-    assert code == 0, err
-    assert f"{out}/index.html" in stdout.replace("\n", "")
-    assert (out / "index.html").is_file()
+# ``report -o 'x[/]/rep[v2]'`` (a closing tag, and a tag rich took as a style): the report
+# is written and its path printed as given; checked by test_fuzz_outputs'
+# test_item4_11_cli_rerun_after_a_sigkill, whose run again is that command (one report for
+# both checks).
 
 
 @pytest.mark.parametrize("args", [

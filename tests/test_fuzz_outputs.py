@@ -148,23 +148,31 @@ def test_item11_an_overlong_report_folder_name_is_refused_before_the_work(tmp_pa
 def test_item4_11_cli_rerun_after_a_sigkill(tmp_path, quick_report):
     """The issue's sequence: a report, the user's notes, a run killed with SIGKILL, a run
     again: the notes are there, no staging folder is left. (The first report is the shared
-    quick report's folder, copied: what an earlier run leaves is a report folder.)"""
-    shutil.copytree(quick_report.folder, tmp_path / "T")
-    (tmp_path / "T" / "my_notes.txt").write_text("mine")
-    (tmp_path / "T" / "figures" / "annotated.png").write_bytes(b"my figure")
-    proc = subprocess.Popen([*MAIN, "-q", "report", "-o", "T", *helpers.KILLED_RUN],
-                            cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    quick report's folder, copied: what an earlier run leaves is a report folder.)
+
+    The folder is ``x[/]/rep[v2]`` (issue 28 item 6, test_fuzz_names: a closing tag and a
+    tag rich took as a style): the run again also checks that the path it prints is the
+    path as given, so that check costs no report of its own."""
+    out = tmp_path / "x[/]" / "rep[v2]"
+    work = out.parent  # where the staging folder is made
+    shutil.copytree(quick_report.folder, out)
+    (out / "my_notes.txt").write_text("mine")
+    (out / "figures" / "annotated.png").write_bytes(b"my figure")
+    proc = subprocess.Popen([*MAIN, "-q", "report", "-o", out.name, *helpers.KILLED_RUN],
+                            cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
-    while not _dot_entries(tmp_path) and proc.poll() is None and time.monotonic() < deadline:
+    while not _dot_entries(work) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     assert proc.poll() is None, "the report ended before the kill"
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=60)
-    assert _dot_entries(tmp_path), "the killed run left its staging folder"
-    code, out, err = helpers.invoke_main(["-q", "report", "-o", str(tmp_path / "T"),
-                                          "--samples", "1000", "--grid", "5"])
+    assert _dot_entries(work), "the killed run left its staging folder"
+    code, stdout, err = helpers.invoke_main(["-q", "report", "-o", str(out),
+                                             "--samples", "1000", "--grid", "5"])
     assert code == 0, err
-    assert _dot_entries(tmp_path) == []
-    assert (tmp_path / "T" / "my_notes.txt").read_text() == "mine"
-    assert (tmp_path / "T" / "figures" / "annotated.png").read_bytes() == b"my figure"
-    assert (tmp_path / "T" / "index.html").is_file()
+    assert _dot_entries(work) == []
+    assert (out / "my_notes.txt").read_text() == "mine"
+    assert (out / "figures" / "annotated.png").read_bytes() == b"my figure"
+    assert (out / "index.html").is_file()
+    assert f"{out}/index.html" in stdout.replace("\n", ""), \
+        f"item 6: the printed path is not the folder as given: {stdout!r}"
