@@ -115,7 +115,7 @@ def test_failed_build_leaves_nothing_and_keeps_the_old_report(tmp_path):
 
 def test_cli_report_bad_options(tmp_path):
     """A bad option is one line and nothing is written (``report --json``'s document:
-    test_robot_source's report with config and task options)."""
+    test_verdict's report with config and task options)."""
     runner = CliRunner()
     res = runner.invoke(app, ["report", "-o", str(tmp_path / "x"), "--grid", "1"])
     assert res.exit_code != 0

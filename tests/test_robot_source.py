@@ -113,7 +113,8 @@ def test_report_on_each_example(tmp_path, name):
                               "--samples", "1000", "--grid", "5", "-o", str(tmp_path / name),
                               "--json"])
     assert res.exit_code == 0, res.output
-    doc = json.loads(res.stdout)
+    doc = json.loads(res.stdout)  # one JSON document on stdout, naming the page it wrote
+    assert Path(doc["index"]) == tmp_path / name / "index.html" and Path(doc["index"]).is_file()
     assert doc["title"].endswith(load_design(EXAMPLES / f"{name}.toml").name)
     text = (tmp_path / name / "report.md").read_text()
     assert "Paper reference design" not in text and "Matrice 100" not in text.split("\n")[0]
@@ -122,19 +123,9 @@ def test_report_on_each_example(tmp_path, name):
     assert doc["sizing"]["joints"]
 
 
-def test_report_takes_config_and_task_options(tmp_path):
-    res = runner.invoke(app, ["report", "--samples", "1000", "--grid", "5", "--config",
-                              "0,35,-15", "--degrees", "--clearance", "0.08",
-                              "--orientation-tolerance", "8", "--force", "6", "--mu", "0.2",
-                              "-o", str(tmp_path / "r"), "--json"])
-    assert res.exit_code == 0, res.output
-    doc = json.loads(res.stdout)  # one JSON document on stdout, naming the page it wrote
-    assert Path(doc["index"]).is_file() and Path(doc["index"]).parent == tmp_path / "r"
-    assert doc["sizing"]["load"]["force_N"] == 6.0
-    assert doc["sizing"]["mode"] == "config"
-    assert doc["workspace"]["application_space"]["clearance_m"] == 0.08
-    np.testing.assert_allclose(doc["sizing"]["config_rad"],
-                               np.radians([0, 35, -15]), atol=1e-12)
+# ``report --config ... --degrees`` with task options (--clearance, --orientation-tolerance,
+# --force, --mu): test_verdict's test_report_folder_is_named_after_the_overrides_and_states_them
+# (one report for those options and the folder named after them).
 
 
 def test_report_on_a_bare_urdf_names_it_and_what_it_borrowed(tmp_path):

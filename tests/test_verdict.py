@@ -8,7 +8,9 @@ report folder that ignores overrides; stall torque called rated.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -156,19 +158,40 @@ def test_the_peak_rating_is_the_stall_torque_and_the_margin_has_no_safety_factor
 
 
 def test_report_folder_is_named_after_the_overrides_and_states_them(tmp_path, monkeypatch):
+    """A report with a length override, a contact configuration and task options (one
+    report for the folder's name and for the options reaching the document: this was two
+    reports, here and in test_robot_source): the folder is named after every override,
+    the page states each, the options are in the JSON."""
     from amdesign.cli.report_cmd import folder_name
 
     assert folder_name("m100-rrr", []) == "m100-rrr"
     assert folder_name("m100-rrr", ["--lengths 0.06,0.3,0.2", "--force 6"]) == \
         "m100-rrr__lengths-0.06,0.3,0.2__force-6"
     monkeypatch.chdir(tmp_path)
-    res = runner.invoke(app, ["report", "--lengths", "0.06,0.3,0.2", "--samples", "2000",
-                              "--grid", "5", "--json"])
+    res = runner.invoke(app, ["report", "--lengths", "0.06,0.3,0.2", "--samples", "1000",
+                              "--grid", "5", "--config", "0,35,-15", "--degrees",
+                              "--clearance", "0.08", "--orientation-tolerance", "8",
+                              "--force", "6", "--mu", "0.2", "--json"])
     assert res.exit_code == 0, res.output
-    doc = json.loads(res.stdout)
-    assert doc["folder"].endswith("m100-rrr__lengths-0.06,0.3,0.2")
-    assert doc["options"]["overrides"] == ["--lengths 0.06,0.3,0.2"]
-    assert "--lengths 0.06,0.3,0.2" in (tmp_path / doc["folder"] / "index.html").read_text()
+    doc = json.loads(res.stdout)  # one JSON document on stdout, naming the page it wrote
+    overrides = ["--lengths 0.06,0.3,0.2", "--force 6", "--mu 0.2",
+                 "--orientation-tolerance 8 --degrees", "--clearance 0.08",
+                 "--config 0,35,-15 --degrees"]
+    assert doc["options"]["overrides"] == overrides
+    assert doc["folder"] == ("reports/m100-rrr__lengths-0.06,0.3,0.2__force-6__mu-0.2__"
+                             "orientation-tolerance-8_--degrees__clearance-0.08__"
+                             "config-0,35,-15_--degrees")
+    page = (tmp_path / doc["folder"] / "index.html").read_text()
+    for stated in overrides:
+        assert stated in page, f"the page does not state {stated!r}"
+    # the config and task options reach the document
+    assert Path(doc["index"]) == Path(doc["folder"]) / "index.html"
+    assert (tmp_path / doc["index"]).is_file()
+    assert doc["sizing"]["load"]["force_N"] == 6.0
+    assert doc["sizing"]["mode"] == "config"
+    assert doc["workspace"]["application_space"]["clearance_m"] == 0.08
+    np.testing.assert_allclose(doc["sizing"]["config_rad"],
+                               np.radians([0, 35, -15]), atol=1e-12)
     # a design file inside the folder the report replaces is refused, not deleted
     inside = tmp_path / doc["folder"] / "mine.toml"
     inside.write_text((tmp_path / doc["folder"] / "robot.urdf").read_text()[:0])
