@@ -27,8 +27,9 @@ def entry(*args):
 def entry_here(*args) -> tuple[int, str]:
     """The entry point (cli.main) in this process, as :func:`entry` runs it but with no
     interpreter start-up (~0.7-1 s a run): (exit code, stderr). For the tests of an error's
-    code and line; that the process exits with the code :func:`main` gives is
-    test_cli_fast's console-script test (codes 0, 1 and 2, typer's and the fast path's)."""
+    code and line; that the process exits with the code :func:`main` gives, and prints
+    nothing more at exit, is test_cli_fast's console-script test (codes 0, 1 and 2) and
+    test_a_failed_stage_logs_only_the_error here (a refused value on typer's path, 1)."""
     code, _, err = invoke_main([str(a) for a in args])
     return code, err
 
@@ -106,9 +107,11 @@ def test_stage_log_counts_every_tenth(capsys):
 
 
 def test_a_failed_stage_logs_only_the_error():
-    code, err = entry_here("workspace", "--samples", "100", "--seed", "-1")
-    assert code == 1
-    assert err.strip().splitlines() == [err.strip()]
+    """In a process (stderr a pipe): a refused value on typer's path exits 1 with one line
+    and nothing more at the interpreter's exit (the other codes: test_cli_fast)."""
+    res = entry("workspace", "--samples", "100", "--seed", "-1")
+    assert res.returncode == 1
+    assert res.stderr.strip().splitlines() == [res.stderr.strip()]
 
 
 # --- 80 columns -----------------------------------------------------------------------
