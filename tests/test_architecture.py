@@ -11,14 +11,22 @@ import ast
 import re
 
 import imports
+import pytest
 
 
-def test_no_import_circles() -> None:
-    assert imports.circles(imports.arrows()) == []
+@pytest.fixture(scope="module")
+def arrows() -> list[imports.Arrow]:
+    """The package's import graph, parsed once for the module's checks (each parse of
+    every source file took ~2 s; the checks read the list, none changes it)."""
+    return imports.arrows()
 
 
-def test_no_upward_imports() -> None:
-    up = imports.upward(imports.arrows())
+def test_no_import_circles(arrows) -> None:
+    assert imports.circles(arrows) == []
+
+
+def test_no_upward_imports(arrows) -> None:
+    up = imports.upward(arrows)
     assert up == [], "\n".join(f"{a.source}:{a.line} -> {a.target}" for a in up)
 
 
@@ -48,8 +56,8 @@ def unexplained_local_imports(arrows: list[imports.Arrow]) -> list[str]:
     return sorted(set(out))
 
 
-def test_project_modules_are_imported_at_module_top() -> None:
-    left = unexplained_local_imports(imports.arrows())
+def test_project_modules_are_imported_at_module_top(arrows) -> None:
+    left = unexplained_local_imports(arrows)
     assert left == [], "import these at module top, or say why not (# lazy: ...):\n" \
         + "\n".join(left)
 
