@@ -53,14 +53,14 @@ def pytest_collection_modifyitems(config, items):
     (:data:`SHARED_REPORT_UNIT`). On a worker the units are ordered as
     :data:`LONGEST_FIRST` says (the scheduler hands them out in collection order,
     ``--no-loadscope-reorder``); ``pytest -n 0`` runs the tests in collection order."""
-    shared = {item.path.name for item in items if "quick_report" in item.fixturenames}
+    shared = {item.path for item in items if "quick_report" in item.fixturenames}
     unit = {}
     for item in items:
-        unit[item] = SHARED_REPORT_UNIT if item.path.name in shared else item.path.name
+        unit[item] = SHARED_REPORT_UNIT if item.path in shared else item.nodeid.split("::")[0]
         item.add_marker(pytest.mark.xdist_group(unit[item]))
     if hasattr(config, "workerinput"):  # a pytest-xdist worker; sorted() is stable
         rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
-        items[:] = sorted(items, key=lambda item: rank.get(unit[item], len(rank)))
+        items[:] = sorted(items, key=lambda item: rank.get(Path(unit[item]).name, len(rank)))
 
 
 @pytest.fixture(scope="session")
