@@ -64,11 +64,23 @@ def _plain(fig, dpi=None) -> np.ndarray:
     return _pixels(buf.getvalue())
 
 
-@pytest.mark.parametrize("kind", ["panels", "3d", "constrained"])
+def _cropped_kind(kind: str) -> Figure:
+    """The figures the crop saves; "margin key": a key anchored below its axes, in the
+    bottom margin the figure keeps for it (the torque maps' layout)."""
+    if kind != "margin key":
+        return _figure(kind)
+    fig = _figure("panels")
+    fig.subplots_adjust(bottom=0.25)
+    fig.axes[-1].legend(["key"], loc="lower center", bbox_to_anchor=(0.5, 0.01),
+                        bbox_transform=fig.transFigure)
+    return fig
+
+
+@pytest.mark.parametrize("kind", ["panels", "3d", "constrained", "margin key"])
 @pytest.mark.parametrize("dpi", [None, 120])
 def test_tight_png_is_the_figure_cut_to_its_drawing_with_the_padding(kind, dpi):
-    png = tight_png(_figure(kind), dpi)
-    got, whole = _pixels(png), _plain(_figure(kind), dpi)
+    png = tight_png(_cropped_kind(kind), dpi)
+    got, whole = _pixels(png), _plain(_cropped_kind(kind), dpi)
     pad = round(matplotlib.rcParams["savefig.pad_inches"] * (dpi or 100.0))
     white = np.array([255, 255, 255, 255], dtype=np.uint8)
     ink = np.any(whole != white, axis=2)
@@ -80,9 +92,10 @@ def test_tight_png_is_the_figure_cut_to_its_drawing_with_the_padding(kind, dpi):
     border = np.ones(got.shape[:2], bool)
     border[pad:-pad, pad:-pad] = False
     assert np.all(got[border] == white)
-    # no larger than matplotlib's tight box (which counts the artists' boxes, not ink)
-    tight = _pixels(_tight(_figure(kind), dpi))
-    assert got.shape[0] <= tight.shape[0] + 2 and got.shape[1] <= tight.shape[1] + 2
+    # about matplotlib's tight box, which counts the artists' boxes, not their ink: a
+    # stroke reaches half its width past its box (at most 2 px a side at these widths)
+    tight = _pixels(_tight(_cropped_kind(kind), dpi))
+    assert got.shape[0] <= tight.shape[0] + 4 and got.shape[1] <= tight.shape[1] + 4
 
 
 def _far_legend(kind: str):

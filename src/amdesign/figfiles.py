@@ -19,7 +19,8 @@ figure, which a crop cannot bring back), or the face is not opaque (nothing tell
 background from a drawing), the figure is saved with ``bbox_inches="tight"`` instead, its
 box measured directly when the figure has no layout engine and no 3-D axes (what the
 first pass would give it: the same box, so the same bytes, one draw fewer); a legend
-anchored outside its axes goes that way at once.
+anchored outside its axes that reaches past the canvas, measured before the draw, sends
+the figure that way at once.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def tight_png(fig, dpi: float | None = None) -> bytes:
     import matplotlib.image
 
     saving_dpi = fig.dpi if dpi is None else float(dpi)
-    cropped = None if _anchored_outside(fig) else _ink_crop(fig, saving_dpi, matplotlib)
+    cropped = _ink_crop(fig, saving_dpi, matplotlib)
     buf = io.BytesIO()
     if cropped is not None:
         matplotlib.image.imsave(buf, cropped, format="png", dpi=saving_dpi,
@@ -64,17 +65,23 @@ def tight_png(fig, dpi: float | None = None) -> bytes:
 
 
 def _anchored_outside(fig) -> bool:
-    """Whether a legend is anchored outside its axes (``bbox_to_anchor`` past the axes'
-    box, into the margin, as the torque maps' key below the plot): a legend placed
-    there commonly reaches past the canvas, so the crop's draw would be spent for
-    nothing; the tight box is measured at once."""
+    """Whether a legend anchored outside its axes (``bbox_to_anchor`` past the axes' box,
+    into the margin) reaches past the canvas at the figure's dpi: its box measured before
+    any draw (the axes' aspect applied first), so that the crop's draw is not spent on a
+    figure that would be saved with the tight box anyway."""
+    width, height = fig.bbox.width, fig.bbox.height
+    renderer = fig.canvas.get_renderer()
     for ax in fig.axes:
         legend = ax.get_legend()
-        if legend is None:
+        if legend is None or not legend.get_visible():
             continue
+        ax.apply_aspect()
         anchor, box = legend.get_bbox_to_anchor(), ax.bbox
-        if (anchor.x0 < box.x0 - 0.5 or anchor.y0 < box.y0 - 0.5
-                or anchor.x1 > box.x1 + 0.5 or anchor.y1 > box.y1 + 0.5):
+        if (anchor.x0 >= box.x0 - 0.5 and anchor.y0 >= box.y0 - 0.5
+                and anchor.x1 <= box.x1 + 0.5 and anchor.y1 <= box.y1 + 0.5):
+            continue  # placed within its axes
+        ext = legend.get_window_extent(renderer)
+        if ext.x0 < 0.0 or ext.y0 < 0.0 or ext.x1 > width or ext.y1 > height:
             return True
     return False
 
@@ -94,6 +101,8 @@ def _ink_crop(fig, dpi: float, matplotlib) -> np.ndarray | None:
     own_dpi = fig.dpi
     fig.dpi = dpi  # what savefig sets while it saves
     try:
+        if _anchored_outside(fig):
+            return None
         fig.canvas.draw()
         rgba = np.array(fig.canvas.buffer_rgba())
         if not _placed_inside(fig, rgba.shape[1], rgba.shape[0]):

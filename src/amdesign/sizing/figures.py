@@ -61,8 +61,10 @@ def torque_map_figure(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # lazy: matplotlib (heavy)
     from matplotlib.figure import Figure  # lazy: as above, only when a map is drawn
 
-    fig = Figure(figsize=(6.4, 5.0), dpi=120)
+    fig = Figure(figsize=(6.4, 5.6), dpi=120)
     FigureCanvasAgg(fig)
+    # room at the bottom for the key, inside the canvas (a crop of one draw saves it)
+    fig.subplots_adjust(bottom=0.215)
     ax = fig.add_subplot(1, 1, 1)
     limit = None
     if rated_Nm is not None and np.isfinite(rated_Nm) and safety_factor:
@@ -90,7 +92,8 @@ def torque_map_figure(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.
                  fontsize=11)
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=8, frameon=False)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 0.005), bbox_transform=fig.transFigure,
+              fontsize=8, frameon=False)
     return fig
 
 
