@@ -1,6 +1,7 @@
 """Application space: every point re-checked per sample with Pinocchio FK and coal."""
 
 import math
+import tracemalloc
 
 import numpy as np
 import pinocchio as pin
@@ -8,6 +9,7 @@ import pytest
 
 from amdesign.errors import AmdesignError
 from amdesign.kinematics.batch import BatchKinematics
+from amdesign.sampling import joint_samples
 from amdesign.workspace.application import application_space
 from amdesign.workspace.appspace import (
     ANGLE_SLACK,
@@ -190,3 +192,32 @@ def test_level_body_space_stays_available_and_differs(robot):
     for q in contact[::40]:
         independent_check(robot, q, TOL, robot.design.task.clearance_m, "contact")
     assert {q.tobytes() for q in level}.isdisjoint({q.tobytes() for q in contact})
+
+
+@pytest.mark.parametrize("sampler", ["uniform", "sobol"])
+def test_sampled_configs_in_blocks_are_those_of_one_draw(robot, sampler):
+    # blocks that do not divide the count: the same rows, in the same order
+    cons = Constraints.of(robot, robot.design.task, "contact")
+    engine = BatchKinematics(robot)
+    n = 40_000
+    Q = joint_samples(robot.q_lower, robot.q_upper, n, 5, sampler)
+    res = engine.compute(Q, jacobian=False)
+    whole = Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
+    blocks = sampled_configs(cons, engine, n, 5, sampler, block=6_000)
+    assert whole.shape[0] > 0 and np.array_equal(blocks, whole)
+
+
+def test_sampled_configs_memory_does_not_grow_with_the_samples(robot):
+    # one block at a time: four times the samples, about the same peak (one draw of them
+    # all held every sample's position and rotation: ~130 bytes a sample)
+    cons = Constraints.of(robot, robot.design.task, "contact")
+    engine = BatchKinematics(robot)
+    sampled_configs(cons, engine, 1_000, 0)  # compiled plans, caches
+    peaks = []
+    for n in (100_000, 400_000):
+        tracemalloc.start()
+        sampled_configs(cons, engine, n, 0, block=20_000)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert peaks[1] < 1.5 * peaks[0] + 1e6, peaks
+    assert peaks[1] < 300_000 * 130, peaks

@@ -35,7 +35,7 @@ from amdesign.equilibrium import VehicleGeometry, contact_attitude, equilibria, 
 from amdesign.errors import AmdesignError
 from amdesign.kinematics.batch import BatchKinematics
 from amdesign.robot import Robot
-from amdesign.sampling import joint_samples
+from amdesign.sampling import check_memory, check_sample_count, joint_sample_block
 from amdesign.task import Task
 from amdesign.workspace.collision import CollisionChecker
 
@@ -239,11 +239,27 @@ class Constraints:
         return ok
 
 
+SAMPLE_BLOCK = 65_536
+"""Joint samples tested per block by :func:`sampled_configs` (the workspace sweep's chunk;
+four times as many measured 15 % slower at 10^7 samples): memory is one block's, whatever
+the sample count."""
+
+
 def sampled_configs(cons: Constraints, engine: BatchKinematics, samples: int, seed: int,
-                    sampler: str = "uniform") -> np.ndarray:
+                    sampler: str = "uniform", block: int = SAMPLE_BLOCK) -> np.ndarray:
     """The configurations (M, nq) rad among ``samples`` seeded joint samples that meet
-    ``cons``."""
+    ``cons``, in sample order. The samples are drawn and tested ``block`` at a time
+    (:func:`amdesign.sampling.joint_sample_block`: the same rows as one draw of them all,
+    bit for bit; each test is of one configuration), so memory is one block's and the
+    configurations kept, not the samples'. Refused before any block (InvalidValue) when
+    the configurations kept could exceed the memory limit: every sample can pass."""
     robot = cons.robot
-    Q = joint_samples(robot.q_lower, robot.q_upper, samples, seed, sampler)
-    res = engine.compute(Q, jacobian=False)
-    return Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)]
+    check_sample_count(samples, sampler)
+    check_memory(int(samples), 8 * robot.nq, "samples")  # the worst case: all kept
+    kept = []
+    for start in range(0, int(samples), int(block)):
+        Q = joint_sample_block(robot.q_lower, robot.q_upper, seed, sampler, start,
+                               min(int(block), int(samples) - start))
+        res = engine.compute(Q, jacobian=False)
+        kept.append(Q[cons.mask(Q, res.p_ee_body, res.R_ee_body)])
+    return np.vstack(kept) if kept else np.zeros((0, robot.nq))
