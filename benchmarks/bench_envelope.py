@@ -16,6 +16,7 @@ import argparse
 import os
 import time
 
+from amdesign.assessment import AssessOptions, assess
 from amdesign.design import default_design
 from amdesign.fullsystem.cases import CASE_A
 from amdesign.fullsystem.wholebody.envelope import ENVELOPE_DURATION_S, run_envelope
@@ -39,33 +40,38 @@ def main() -> None:
     args = ap.parse_args()
     grid = tuple(int(v) for v in args.grid.split(","))
     robot = robot_from_design(default_design())
-    run_touchdown(robot, CASE_A, 0.1, task=robot.design.task)  # warm-up: model, rotors, caches
+    a = assess(robot, options=AssessOptions(samples=20_000, seed=1))
+    task, q_c = a.task, a.contact_config  # the contact pose every 3-D run presses at
+    mu = float(task.friction_coefficient)
+    run_touchdown(robot, CASE_A, 0.1, q_contact=q_c, task=task)  # warm-up: model, caches
 
-    res, wall, cpu = _timed(lambda: run_scenario(robot, task=robot.design.task))
+    res, wall, cpu = _timed(lambda: run_scenario(robot, q_contact=q_c, task=task,
+                                                 friction_coefficient=mu))
     print(f"3-D scenario, {res.duration_s:.2f} s simulated: {wall:.2f} s wall "
           f"({res.duration_s / wall:.1f}x real time), {cpu:.2f} s CPU "
           f"({res.duration_s / cpu:.1f}x); step {res.step_s * 1e3:g} ms; target >= 5x")
     td, wall, cpu = _timed(lambda: run_touchdown(robot, CASE_A, ENVELOPE_DURATION_S,
-                                                 task=robot.design.task))
+                                                 q_contact=q_c, task=task))
     print(f"3-D touch-down (case A), {td.duration_s:.2f} s: {wall:.2f} s wall "
           f"({td.duration_s / wall:.1f}x real time), {cpu:.2f} s CPU")
 
-    serial, wall_s, cpu_s = _timed(lambda: run_envelope(robot, grid=grid, workers=1,
-                                                        task=robot.design.task))
+    serial, wall_s, cpu_s = _timed(lambda: run_envelope(robot, grid=grid, q_contact=q_c,
+                                                        workers=1, task=task))
     n = serial.feasible.size
     print(f"envelope {grid} ({n} touch-downs of {serial.duration_s:g} s, stopped at the first "
           f"cause), one process: {wall_s:.1f} s wall, {cpu_s:.1f} s CPU "
           f"({wall_s / n:.2f} s per point); {100 * serial.feasible_fraction:.0f} % survived")
-    pooled, wall_p, _ = _timed(lambda: run_envelope(robot, grid=grid, workers=args.workers,
-                                                    runner=runner, task=robot.design.task))
+    pooled, wall_p, _ = _timed(lambda: run_envelope(robot, grid=grid, q_contact=q_c,
+                                                    workers=args.workers, runner=runner,
+                                                    task=task))
     same = [p.to_dict() for p in pooled.points] == [p.to_dict() for p in serial.points]
     print(f"envelope on {pooled.executor} ({pooled.workers} workers): {wall_p:.1f} s wall "
           f"({wall_s / wall_p:.2f}x one process; the pool's start included); identical "
           f"points: {same}")
     if args.dask:
         dasked, wall_d, _ = _timed(lambda: run_envelope(
-            robot, grid=grid, workers=args.workers, dask="local", runner=runner,
-                task=robot.design.task))
+            robot, grid=grid, q_contact=q_c, workers=args.workers, dask="local",
+            runner=runner, task=task))
         same_d = [p.to_dict() for p in dasked.points] == [p.to_dict() for p in serial.points]
         print(f"envelope on {dasked.executor} ({dasked.workers} workers): {wall_d:.1f} s "
               f"wall; identical points: {same_d}")
