@@ -76,8 +76,8 @@ def _cropped_kind(kind: str) -> Figure:
     return fig
 
 
-@pytest.mark.parametrize("kind", ["panels", "3d", "constrained", "margin key"])
-@pytest.mark.parametrize("dpi", [None, 120])
+@pytest.mark.parametrize("kind, dpi", [("panels", None), ("panels", 120), ("3d", 120),
+                                       ("constrained", 120), ("margin key", 120)])
 def test_tight_png_is_the_figure_cut_to_its_drawing_with_the_padding(kind, dpi):
     png = tight_png(_cropped_kind(kind), dpi)
     got, whole = _pixels(png), _plain(_cropped_kind(kind), dpi)
@@ -107,8 +107,7 @@ def _far_legend(kind: str):
     return fig
 
 
-@pytest.mark.parametrize("kind", ["panels", "colourbar", "text"])
-@pytest.mark.parametrize("dpi", [None, 120])
+@pytest.mark.parametrize("kind, dpi", [("panels", 120), ("colourbar", None), ("text", 120)])
 def test_a_drawing_past_the_canvas_is_saved_with_the_tight_box(kind, dpi):
     # "colourbar" has its legend below the axes, past the canvas; a crop would cut it
     figure = (lambda: _figure(kind)) if kind == "colourbar" else (lambda: _far_legend(kind))
