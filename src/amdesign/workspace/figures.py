@@ -100,7 +100,9 @@ def xz_plot(result: WorkspaceResult, robot: Robot, pose_label: str = POSE_LABEL)
     from matplotlib.patches import Rectangle
 
     s = result.summary
-    fig = _new_figure((7.5, 7.2))
+    fig = _new_figure((7.5, 7.9))
+    # room at the bottom for the key, inside the canvas (a crop of one draw saves it)
+    fig.subplots_adjust(bottom=0.17)
     ax = fig.add_subplot(1, 1, 1)
     label = "workspace (X-Z section, yaw 0)" if s.structure == "yaw+planar" \
         else "workspace (X-Z projection)"
@@ -143,8 +145,8 @@ def xz_plot(result: WorkspaceResult, robot: Robot, pose_label: str = POSE_LABEL)
                  f"{app.area_m2 * 1e4:.1f} cm² at body pitch {pitch:.3f} rad, reach "
                  f"{s.reach_max_m:.3f} m", fontsize=9)
     ax.grid(True, lw=0.3)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, fontsize=7,
-              frameon=False)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 0.005), bbox_transform=fig.transFigure,
+              ncol=2, fontsize=7, frameon=False)
     return fig
 
 

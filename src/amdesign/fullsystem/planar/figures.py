@@ -28,6 +28,7 @@ def statics_plot(result: StaticsResult):
     (in the one legend)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    fig.subplots_adjust(bottom=0.13)  # the x label inside the canvas: a crop of one draw
     ax.plot(result.force_N, result.T1_N, "-o", ms=3, label="T1 (front)")
     ax.plot(result.force_N, result.T2_N, "-s", ms=3, label="T2 (rear)")
     ax.axhline(result.thrust_limit_N, color="k", ls="--", lw=1, label="thrust limit")
