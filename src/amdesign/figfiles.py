@@ -10,8 +10,8 @@ matplotlib's padding (``savefig.pad_inches``) of face colour around it. That is 
 ``savefig(bbox_inches="tight")`` shows, without its extra passes: for "tight" matplotlib
 draws the whole figure once with drawing disabled (every tick, text layout and legend
 placement of a real draw, no pixels), then measures the figure's tight box (which lays the
-same artists out again), then draws it; measured on the report's figures, the crop takes
-20-30 % less CPU per figure. The crop is of what is drawn, not of the artists' boxes, so it
+same artists out again), then draws it; measured on four kinds of figure (panels with
+legends, a colour bar, 3-D axes, a constrained layout), the crop takes 17-31 % less CPU. The crop is of what is drawn, not of the artists' boxes, so it
 can be a few pixels tighter (a text's box is wider than its ink).
 
 When something drawn reaches the canvas' edge (a legend or a title placed past the
