@@ -11,8 +11,9 @@ matplotlib's padding (``savefig.pad_inches``) of face colour around it. That is 
 draws the whole figure once with drawing disabled (every tick, text layout and legend
 placement of a real draw, no pixels), then measures the figure's tight box (which lays the
 same artists out again), then draws it; measured on four kinds of figure (panels with
-legends, a colour bar, 3-D axes, a constrained layout), the crop takes 17-31 % less CPU. The crop is of what is drawn, not of the artists' boxes, so it
-can be a few pixels tighter (a text's box is wider than its ink).
+legends, a colour bar, 3-D axes, a constrained layout), the crop takes 17-31 % less CPU.
+The crop is of what is drawn, not of the artists' boxes, so it can be a few pixels off
+the tight box (a text's box is wider than its ink; a stroke reaches past its box).
 
 When something drawn reaches the canvas' edge (a legend or a title placed past the
 figure, which a crop cannot bring back), or the face is not opaque (nothing tells the
