@@ -115,30 +115,10 @@ class CollisionBody:
 
     def deepest(self, R: np.ndarray, c: np.ndarray, n: np.ndarray) -> tuple[float, np.ndarray]:
         """(support of the body along n from its centre, m; the deepest point, world) for the
-        body's frame at rotation ``R`` and origin ``c`` (world)."""
-        if self.kind == "box":
-            s = np.sign(R.T @ n)
-            p = c + R @ (s * np.asarray(self.size))
-            return float((p - c) @ n), p
-        if self.kind in ("cylinder", "capsule"):
-            r, h = self.size
-            a = R[:, 2]
-            an = float(a @ n)
-            p = c + (h if an >= 0.0 else -h) * a
-            side = n - an * a
-            norm = math.sqrt(max(float(side @ side), 0.0))
-            if self.kind == "capsule":
-                p = p + r * n
-            elif norm > 1e-12:
-                p = p + (r / norm) * side
-            return float((p - c) @ n), p
-        if self.kind == "sphere":
-            p = c + self.size[0] * n
-            return float(self.size[0]), p
-        world = self.points @ R.T
-        i = int(np.argmax(world @ n))
-        return float(world[i] @ n), c + world[i]
-
+        body's frame at rotation ``R`` and origin ``c`` (world): :meth:`deepest_local` at
+        the normal in the body's frame, placed."""
+        p = c + R @ self.deepest_local(R.T @ n)
+        return float((p - c) @ n), p
 
 def _shape(geometry) -> tuple[str, tuple, np.ndarray | None]:
     """Kind, size and hull points of a coal geometry."""
@@ -242,8 +222,9 @@ class WallCollisions:
     the free flyer at its reference configuration ``q0`` (module docstring)."""
 
     def __init__(self, wb: WholeBody, bodies: list[CollisionBody], wall: Wall, q0) -> None:
-        self.wb, self.wall = wb, wall
-        self.n = np.asarray(wall.normal, dtype=float)
+        self.wb = wb
+        self.n = np.asarray(wall.normal, dtype=float)  # kept when the wall moves
+        self.wall = wall
         self.bodies = [self._stiffen(b, q0) for b in bodies]
         self.names = [b.name for b in self.bodies]
         self._watched = list(self._groups)
@@ -325,12 +306,10 @@ class WallCollisions:
     @wall.setter
     def wall(self, wall: Wall) -> None:
         self._wall = wall
-        self._w0_m = float(wall.point_m @ self.n) if hasattr(self, "n") else None
+        self._w0_m = float(wall.point_m @ self.n)
 
     def _w0(self) -> float:
         """The wall plane's offset along its normal, m (n · point)."""
-        if self._w0_m is None:
-            self._w0_m = float(self._wall.point_m @ self.n)
         return self._w0_m
 
     def clearance_m(self, data) -> float:
