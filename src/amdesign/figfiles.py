@@ -38,11 +38,10 @@ def tight_png(fig, dpi: float | None = None) -> bytes:
     """PNG bytes of ``fig`` at ``dpi`` (None: the figure's own), cropped to what it draws
     with matplotlib's padding (``savefig.pad_inches``) around it (module docstring)."""
     import matplotlib  # lazy: only figures need it (start-up time)
-    import matplotlib.colors
     import matplotlib.image
 
     saving_dpi = fig.dpi if dpi is None else float(dpi)
-    cropped = _ink_crop(fig, saving_dpi, matplotlib)
+    cropped = _ink_crop(fig, saving_dpi)
     buf = io.BytesIO()
     if cropped is not None:
         matplotlib.image.imsave(buf, cropped, format="png", dpi=saving_dpi,
@@ -81,18 +80,25 @@ def _anchored_outside(fig) -> bool:
         if (anchor.x0 >= box.x0 - 0.5 and anchor.y0 >= box.y0 - 0.5
                 and anchor.x1 <= box.x1 + 0.5 and anchor.y1 <= box.y1 + 0.5):
             continue  # placed within its axes
-        ext = legend.get_window_extent(renderer)
-        if ext.x0 < 0.0 or ext.y0 < 0.0 or ext.x1 > width or ext.y1 > height:
+        if _past(legend.get_window_extent(renderer), width, height):
             return True
     return False
 
 
-def _ink_crop(fig, dpi: float, matplotlib) -> np.ndarray | None:
+def _past(box, width: float, height: float) -> bool:
+    """Whether display box ``box`` reaches past a ``width`` × ``height`` px canvas."""
+    return box.x0 < 0.0 or box.y0 < 0.0 or box.x1 > width or box.y1 > height
+
+
+def _ink_crop(fig, dpi: float) -> np.ndarray | None:
     """The figure drawn at ``dpi`` (RGBA, rows × columns × 4) cropped to its drawn pixels
     and padded with its face colour; None when a drawn pixel touches the canvas' edge, the
     face is not opaque, the canvas cannot give its pixels, or ``savefig`` would not use the
     figure's own face and edge colours, or something placed freely (a legend, a text, a
     title, an axis label, an inset) lies past the canvas (:func:`_placed_inside`)."""
+    import matplotlib  # lazy: only figures need it (start-up time)
+    import matplotlib.colors
+
     face = matplotlib.colors.to_rgba(fig.get_facecolor())
     if (face[3] < 1.0 or matplotlib.rcParams["savefig.transparent"]
             or matplotlib.rcParams["savefig.facecolor"] != "auto"
@@ -149,7 +155,6 @@ def _placed_inside(fig, width: float, height: float) -> bool:
             continue
         if hasattr(artist, "get_text") and not artist.get_text():
             continue
-        box = artist.get_window_extent(renderer)
-        if box.x0 < 0.0 or box.y0 < 0.0 or box.x1 > width or box.y1 > height:
+        if _past(artist.get_window_extent(renderer), width, height):
             return False
     return True
