@@ -37,8 +37,10 @@ from amdesign.fullsystem.spring import STOP_STIFFNESS_FACTOR
 WALL_STIFFNESS_N_PER_M = 2.0e4
 """Stiffness of the wall itself (concrete or steel behind a 2 cm contact pad), N/m."""
 
-_ZERO3 = np.zeros(3)
-_ZERO3.flags.writeable = False
+ZERO3 = np.zeros(3)
+ZERO3.flags.writeable = False
+"""The force of a wall the tool is off, and the anchor rate of a sticking pad: one read-only
+zero vector, which :meth:`.plant.Plant3D.rhs` tests by identity (no contact wrench)."""
 
 PAD_STIFFNESS_N_PER_M = 2000.0
 """Lateral stiffness k_t of the tool pad (rubber pad on the compliant mechanism), N/m."""
@@ -119,7 +121,7 @@ class Wall:
         t0, t1, t2 = u0 - vn * n0, u1 - vn * n1, u2 - vn * n2
         delta = (p0 - w0) * n0 + (p1 - w1) * n1 + (p2 - w2) * n2
         if delta <= 0.0:
-            return _ZERO3, 0.0, False, False, np.array([t0, t1, t2]), 0.0, 0.0, 0.0
+            return ZERO3, 0.0, False, False, np.array([t0, t1, t2]), 0.0, 0.0, 0.0
         elastic = self.elastic_force(delta)
         bottomed = self.series_stiffness_N_per_m * delta > self.stiffness_N_per_m * self.travel_m
         F = max(elastic + self.damping_N_s_per_m * vn, 0.0)
@@ -139,7 +141,7 @@ class Wall:
             # the anchor slides with the tip: the pad's spring keeps its energy
             friction_loss = -(f0 * t0 + f1 * t1 + f2 * t2)
         else:
-            anchor_rate = _ZERO3
+            anchor_rate = ZERO3
             friction_loss = -(f0 * t0 + f1 * t1 + f2 * t2) - k * (e0 * t0 + e1 * t1 + e2 * t2)
         force = np.array([f0 - F * n0, f1 - F * n1, f2 - F * n2])
         return (force, F, slipping, bottomed, anchor_rate, (F - elastic) * vn,

@@ -34,12 +34,10 @@ import pinocchio as pin
 
 from amdesign.fullsystem.spring import STOP_STIFFNESS_FACTOR
 from amdesign.fullsystem.wholebody.collision import WallCollisions
-from amdesign.fullsystem.wholebody.contact import Wall
+from amdesign.fullsystem.wholebody.contact import ZERO3, Wall
 from amdesign.fullsystem.wholebody.freeflyer import WholeBody, quat_derivative
 from amdesign.fullsystem.wholebody.rotors import RotorSet
 
-_ZERO3 = np.zeros(3)
-_ZERO3.flags.writeable = False
 _EMPTY = np.zeros(0)
 
 ENERGY_FLOWS = ("supplied_by_rotors_J", "supplied_by_servos_J", "dissipated_by_tool_damper_J",
@@ -93,6 +91,7 @@ class Plant3D:
         self.A_origin = rotors.allocation((0.0, 0.0, 0.0))
         self.q_ref = np.asarray(q_ref, dtype=float).copy()
         self.servo_limit = np.asarray(servo_limit_Nm, dtype=float)
+        self._neg_limit = -self.servo_limit  # the servo's lower saturation (rhs)
         if self.na:
             q0 = wb.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], self.q_ref)
             Mfull = pin.crba(wb.model, wb.data, q0)
@@ -248,8 +247,8 @@ class Plant3D:
         F_n, slipping, bottomed = 0.0, False, False
         d_damper = d_friction = elastic = 0.0
         p_tip = v_tip = None
-        f = _ZERO3
-        anchor_rate = _ZERO3
+        f = ZERO3
+        anchor_rate = ZERO3
         if self.wall is not None:
             p_tip = pin.updateFramePlacement(model, data, wb.ee_frame_id).translation
             v_tip = pin.getFrameVelocity(model, data, wb.ee_frame_id,
@@ -257,8 +256,6 @@ class Plant3D:
             f, F_n, slipping, bottomed, anchor_rate, d_damper, d_friction, elastic = \
                 self.wall.force(p_tip, v_tip, y[i_A:i_E])
         hits = self.collisions.contacts(data, keep) if self.collisions is not None else []
-        tau = np.empty(wb.nv)
-        tau[:6] = self.A_origin @ T
         demand = servo = _EMPTY
         if self.na:
             q_arm = q[7:]
@@ -267,16 +264,16 @@ class Plant3D:
                                   - q_arm)
             if self.servo_enabled:
                 demand = self.kp * (self.q_ref - q_arm) - self.kd * v[6:]
-                lim = self.servo_limit
-                servo = np.minimum(np.maximum(demand, -lim), lim)
-                tau[6:] = servo + stop
+                servo = np.minimum(np.maximum(demand, self._neg_limit), self.servo_limit)
+                tau = np.concatenate((self.A_origin @ T, servo + stop))
             else:
                 servo = np.zeros(self.na)
-                tau[6:] = stop
+                tau = np.concatenate((self.A_origin @ T, stop))
+        else:
+            tau = self.A_origin @ T
         d_coll = 0.0
-        if f is not _ZERO3 or hits:
-            wb.fext_clear()
-            if f is not _ZERO3:
+        if f is not ZERO3 or hits:  # wb.fext is zero here: cleared after each use
+            if f is not ZERO3:
                 wb.add_force(wb.ee_joint, p_tip, f)
             for i, depth, p, rate, Fc in hits:
                 body = self.collisions.bodies[i]
@@ -293,17 +290,9 @@ class Plant3D:
                          "bottomed": bottomed, "servo_demand": demand, "servo": servo,
                          "tau": tau, "p_tip": None if p_tip is None else np.array(p_tip),
                          "v_tip": None if v_tip is None else np.array(v_tip), "R": R.copy()}
-        dy = np.empty_like(y)
-        dy[:3] = R @ v[:3]
-        dy[3:7] = quat_derivative(y[3:7], v[3:6])
-        dy[7:nq] = v[6:]
-        dy[i_v:i_T] = a
-        dy[i_T:i_A] = (self._T_sat - T) * self._inv_tau
-        dy[i_A:i_E] = anchor_rate
-        dy[i_E] = float(tau[:6] @ v[:6])
-        dy[i_E + 1] = float(servo @ v[6:]) if self.na else 0.0
-        dy[i_E + 2] = d_damper
-        dy[i_E + 3] = d_friction
-        dy[i_E + 4] = d_coll
-        return dy
+        # [ṗ, q̇uat, q̇_arm, v̇, Ṫ, anchor rate, the energy flows (ENERGY_FLOWS' order)]
+        flows = (float(tau[:6] @ v[:6]), float(servo @ v[6:]) if self.na else 0.0,
+                 d_damper, d_friction, d_coll)
+        return np.concatenate((R @ v[:3], quat_derivative(y[3:7], v[3:6]), v[6:], a,
+                               (self._T_sat - T) * self._inv_tau, anchor_rate, flows))
 
