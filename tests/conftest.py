@@ -7,12 +7,14 @@ other robots defines its own ``robot`` (e.g. ``robot = helpers.robot_fixture("de
 CLI runner, URDF writers) and ``browser.py`` import.
 """
 
+import compileall
 import sys
 from importlib import resources
 from pathlib import Path
 
 import pytest
 
+import amdesign
 from amdesign.assessment import assess
 from amdesign.design import default_design
 from amdesign.report.build import build_report
@@ -43,6 +45,24 @@ LONGEST_FIRST = (
 each took 8-50 s of a 2-core run's ~320-520 s): a long module handed out last would run
 alone at the end while the other worker waits. Only the order changes; every other module
 follows in collection order."""
+
+
+def pytest_configure(config):
+    """Compile the package under test once, in the controller, before the workers start.
+
+    With ``PYTHONDONTWRITEBYTECODE=1`` set and the package installed editable (or run
+    from ``src`` on ``PYTHONPATH``) no process writes bytecode, so each of the suite's
+    ~34 processes that import amdesign (the pytest-xdist workers and the subprocesses
+    the tests start) compiled its ~180 sources again, ~0.35 s of CPU each. Python reads
+    existing ``.pyc`` files whatever that variable says, so this writes them once:
+    ``__pycache__/*.pyc`` beside the sources of the imported ``amdesign`` package
+    (git-ignored: ``.gitignore``'s ``__pycache__/``), what ``pip install .`` writes at
+    install. Files whose ``.pyc`` is up to date are only stat'ed. Skipped on a worker
+    (its controller did it) and where the folder cannot be written (a read-only install
+    keeps its own bytecode or none)."""
+    if hasattr(config, "workerinput"):
+        return
+    compileall.compile_dir(Path(amdesign.__file__).parent, quiet=2)
 
 
 @pytest.hookimpl(tryfirst=True)
