@@ -23,7 +23,14 @@ from amdesign.robot import example_robot_urdf, load_robot, robot_from_design
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from helpers import QUICK, QuickReport  # noqa: E402 (the tests folder is on the path now)
+from helpers import (  # noqa: E402 (the tests folder is on the path now)
+    BARE_URDF_NAME,
+    BARE_URDF_RUN,
+    QUICK,
+    BareUrdfReport,
+    QuickReport,
+    invoke_main,
+)
 
 BORINOT_URDF = "borinot_description/urdf/borinot_flying_arm_2.urdf"
 BORINOT_EE = "flying_arm_2__ee"
@@ -33,6 +40,14 @@ SHARED_REPORT_UNIT = "quick_report"
 """The work unit of every test module that reads the shared quick report (the fixture
 ``quick_report``): they run on one worker, so the report is built once per run, not once
 per worker (a report costs ~10 s of CPU)."""
+
+BARE_URDF_UNIT = "bare_urdf_report"
+"""The work unit of every test module that reads the shared bare-URDF report (the fixture
+``bare_urdf_report``), for the same reason."""
+
+SHARED_FIXTURES = {"quick_report": SHARED_REPORT_UNIT, "bare_urdf_report": BARE_URDF_UNIT}
+"""Session fixtures built once per run: the modules that use one share its work unit (a
+module using two joins their units into one)."""
 
 LONGEST_FIRST = (
     "test_robot_source.py", SHARED_REPORT_UNIT, "test_compare.py", "test_cli_habits.py",
@@ -69,14 +84,22 @@ def pytest_configure(config):
 def pytest_collection_modifyitems(config, items):
     """The suite's work units for pytest-xdist (``--dist loadgroup`` in pyproject): each
     test module is one unit (one worker runs it, so its module fixtures are built once),
-    except that the modules reading the shared quick report are one unit together
-    (:data:`SHARED_REPORT_UNIT`). On a worker the units are ordered as
+    except that the modules reading a shared report are one unit together
+    (:data:`SHARED_FIXTURES`). On a worker the units are ordered as
     :data:`LONGEST_FIRST` says (the scheduler hands them out in collection order,
     ``--no-loadscope-reorder``); ``pytest -n 0`` runs the tests in collection order."""
-    shared = {item.path for item in items if "quick_report" in item.fixturenames}
+    shared: dict[Path, str] = {}  # module -> its shared unit
+    for fixture, name in SHARED_FIXTURES.items():
+        users = {item.path for item in items if fixture in item.fixturenames}
+        joined = {shared[path] for path in users if path in shared}
+        name = min(joined) if joined else name  # a module in two: one unit for both
+        for path, u in shared.items():
+            if u in joined:
+                shared[path] = name
+        shared.update(dict.fromkeys(users, name))
     unit = {}
     for item in items:
-        unit[item] = SHARED_REPORT_UNIT if item.path in shared else item.nodeid.split("::")[0]
+        unit[item] = shared.get(item.path, item.nodeid.split("::")[0])
         item.add_marker(pytest.mark.xdist_group(unit[item]))
     if hasattr(config, "workerinput"):  # a pytest-xdist worker; sorted() is stable
         rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
@@ -128,6 +151,24 @@ def quick_report(tmp_path_factory, default_robot) -> QuickReport:
     folder = tmp_path_factory.mktemp("quick") / "m100"
     doc = write_report_folder(folder, lambda tmp: build_report(a, tmp))
     return QuickReport(a, folder, doc)
+
+
+@pytest.fixture(scope="session")
+def bare_urdf_report(tmp_path_factory, borinot_path) -> BareUrdfReport:
+    """The report of borinot's URDF given alone and named like a path with markup
+    (:class:`helpers.BareUrdfReport`: what it is and who reads it)."""
+    root = tmp_path_factory.mktemp("bare")
+    text = Path(borinot_path).read_text()
+    head = '<robot name="borinot_flynig_arm_2">'
+    assert text.count(head) == 1, f"borinot's URDF no longer opens with {head}"
+    (root / "robot.urdf").write_text(text.replace(head, f'<robot name="{BARE_URDF_NAME}">'))
+    work = root / "a" / "b"
+    work.mkdir(parents=True)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(work)
+        code, out, err = invoke_main(["-q", "report", "--urdf", str(root / "robot.urdf"),
+                                      "--ee-frame", BORINOT_EE, *BARE_URDF_RUN])
+    return BareUrdfReport(root, work, code, out, err)
 
 
 @pytest.fixture(scope="module")

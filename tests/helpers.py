@@ -238,3 +238,29 @@ class QuickReport:
     assessment: Assessment
     folder: Path
     doc: ReportDocument
+
+
+BARE_URDF_NAME = "../../[/]escaped"
+"""The robot name the shared bare-URDF report's URDF is given (issue 28 items 1 and 6: a
+name like a path, with a closing tag rich would take as markup)."""
+
+BARE_URDF_RUN = ["--samples", "1000", "--grid", "5"]
+"""The options of the shared bare-URDF report (besides ``-q``, ``--urdf`` and
+``--ee-frame``): few samples, the smallest feasibility map."""
+
+
+@dataclass(frozen=True)
+class BareUrdfReport:
+    """The report of example-robot-data's borinot URDF given alone (``report --urdf
+    --ee-frame``, no design file), its ``<robot name>`` set to :data:`BARE_URDF_NAME`, run
+    through the console entry point with ``-q`` and no ``--out`` from ``work``, a folder
+    two levels below ``root`` (where the URDF is): one report for test_robot_source (a bare
+    URDF's report names it and what it borrowed) and test_fuzz_names (a name like a path
+    and markup stays one folder in ``work/reports``, printed as written). Tests read it,
+    never write into its folders."""
+
+    root: Path
+    work: Path
+    code: int
+    stdout: str
+    stderr: str

@@ -12,12 +12,12 @@ from __future__ import annotations
 import helpers
 import pytest
 from chains import chain_urdf
+from helpers import BARE_URDF_NAME
 
 from amdesign.cli.report_cmd import folder_name
 from amdesign.io import safe_file_name
 
 YAW_PITCH_PITCH = [("revolute", "0 0 1"), ("revolute", "0 1 0"), ("revolute", "0 1 0")]
-FAST_REPORT = ["--samples", "1000", "--grid", "5"]
 
 
 def _urdf(tmp_path, name: str, tip: str = "tip"):
@@ -59,23 +59,20 @@ def test_item1_the_cache_file_name_is_safe(tmp_path, monkeypatch):
     assert path.parent == tmp_path / path.parent.name and path.read_text() == "<robot name='x'/>"
 
 
-def test_item1_6_report_of_a_urdf_named_like_a_path_and_markup(tmp_path, monkeypatch):
+def test_item1_6_report_of_a_urdf_named_like_a_path_and_markup(bare_urdf_report):
     """``<robot name="../../[/]escaped">``: the report lands in reports/, the name is
-    printed as written."""
-    work = tmp_path / "a" / "b"
-    work.mkdir(parents=True)
-    urdf = _urdf(tmp_path, "../../[/]escaped")
-    monkeypatch.chdir(work)
-    code, out, err = helpers.invoke_main(["-q", "report", "--urdf", str(urdf),
-                                          "--ee-frame", "tip", *FAST_REPORT])
-    assert code == 0, err
-    assert "report for ../../[/]escaped in" in out
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "robot.urdf"]
-    assert [p.name for p in (tmp_path / "a").iterdir()] == ["b"]
-    safe = folder_name("../../[/]escaped", [])
+    printed as written. The report is the shared bare-URDF report (conftest: borinot's URDF
+    so named, ``-q report --urdf ... --ee-frame ...`` from ``root/a/b`` with no
+    ``--out``), which test_robot_source reads for what a bare URDF's page says."""
+    r = bare_urdf_report
+    assert r.code == 0, r.stderr
+    assert f"report for {BARE_URDF_NAME} in" in r.stdout, r.stdout
+    assert sorted(p.name for p in r.root.iterdir()) == ["a", "robot.urdf"]
+    assert [p.name for p in (r.root / "a").iterdir()] == ["b"]
+    safe = folder_name(BARE_URDF_NAME, [])
     assert safe == "_.._escaped"  # one folder name; ".." inside a name is no path
-    assert [p.name for p in (work / "reports").iterdir()] == [safe]
-    assert (work / "reports" / safe / "index.html").is_file()
+    assert [p.name for p in (r.work / "reports").iterdir()] == [safe]
+    assert (r.work / "reports" / safe / "index.html").is_file()
 
 
 # --- item 6: user text printed through rich is escaped ----------------------------------

@@ -128,18 +128,20 @@ def test_report_on_each_example(tmp_path, name):
 # (one report for those options and the folder named after them).
 
 
-def test_report_on_a_bare_urdf_names_it_and_what_it_borrowed(tmp_path):
-    path = example_robot_urdf("borinot_description/urdf/borinot_flying_arm_2.urdf")
-    res = runner.invoke(app, ["report", "--urdf", str(path), "--ee-frame", "flying_arm_2__ee",
-                              "--samples", "1000", "--grid", "5", "-o", str(tmp_path / "b"),
-                              "--json"])
-    assert res.exit_code == 0, res.output
-    check_report_folder(tmp_path / "b")
-    text = (tmp_path / "b" / "report.md").read_text()
+def test_report_on_a_bare_urdf_names_it_and_what_it_borrowed(bare_urdf_report):
+    """borinot's URDF given alone (``report --urdf --ee-frame``): the page says it is a
+    third-party URDF and what it borrowed from the default design. The report is the shared
+    bare-URDF report (conftest; its robot named like a path for test_fuzz_names, which
+    checks the folder it lands in), read from its folder's report.json (the document
+    ``--json`` prints, less the folder's paths)."""
+    assert bare_urdf_report.code == 0, bare_urdf_report.stderr
+    (folder,) = (bare_urdf_report.work / "reports").iterdir()
+    check_report_folder(folder)
+    text = (folder / "report.md").read_text()
     assert "Paper reference design" not in text and "third-party URDF" in text
-    assert "third-party URDF" in (tmp_path / "b" / "index.html").read_text()
+    assert "third-party URDF" in (folder / "index.html").read_text()
     assert "borrowed from the default design 'm100-rrr'" in text
-    doc = json.loads(res.stdout)
+    doc = json.loads((folder / "report.json").read_text())
     a = doc["workspace"]["application_space"]
     # an application space, or the reason there is none
     assert a["sampled_configs"] > 0 or a["empty_reason"]
