@@ -35,6 +35,8 @@ def entry_here(*args) -> tuple[int, str]:
 
 
 def test_bare_amdesign_prints_help_once_and_exits_2():
+    """In a process: click names the program in its usage line after the process's
+    ``__main__`` (in pytest's process it would be pytest's)."""
     res = entry()
     assert res.returncode == 2
     text = res.stdout + res.stderr
@@ -49,9 +51,9 @@ def test_flags_show_no_bool_metavar_and_take_no_value():
         assert "<bool>" not in res.stdout and "--json" in res.stdout
     top = run("--help")
     assert "<bool>" not in top.stdout
-    res = entry("dh", "--json", "true")
-    assert res.returncode == 2 and "true" in res.stderr
-    assert "true" in json.loads(res.stdout)["error"]  # --json: the error as a document
+    code, out, err = invoke_main(["dh", "--json", "true"])  # through the entry point
+    assert code == 2 and "true" in err
+    assert "true" in json.loads(out)["error"]  # --json: the error as a document
 
 
 def test_version():
@@ -227,9 +229,14 @@ def test_progress_picks_bar_log_or_nothing(monkeypatch):
                                   ["workspace", "--samples", "2000"], ["--help"]],
                          ids=lambda a: a[0])
 def test_piped_output_has_no_trailing_spaces(args):
-    res = entry(*args)
-    assert res.returncode == 0, res.stderr
-    for stream in (res.stdout, res.stderr):
+    """Through the entry point in this process (:func:`helpers.invoke_main`): stdout and
+    stderr are captured streams that are no terminal, as a pipe is (rich's is_terminal
+    reads the stream it writes to), so the text checked is what a pipe receives (--help's
+    usage line names the program after pytest's ``__main__`` here, ``amdesign`` in a
+    process: the line's text, not its padding)."""
+    code, out, err = invoke_main(list(args))
+    assert code == 0, err
+    for stream in (out, err):
         padded = [ln for ln in stream.splitlines() if ln != ln.rstrip()]
         assert not padded, padded[:3]
 
