@@ -16,6 +16,7 @@ import pytest
 
 import amdesign
 from amdesign.assessment import assess
+from amdesign.cli.app import app
 from amdesign.design import default_design
 from amdesign.report.build import build_report
 from amdesign.report.writer import write_report_folder
@@ -26,10 +27,14 @@ sys.path.insert(0, str(Path(__file__).parent))
 from helpers import (  # noqa: E402 (the tests folder is on the path now)
     BARE_URDF_NAME,
     BARE_URDF_RUN,
+    OPTIMIZE_SMALL,
+    OPTIMIZED_REPORT_RUN,
     QUICK,
     BareUrdfReport,
+    OptimizedReport,
     QuickReport,
     invoke_main,
+    runner,
 )
 
 BORINOT_URDF = "borinot_description/urdf/borinot_flying_arm_2.urdf"
@@ -45,7 +50,12 @@ BARE_URDF_UNIT = "bare_urdf_report"
 """The work unit of every test module that reads the shared bare-URDF report (the fixture
 ``bare_urdf_report``), for the same reason."""
 
-SHARED_FIXTURES = {"quick_report": SHARED_REPORT_UNIT, "bare_urdf_report": BARE_URDF_UNIT}
+OPTIMIZED_UNIT = "optimized_report"
+"""The work unit of every test module that reads the shared optimise-then-report run (the
+fixture ``optimized_report``), for the same reason."""
+
+SHARED_FIXTURES = {"quick_report": SHARED_REPORT_UNIT, "bare_urdf_report": BARE_URDF_UNIT,
+                   "optimized_report": OPTIMIZED_UNIT}
 """Session fixtures built once per run: the modules that use one share its work unit (a
 module using two joins their units into one)."""
 
@@ -169,6 +179,22 @@ def bare_urdf_report(tmp_path_factory, borinot_path) -> BareUrdfReport:
         code, out, err = invoke_main(["-q", "report", "--urdf", str(root / "robot.urdf"),
                                       "--ee-frame", BORINOT_EE, *BARE_URDF_RUN])
     return BareUrdfReport(root, work, code, out, err)
+
+
+@pytest.fixture(scope="session")
+def optimized_report(tmp_path_factory) -> OptimizedReport:
+    """``optimize`` then the report of its recommended design file
+    (:class:`helpers.OptimizedReport`: what it is and who reads it). The optimiser runs in
+    this process, as :func:`optimiser_in_process` makes it; the report's optimisation
+    section runs as a user's does (its default workers)."""
+    root = tmp_path_factory.mktemp("optimized")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("amdesign.optimize.execution.single_threaded_here", lambda: True)
+        opt = runner.invoke(app, [*OPTIMIZE_SMALL, "--json", "-o", str(root / "optimize")])
+    report = runner.invoke(app, ["report", "--design", str(root / "optimize" /
+                                                           "best_design.toml"),
+                                 *OPTIMIZED_REPORT_RUN, "-o", str(root / "report")])
+    return OptimizedReport(opt, root / "optimize", report, root / "report")
 
 
 @pytest.fixture(scope="module")

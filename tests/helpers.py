@@ -264,3 +264,30 @@ class BareUrdfReport:
     code: int
     stdout: str
     stderr: str
+
+
+OPTIMIZE_SMALL = ["optimize", "--grid", "3", "--samples", "1500", "--verify-samples", "3000",
+                  "--workers", "1"]
+"""A small ``optimize`` run: a 3 x 3 grid over (l2, l3) at 1500 samples, the
+recommendation re-assessed at 3000, evaluated in one process."""
+
+OPTIMIZED_REPORT_RUN = ["--samples", "3000", "--grid", "5", "--strict", "--optimize",
+                        "--optimize-grid", "3", "--json"]
+"""The options of the shared optimised report (besides ``--design`` and ``-o``): at the
+samples :data:`OPTIMIZE_SMALL` re-assessed its recommendation with, under ``--strict``,
+with a 3 x 3 optimisation section."""
+
+
+@dataclass(frozen=True)
+class OptimizedReport:
+    """``optimize`` (:data:`OPTIMIZE_SMALL`, ``--json -o optimize``) and the report of the
+    design file it recommends (``report --design optimize/best_design.toml``
+    :data:`OPTIMIZED_REPORT_RUN` ``-o report``): one report for test_cli_optimize (the
+    recommended design passes ``--strict`` at the re-assessment's samples) and test_report
+    (a report's optimisation section). ``optimize``/``report``: their CliRunner results and
+    folders. Tests read them, never write into the folders."""
+
+    optimize: Result
+    optimize_folder: Path
+    report: Result
+    report_folder: Path

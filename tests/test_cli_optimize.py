@@ -5,12 +5,11 @@ from __future__ import annotations
 import json
 
 import pytest
-from helpers import runner
+from helpers import OPTIMIZE_SMALL, runner
 
 from amdesign.cli.app import app
 
-SMALL = ["optimize", "--grid", "3", "--samples", "1500", "--verify-samples", "3000",
-         "--workers", "1"]
+SMALL = OPTIMIZE_SMALL
 
 
 pytestmark = pytest.mark.usefixtures("optimiser_in_process")
@@ -18,10 +17,11 @@ pytestmark = pytest.mark.usefixtures("optimiser_in_process")
 
 
 @pytest.fixture(scope="module")
-def doc_and_files(tmp_path_factory):
-    out = tmp_path_factory.mktemp("opt")
-    res = runner.invoke(app, [*SMALL, "--json", "-o", str(out)])
-    return res, out
+def doc_and_files(optimized_report):
+    """The shared run of :data:`SMALL` with ``--json -o`` (conftest's ``optimized_report``,
+    whose report of the recommended design file is that of
+    test_recommended_design_file_passes_report_strict): (result, folder)."""
+    return optimized_report.optimize, optimized_report.optimize_folder
 
 
 def test_json_is_one_document_with_the_keys(doc_and_files):
@@ -42,13 +42,15 @@ def test_json_is_one_document_with_the_keys(doc_and_files):
         assert (out / f.split("/")[-1]).exists()
 
 
-def test_recommended_design_file_passes_report_strict(doc_and_files, tmp_path):
-    """The design file optimize writes: `report --strict` at the re-assessment's samples."""
-    _, out = doc_and_files
-    res = runner.invoke(app, ["report", "--design", str(out / "best_design.toml"),
-                              "--samples", "3000", "--grid", "5", "--strict", "-o",
-                              str(tmp_path / "r"), "--json"])
+def test_recommended_design_file_passes_report_strict(optimized_report):
+    """The design file optimize writes: `report --strict` at the re-assessment's samples.
+    The report is the shared one (conftest's ``optimized_report``: ``--samples 3000 --grid
+    5 --strict``), which also has an optimisation section for test_report; that section's
+    findings are OK or WARN, never FAIL, so ``--strict`` decides on the design's own."""
+    res = optimized_report.report
     assert res.exit_code == 0, res.output
+    assert not any(f["level"] == "FAIL" for f in json.loads(res.stdout)["findings"]), \
+        "a FAIL finding, yet --strict exited 0"
 
 
 def test_human_output_states_the_rule_and_the_checks():

@@ -140,10 +140,12 @@ def test_report_loads_in_a_browser(default_report):
     assert page.title.startswith("amdesign report")
 
 
-def test_report_with_optimization_section(tmp_path):
-    out = tmp_path / "opt"
-    res = CliRunner().invoke(app, ["report", "-o", str(out), "--samples", "5000", "--grid", "6",
-                                   "--optimize", "--optimize-grid", "3", "--json"])
+def test_report_with_optimization_section(optimized_report):
+    """``report --optimize``: the shared report of optimize's recommended design file
+    (conftest's ``optimized_report``: ``--samples 3000 --grid 5 --optimize --optimize-grid
+    3``, under ``--strict`` for test_cli_optimize; the design is the default's lengths with
+    the servos the optimiser chose)."""
+    res, out = optimized_report.report, optimized_report.report_folder
     assert res.exit_code == 0, res.output
     parser = check_report_folder(out)
     assert "optimization" in parser.ids
@@ -152,12 +154,12 @@ def test_report_with_optimization_section(tmp_path):
     opt = rep["optimization"]
     assert opt["evaluated"] == 9  # 3 x 3 over (l2, l3); the design itself is the reference
     # the recommendation is re-checked at the report's --samples, and the report says so
-    assert opt["options"]["verify_samples"] == 5000
+    assert opt["options"]["verify_samples"] == 3000
     # the grid holds the design itself, which passes with the servos chosen for it
     assert opt["best"] is not None
-    assert opt["verified"]["samples"] == 5000
+    assert opt["verified"]["samples"] == 3000
     md = (out / "report.md").read_text()
-    assert "re-assessed at 5000 samples" in md.lower()
+    assert "re-assessed at 3000 samples" in md.lower()
     # one break point per tolerance the task implies, each stated with its value in use
     points = {b["parameter"]: b for b in opt["break_points"]}
     assert set(points) == {"area_tolerance", "band_tolerance_m", "cog_limit_m"}
