@@ -13,6 +13,8 @@ from importlib import resources
 from pathlib import Path
 
 import pytest
+from _pytest.assertion import rewrite as assertion_rewrite
+from _pytest.pathlib import fnmatch_ex
 
 import amdesign
 from amdesign.assessment import assess
@@ -88,6 +90,40 @@ def pytest_configure(config):
     if hasattr(config, "workerinput"):
         return
     compileall.compile_dir(Path(amdesign.__file__).parent, quiet=2)
+    _rewrite_test_modules(config)
+
+
+def _rewrite_test_modules(config) -> None:
+    """Write pytest's rewritten bytecode of the test modules once, in the controller.
+
+    pytest rewrites the asserts of every test module it imports (parse, rewrite, compile:
+    ~3.4 s of CPU for this folder's modules) and caches the result in ``__pycache__``
+    (``*.pytest-*.pyc``, git-ignored) only when bytecode may be written; with
+    ``PYTHONDONTWRITEBYTECODE=1`` each worker did it again on every run. A worker reads a
+    cached file whatever that variable says (pytest checks it against the source's hash),
+    so this writes them: a fresh clone's run pays once instead of once per worker, a later
+    run not at all. It uses pytest's own rewrite functions (``_pytest.assertion.rewrite``,
+    internal): if they change, or the assert mode is not ``rewrite``, it does nothing and
+    each worker rewrites as before."""
+    try:
+        if config.getoption("assertmode") != "rewrite":
+            return
+        state = config.stash[assertion_rewrite.assertstate_key]
+        patterns = config.getini("python_files")
+        tail = assertion_rewrite.PYC_TAIL
+        for folder in config.getini("testpaths") or ["."]:
+            for fn in sorted((config.rootpath / folder).rglob("*.py")):
+                if fn.name != "conftest.py" and not any(fnmatch_ex(p, fn) for p in patterns):
+                    continue
+                pyc = assertion_rewrite.get_cache_dir(fn) / (fn.name[:-3] + tail)
+                if assertion_rewrite._read_pyc(fn, pyc) is not None:
+                    continue  # up to date
+                if not assertion_rewrite.try_makedirs(pyc.parent):
+                    return  # a read-only folder
+                source_hash, co = assertion_rewrite._rewrite_test(fn, config)
+                assertion_rewrite._write_pyc(state, co, source_hash, pyc)
+    except Exception:  # noqa: BLE001 (a speed-up only: the workers rewrite as they did)
+        return
 
 
 @pytest.hookimpl(tryfirst=True)
