@@ -62,16 +62,17 @@ SHARED_FIXTURES = {"quick_report": SHARED_REPORT_UNIT, "bare_urdf_report": BARE_
 module using two joins their units into one)."""
 
 LONGEST_FIRST = (
-    "test_robot_source.py", SHARED_REPORT_UNIT, "test_compare.py", "test_cli_habits.py",
-    "test_cli_optimize.py", "test_fuzz_names.py", "test_cli_fast.py", "test_verdict.py",
-    "test_safety_input.py", "test_fuzz_memory.py", "test_any_chain.py",
-    "test_batch_structure_props.py", "test_cli_property.py", "test_viewer.py",
-    "test_safety_output.py", "test_cli_statics_simulate.py", "test_viewer_live.py",
+    SHARED_REPORT_UNIT, BARE_URDF_UNIT, "test_compare.py", "test_verdict.py",
+    "test_batch_structure_props.py", "test_cli_habits.py", "test_fuzz_memory.py",
+    "test_any_chain.py", "test_cli_fast.py", "test_cli_property.py", "test_viewer.py",
+    "test_cli_statics_simulate.py", "test_safety_input.py", "test_safety_output.py",
+    "test_viewer_live.py", "test_optimize.py", "test_golden_json.py",
 )
-"""The work units handed out first, longest first (``--durations=0`` per module, 2026-12-21:
-each took 8-50 s of a 2-core run's ~320-520 s): a long module handed out last would run
-alone at the end while the other worker waits. Only the order changes; every other module
-follows in collection order."""
+"""The work units handed out first, longest first (``--durations=0`` summed per unit,
+2026-12-21, load ~2: 60 s the quick-report unit, which the optimised report's modules
+joined, 33 s the bare-URDF unit, then 6-23 s each, of a 2-core run's ~358 s): a long unit
+handed out last would run alone at the end while the other worker waits. Only the order
+changes; every other module follows in collection order."""
 
 
 def pytest_configure(config):
