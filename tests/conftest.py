@@ -9,6 +9,7 @@ CLI runner, URDF writers) and ``browser.py`` import.
 
 import compileall
 import sys
+from functools import partial
 from importlib import resources
 from pathlib import Path
 
@@ -20,6 +21,7 @@ import amdesign
 from amdesign.assessment import assess
 from amdesign.cli.app import app
 from amdesign.design import default_design
+from amdesign.optimize.execution import run_optimize
 from amdesign.report.build import build_report
 from amdesign.report.writer import write_report_folder
 from amdesign.robot import example_robot_urdf, load_robot, robot_from_design
@@ -221,16 +223,21 @@ def bare_urdf_report(tmp_path_factory, borinot_path) -> BareUrdfReport:
 @pytest.fixture(scope="session")
 def optimized_report(tmp_path_factory) -> OptimizedReport:
     """``optimize`` then the report of its recommended design file
-    (:class:`helpers.OptimizedReport`: what it is and who reads it). The optimiser runs in
-    this process, as :func:`optimiser_in_process` makes it; the report's optimisation
-    section runs as a user's does (its default workers)."""
+    (:class:`helpers.OptimizedReport`: what it is and who reads it). Both runs evaluate
+    their designs in this process, as :func:`optimiser_in_process` makes ``optimize`` do
+    (and the report's optimisation section with ``workers=1``, which ``report --optimize``
+    leaves at all cores): a pool's workers cost ~3 s of CPU to start and import, and where
+    an evaluation runs does not change what it returns (measured: the section's JSON equal
+    but for executor, workers and wall time; the pool itself: test_golden_json's optimize,
+    test_safety_output's pool stop)."""
     root = tmp_path_factory.mktemp("optimized")
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr("amdesign.optimize.execution.single_threaded_here", lambda: True)
         opt = runner.invoke(app, [*OPTIMIZE_SMALL, "--json", "-o", str(root / "optimize")])
-    report = runner.invoke(app, ["report", "--design", str(root / "optimize" /
-                                                           "best_design.toml"),
-                                 *OPTIMIZED_REPORT_RUN, "-o", str(root / "report")])
+        mp.setattr("amdesign.cli.report_cmd.run_optimize", partial(run_optimize, workers=1))
+        report = runner.invoke(app, ["report", "--design", str(root / "optimize" /
+                                                               "best_design.toml"),
+                                     *OPTIMIZED_REPORT_RUN, "-o", str(root / "report")])
     return OptimizedReport(opt, root / "optimize", report, root / "report")
 
 
