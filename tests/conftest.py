@@ -77,14 +77,17 @@ handed out last would run alone at the end while the other worker waits. Only th
 changes; every other module follows in collection order."""
 
 
-def pytest_configure(config):
-    """Compile the package under test once, in the controller, before the workers start.
+def pytest_configure(config: pytest.Config) -> None:
+    """Compile the package under test once, in the controller, before the workers start
+    (and write the test modules' rewritten bytecode: :func:`_rewrite_test_modules`).
 
     With ``PYTHONDONTWRITEBYTECODE=1`` set and the package installed editable (or run
     from ``src`` on ``PYTHONPATH``) no process writes bytecode, so each of the suite's
-    ~34 processes that import amdesign (the pytest-xdist workers and the subprocesses
-    the tests start) compiled its ~180 sources again, ~0.35 s of CPU each. Python reads
-    existing ``.pyc`` files whatever that variable says, so this writes them once:
+    ~30 processes that import amdesign (the pytest-xdist workers and the subprocesses
+    the tests start) compiled what it imports of the ~180 sources again (measured
+    2026-12-21: ~0.1 s of CPU for a command's imports, ~0.3 s for every module; the
+    compile here 0.35-0.4 s once, 0.03 s when up to date). Python reads existing ``.pyc``
+    files whatever that variable says, so this writes them once:
     ``__pycache__/*.pyc`` beside the sources of the imported ``amdesign`` package
     (git-ignored: ``.gitignore``'s ``__pycache__/``), what ``pip install .`` writes at
     install. Files whose ``.pyc`` is up to date are only stat'ed. Skipped on a worker
@@ -96,12 +99,13 @@ def pytest_configure(config):
     _rewrite_test_modules(config)
 
 
-def _rewrite_test_modules(config) -> None:
+def _rewrite_test_modules(config: pytest.Config) -> None:
     """Write pytest's rewritten bytecode of the test modules once, in the controller.
 
     pytest rewrites the asserts of every test module it imports (parse, rewrite, compile:
-    ~3.4 s of CPU for this folder's modules) and caches the result in ``__pycache__``
-    (``*.pytest-*.pyc``, git-ignored) only when bytecode may be written; with
+    2-3.4 s of CPU for this folder's modules, measured 2026-12-21) and caches the result
+    in ``__pycache__`` (``*.pytest-*.pyc``, git-ignored) only when bytecode may be written;
+    with
     ``PYTHONDONTWRITEBYTECODE=1`` each worker did it again on every run. A worker reads a
     cached file whatever that variable says (pytest checks it against the source's hash),
     so this writes them: a fresh clone's run pays once instead of once per worker, a later
