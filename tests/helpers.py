@@ -238,3 +238,56 @@ class QuickReport:
     assessment: Assessment
     folder: Path
     doc: ReportDocument
+
+
+BARE_URDF_NAME = "../../[/]escaped"
+"""The robot name the shared bare-URDF report's URDF is given (issue 28 items 1 and 6: a
+name like a path, with a closing tag rich would take as markup)."""
+
+BARE_URDF_RUN = ["--samples", "1000", "--grid", "5"]
+"""The options of the shared bare-URDF report (besides ``-q``, ``--urdf`` and
+``--ee-frame``): few samples, the smallest feasibility map."""
+
+
+@dataclass(frozen=True)
+class BareUrdfReport:
+    """The report of example-robot-data's borinot URDF given alone (``report --urdf
+    --ee-frame``, no design file), its ``<robot name>`` set to :data:`BARE_URDF_NAME`, run
+    through the console entry point with ``-q`` and no ``--out`` from ``work``, a folder
+    two levels below ``root`` (where the URDF is): one report for test_robot_source (a bare
+    URDF's report names it and what it borrowed) and test_fuzz_names (a name like a path
+    and markup stays one folder in ``work/reports``, printed as written). Tests read it,
+    never write into its folders."""
+
+    root: Path
+    work: Path
+    code: int
+    stdout: str
+    stderr: str
+
+
+OPTIMIZE_SMALL = ["optimize", "--grid", "3", "--samples", "1500", "--verify-samples", "3000",
+                  "--workers", "1"]
+"""A small ``optimize`` run: a 3 x 3 grid over (l2, l3) at 1500 samples, the
+recommendation re-assessed at 3000, evaluated in one process."""
+
+OPTIMIZED_REPORT_RUN = ["--samples", "3000", "--grid", "5", "--strict", "--optimize",
+                        "--optimize-grid", "3", "--json"]
+"""The options of the shared optimised report (besides ``--design`` and ``-o``): at the
+samples :data:`OPTIMIZE_SMALL` re-assessed its recommendation with, under ``--strict``,
+with a 3 x 3 optimisation section."""
+
+
+@dataclass(frozen=True)
+class OptimizedReport:
+    """``optimize`` (:data:`OPTIMIZE_SMALL`, ``--json -o optimize``) and the report of the
+    design file it recommends (``report --design optimize/best_design.toml``
+    :data:`OPTIMIZED_REPORT_RUN` ``-o report``): one report for test_cli_optimize (the
+    recommended design passes ``--strict`` at the re-assessment's samples) and test_report
+    (a report's optimisation section). ``optimize``/``report``: their CliRunner results and
+    folders. Tests read them, never write into the folders."""
+
+    optimize: Result
+    optimize_folder: Path
+    report: Result
+    report_folder: Path
