@@ -1,49 +1,22 @@
-"""Shared fixtures: the default robot, example-robot-data's borinot and the default design's
-quick report (each built once per test process).
+"""The suite's hooks: the package compiled once, the shared fixtures loaded where tests
+run, and pytest-xdist's work units.
 
-``robot`` is the default design's robot, the one most modules test; a module that tests
-other robots defines its own ``robot`` (e.g. ``robot = helpers.robot_fixture("default",
-"borinot")``). The tests folder is put on the path so ``helpers.py`` (shared helpers:
-CLI runner, URDF writers) and ``browser.py`` import.
+The fixtures (the default robot, example-robot-data's borinot, the reports several modules
+read) are in ``shared_fixtures.py``, a plugin :func:`pytest_configure` loads on each worker and in
+a run without workers. This file imports nothing heavy, because the controller of a
+distributed run, which runs no test, loads it before it starts the workers. The tests
+folder is put on the path so ``shared_fixtures.py``, ``helpers.py`` (shared helpers: CLI runner,
+URDF writers) and ``browser.py`` import.
 """
 
 import compileall
 import sys
-from functools import partial
-from importlib import resources
+from importlib.util import find_spec
 from pathlib import Path
 
 import pytest
-from _pytest.assertion import rewrite as assertion_rewrite
-from _pytest.pathlib import fnmatch_ex
-
-import amdesign
-from amdesign.assessment import assess
-from amdesign.cli.app import app
-from amdesign.design import default_design
-from amdesign.optimize.execution import run_optimize
-from amdesign.report.build import build_report
-from amdesign.report.writer import write_report_folder
-from amdesign.robot import example_robot_urdf, load_robot, robot_from_design
 
 sys.path.insert(0, str(Path(__file__).parent))
-
-from helpers import (  # noqa: E402 (the tests folder is on the path now)
-    BARE_URDF_NAME,
-    BARE_URDF_RUN,
-    OPTIMIZE_SMALL,
-    OPTIMIZED_REPORT_RUN,
-    QUICK,
-    BareUrdfReport,
-    OptimizedReport,
-    QuickReport,
-    invoke_main,
-    runner,
-)
-
-BORINOT_URDF = "borinot_description/urdf/borinot_flying_arm_2.urdf"
-BORINOT_EE = "flying_arm_2__ee"
-
 
 SHARED_REPORT_UNIT = "quick_report"
 """The work unit of every test module that reads the shared quick report (the fixture
@@ -78,8 +51,8 @@ changes; every other module follows in collection order."""
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    """Compile the package under test once, in the controller, before the workers start
-    (and write the test modules' rewritten bytecode: :func:`_rewrite_test_modules`).
+    """Compile the package under test once, in the controller, before the workers start;
+    load the shared fixtures (``shared_fixtures.py``) wherever tests run.
 
     With ``PYTHONDONTWRITEBYTECODE=1`` set and the package installed editable (or run
     from ``src`` on ``PYTHONPATH``) no process writes bytecode, so each of the suite's
@@ -88,49 +61,24 @@ def pytest_configure(config: pytest.Config) -> None:
     2026-12-21: ~0.1 s of CPU for a command's imports, ~0.3 s for every module; the
     compile here 0.35-0.4 s once, 0.03 s when up to date). Python reads existing ``.pyc``
     files whatever that variable says, so this writes them once:
-    ``__pycache__/*.pyc`` beside the sources of the imported ``amdesign`` package
+    ``__pycache__/*.pyc`` beside the sources of the ``amdesign`` package
     (git-ignored: ``.gitignore``'s ``__pycache__/``), what ``pip install .`` writes at
     install. Files whose ``.pyc`` is up to date are only stat'ed. Skipped on a worker
     (its controller did it) and where the folder cannot be written (a read-only install
-    keeps its own bytecode or none)."""
-    if hasattr(config, "workerinput"):
-        return
-    compileall.compile_dir(Path(amdesign.__file__).parent, quiet=2)
-    _rewrite_test_modules(config)
+    keeps its own bytecode or none).
 
-
-def _rewrite_test_modules(config: pytest.Config) -> None:
-    """Write pytest's rewritten bytecode of the test modules once, in the controller.
-
-    pytest rewrites the asserts of every test module it imports (parse, rewrite, compile:
-    2-3.4 s of CPU for this folder's modules, measured 2026-12-21) and caches the result
-    in ``__pycache__`` (``*.pytest-*.pyc``, git-ignored) only when bytecode may be written;
-    with
-    ``PYTHONDONTWRITEBYTECODE=1`` each worker did it again on every run. A worker reads a
-    cached file whatever that variable says (pytest checks it against the source's hash),
-    so this writes them: a fresh clone's run pays once instead of once per worker, a later
-    run not at all. It uses pytest's own rewrite functions (``_pytest.assertion.rewrite``,
-    internal): if they change, or the assert mode is not ``rewrite``, it does nothing and
-    each worker rewrites as before."""
-    try:
-        if config.getoption("assertmode") != "rewrite":
-            return
-        state = config.stash[assertion_rewrite.assertstate_key]
-        patterns = config.getini("python_files")
-        tail = assertion_rewrite.PYC_TAIL
-        for folder in config.getini("testpaths") or ["."]:
-            for fn in sorted((config.rootpath / folder).rglob("*.py")):
-                if fn.name != "conftest.py" and not any(fnmatch_ex(p, fn) for p in patterns):
-                    continue
-                pyc = assertion_rewrite.get_cache_dir(fn) / (fn.name[:-3] + tail)
-                if assertion_rewrite._read_pyc(fn, pyc) is not None:
-                    continue  # up to date
-                if not assertion_rewrite.try_makedirs(pyc.parent):
-                    return  # a read-only folder
-                source_hash, co = assertion_rewrite._rewrite_test(fn, config)
-                assertion_rewrite._write_pyc(state, co, source_hash, pyc)
-    except Exception:  # noqa: BLE001 (a speed-up only: the workers rewrite as they did)
-        return
+    The fixtures' plugin imports the analyses, the report and the CLI (~2.3 s of CPU), so
+    the controller of a distributed run (pytest-xdist's own test: a distribution mode and
+    workers to start, not ``--collect-only``) does not load it; a worker and a run without
+    workers (``-n 0``) do."""
+    worker = hasattr(config, "workerinput")
+    if not worker:
+        compileall.compile_dir(find_spec("amdesign").submodule_search_locations[0], quiet=2)
+    controller = (not worker and config.getoption("dist", "no") != "no"
+                  and bool(config.getoption("tx", None))
+                  and not config.getoption("collectonly"))
+    if not controller:
+        config.pluginmanager.import_plugin("shared_fixtures")
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -157,99 +105,3 @@ def pytest_collection_modifyitems(config, items):
     if hasattr(config, "workerinput"):  # a pytest-xdist worker; sorted() is stable
         rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
         items[:] = sorted(items, key=lambda item: rank.get(Path(unit[item]).name, len(rank)))
-
-
-@pytest.fixture(scope="session")
-def default_robot():
-    return robot_from_design(default_design())
-
-
-@pytest.fixture(scope="session")
-def robot(default_robot):
-    """The default design's robot (shared: analyses must not modify it)."""
-    return default_robot
-
-
-@pytest.fixture(scope="session")
-def borinot_path():
-    return example_robot_urdf(BORINOT_URDF)
-
-
-@pytest.fixture(scope="session")
-def borinot(borinot_path):
-    return load_robot(borinot_path, BORINOT_EE)
-
-
-@pytest.fixture(scope="session")
-def default_toml() -> str:
-    """The embedded default design file's text."""
-    return resources.files("amdesign.data").joinpath("default_design.toml").read_text()
-
-
-@pytest.fixture(scope="session")
-def params(default_robot):
-    """The planar contact model of the default design at the paper's contact pose,
-    (0, 35, -35)° (tool horizontal in the body, as ``--config`` would give it): the paper's
-    statements about its model hold there."""
-    from amdesign.contact import horizontal_tool_config
-    from amdesign.fullsystem.planar.params import planar_params
-
-    return planar_params(default_robot, default_robot.design.task,
-                         horizontal_tool_config(default_robot), True)
-
-
-@pytest.fixture(scope="session")
-def quick_report(tmp_path_factory, default_robot) -> QuickReport:
-    a = assess(default_robot, options=QUICK)
-    folder = tmp_path_factory.mktemp("quick") / "m100"
-    doc = write_report_folder(folder, lambda tmp: build_report(a, tmp))
-    return QuickReport(a, folder, doc)
-
-
-@pytest.fixture(scope="session")
-def bare_urdf_report(tmp_path_factory, borinot_path) -> BareUrdfReport:
-    """The report of borinot's URDF given alone and named like a path with markup
-    (:class:`helpers.BareUrdfReport`: what it is and who reads it)."""
-    root = tmp_path_factory.mktemp("bare")
-    text = Path(borinot_path).read_text()
-    head = '<robot name="borinot_flynig_arm_2">'
-    assert text.count(head) == 1, f"borinot's URDF no longer opens with {head}"
-    (root / "robot.urdf").write_text(text.replace(head, f'<robot name="{BARE_URDF_NAME}">'))
-    work = root / "a" / "b"
-    work.mkdir(parents=True)
-    with pytest.MonkeyPatch.context() as mp:
-        mp.chdir(work)
-        code, out, err = invoke_main(["-q", "report", "--urdf", str(root / "robot.urdf"),
-                                      "--ee-frame", BORINOT_EE, *BARE_URDF_RUN])
-    return BareUrdfReport(root, work, code, out, err)
-
-
-@pytest.fixture(scope="session")
-def optimized_report(tmp_path_factory) -> OptimizedReport:
-    """``optimize`` then the report of its recommended design file
-    (:class:`helpers.OptimizedReport`: what it is and who reads it). Both runs evaluate
-    their designs in this process, as :func:`optimiser_in_process` makes ``optimize`` do
-    (and the report's optimisation section with ``workers=1``, which ``report --optimize``
-    leaves at all cores): a pool's workers cost ~3 s of CPU to start and import, and where
-    an evaluation runs does not change what it returns (measured: the section's JSON equal
-    but for executor, workers and wall time; the pool itself: test_golden_json's optimize,
-    test_safety_output's pool stop)."""
-    root = tmp_path_factory.mktemp("optimized")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr("amdesign.optimize.execution.single_threaded_here", lambda: True)
-        opt = runner.invoke(app, [*OPTIMIZE_SMALL, "--json", "-o", str(root / "optimize")])
-        mp.setattr("amdesign.cli.report_cmd.run_optimize", partial(run_optimize, workers=1))
-        report = runner.invoke(app, ["report", "--design", str(root / "optimize" /
-                                                               "best_design.toml"),
-                                     *OPTIMIZED_REPORT_RUN, "-o", str(root / "report")])
-    return OptimizedReport(opt, root / "optimize", report, root / "report")
-
-
-@pytest.fixture(scope="module")
-def optimiser_in_process():
-    """The optimiser's evaluations in this process (no worker start-up per run): its
-    "single-threaded here" test answers yes for the module. Use with
-    ``pytestmark = pytest.mark.usefixtures("optimiser_in_process")``."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr("amdesign.optimize.execution.single_threaded_here", lambda: True)
-        yield

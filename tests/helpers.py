@@ -1,4 +1,4 @@
-"""Helpers shared by several test modules (fixtures live in ``conftest.py``).
+"""Helpers shared by several test modules (fixtures live in ``shared_fixtures.py``).
 
 - the CLI: one :class:`CliRunner`, :func:`invoke`, :func:`invoke_main` (through the console
   entry point), :func:`ok_json`, :func:`one_line_error`;
@@ -222,6 +222,11 @@ signal (300 000 samples cost seconds before it); from there the report still bui
 3-D runs and figures (seconds at any --samples), so the signal lands while the report is
 being written, and the test asserts that it did (the process had not ended)."""
 
+
+BORINOT_URDF = "borinot_description/urdf/borinot_flying_arm_2.urdf"
+"""example-robot-data's borinot flying arm (the fixtures ``borinot_path`` and ``borinot``)."""
+BORINOT_EE = "flying_arm_2__ee"
+"""borinot's end-effector frame."""
 
 QUICK = AssessOptions(samples=8_000, seed=1, sweep_grid=6, select=True)
 """The options of the shared quick report: few samples, a small feasibility map, the

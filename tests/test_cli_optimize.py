@@ -13,13 +13,13 @@ SMALL = OPTIMIZE_SMALL
 
 
 pytestmark = pytest.mark.usefixtures("optimiser_in_process")
-"""The evaluations run in this process (conftest): no worker start-up per run."""
+"""The evaluations run in this process (shared_fixtures.py): no worker start-up per run."""
 
 
 @pytest.fixture(scope="module")
 def doc_and_files(optimized_report):
-    """The shared run of :data:`SMALL` with ``--json -o`` (conftest's ``optimized_report``,
-    whose report of the recommended design file is that of
+    """The shared run of :data:`SMALL` with ``--json -o`` (shared_fixtures.py's
+    ``optimized_report``, whose report of the recommended design file is that of
     test_recommended_design_file_passes_report_strict): (result, folder)."""
     return optimized_report.optimize, optimized_report.optimize_folder
 
@@ -44,7 +44,7 @@ def test_json_is_one_document_with_the_keys(doc_and_files):
 
 def test_recommended_design_file_passes_report_strict(optimized_report):
     """The design file optimize writes: `report --strict` at the re-assessment's samples.
-    The report is the shared one (conftest's ``optimized_report``: ``--samples 3000 --grid
+    The report is the shared one (shared_fixtures.py's ``optimized_report``: ``--samples 3000 --grid
     5 --strict``), which also has an optimisation section for test_report; that section's
     findings are OK or WARN, never FAIL, so ``--strict`` decides on the design's own."""
     res = optimized_report.report

@@ -61,9 +61,9 @@ def test_item1_the_cache_file_name_is_safe(tmp_path, monkeypatch):
 
 def test_item1_6_report_of_a_urdf_named_like_a_path_and_markup(bare_urdf_report):
     """``<robot name="../../[/]escaped">``: the report lands in reports/, the name is
-    printed as written. The report is the shared bare-URDF report (conftest: borinot's URDF
-    so named, ``-q report --urdf ... --ee-frame ...`` from ``root/a/b`` with no
-    ``--out``), which test_robot_source reads for what a bare URDF's page says."""
+    printed as written. The report is the shared bare-URDF report (shared_fixtures.py:
+    borinot's URDF so named, ``-q report --urdf ... --ee-frame ...`` from ``root/a/b``
+    with no ``--out``), which test_robot_source reads for what a bare URDF's page says."""
     r = bare_urdf_report
     assert r.code == 0, r.stderr
     assert f"report for {BARE_URDF_NAME} in" in r.stdout, r.stdout

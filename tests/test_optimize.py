@@ -30,7 +30,7 @@ def design():
 
 
 pytestmark = pytest.mark.usefixtures("optimiser_in_process")
-"""The evaluations run in this process (conftest): no worker start-up per run."""
+"""The evaluations run in this process (shared_fixtures.py): no worker start-up per run."""
 
 
 @pytest.fixture(scope="module")

@@ -24,7 +24,7 @@ FILE_RANGES = {"l2_m": [0.30, 0.34], "l3_m": [0.19, 0.22], "mount_x_m": [-0.02, 
 
 
 pytestmark = pytest.mark.usefixtures("optimiser_in_process")
-"""The evaluations run in this process (conftest): no worker start-up per run."""
+"""The evaluations run in this process (shared_fixtures.py): no worker start-up per run."""
 
 
 @pytest.fixture(scope="module")

@@ -22,7 +22,7 @@ from amdesign.results import jsonable
 
 @pytest.fixture(scope="module")
 def default_report(quick_report):
-    """The shared quick report (conftest), as (folder, document)."""
+    """The shared quick report (shared_fixtures.py), as (folder, document)."""
     return quick_report.folder, quick_report.doc
 
 
@@ -142,7 +142,7 @@ def test_report_loads_in_a_browser(default_report):
 
 def test_report_with_optimization_section(optimized_report):
     """``report --optimize``: the shared report of optimize's recommended design file
-    (conftest's ``optimized_report``: ``--samples 3000 --grid 5 --optimize --optimize-grid
+    (shared_fixtures.py's ``optimized_report``: ``--samples 3000 --grid 5 --optimize --optimize-grid
     3``, under ``--strict`` for test_cli_optimize; the design is the default's lengths with
     the servos the optimiser chose)."""
     res, out = optimized_report.report, optimized_report.report_folder

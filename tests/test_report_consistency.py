@@ -1,9 +1,9 @@
 """One story in the report: one contact pose, one pitch, angles in rad, and the
 reconciliation table's numbers equal to the stages' (issue 27, item 1).
 
-The shared quick report (conftest) is read; every occurrence of the contact pose and of the
-pitch in report.md and report.json is found by pattern and compared with the assessment's
-value, to the printed digits.
+The shared quick report (shared_fixtures.py) is read; every occurrence of the contact pose
+and of the pitch in report.md and report.json is found by pattern and compared with the
+assessment's value, to the printed digits.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ PITCH = re.compile(r"pitch(?:es)? (-?\d+\.\d+) rad")
 
 @pytest.fixture(scope="module")
 def built(quick_report):
-    """The shared quick report (conftest) with its assessment, markdown and JSON."""
+    """The shared quick report (shared_fixtures.py) with its assessment, markdown and JSON."""
     a, folder, doc = quick_report.assessment, quick_report.folder, quick_report.doc
     md = (folder / "report.md").read_text(encoding="utf-8")
     data = json.loads((folder / "report.json").read_text(encoding="utf-8"))

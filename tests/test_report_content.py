@@ -34,7 +34,7 @@ class _Links(HTMLParser):
 
 @pytest.fixture(scope="module")
 def report(quick_report):
-    """The shared quick report (conftest), its page and the page's links."""
+    """The shared quick report (shared_fixtures.py), its page and the page's links."""
     folder, doc = quick_report.folder, quick_report.doc
     html = (folder / "index.html").read_text()
     parser = _Links()

@@ -3,8 +3,7 @@ name, "no design file" for a bare URDF, every borrowed figure marked and listed;
 vehicle that cannot hover gets a sentence instead of the in-flight sections."""
 
 import pytest
-from conftest import BORINOT_EE
-from helpers import assessment
+from helpers import BORINOT_EE, assessment
 
 from amdesign.cli.robot_args import build_robot
 from amdesign.design import default_design, load_design

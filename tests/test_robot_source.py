@@ -131,7 +131,7 @@ def test_report_on_each_example(tmp_path, name):
 def test_report_on_a_bare_urdf_names_it_and_what_it_borrowed(bare_urdf_report):
     """borinot's URDF given alone (``report --urdf --ee-frame``): the page says it is a
     third-party URDF and what it borrowed from the default design. The report is the shared
-    bare-URDF report (conftest; its robot named like a path for test_fuzz_names, which
+    bare-URDF report (shared_fixtures.py; its robot named like a path for test_fuzz_names, which
     checks the folder it lands in), read from its folder's report.json (the document
     ``--json`` prints, less the folder's paths)."""
     assert bare_urdf_report.code == 0, bare_urdf_report.stderr
