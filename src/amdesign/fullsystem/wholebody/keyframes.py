@@ -130,18 +130,44 @@ class SideView:
             out.append((_hull_xz(world), tool, b.name))
         return out
 
-    def draw(self, ax, q, colour, label=None, alpha=0.35, wall_x: float | None = None
-             ) -> None:
-        first = True
+    def _fills(self, q, wall_x: float | None):
+        """(x–z outline, is the tool) of each body drawn at ``q``: the tool's clipped at
+        the wall ``wall_x`` (m; None: not clipped), left out when nothing of it is left."""
         for poly, tool, _ in self.outlines(q):
             if tool and wall_x is not None:
                 poly = _clip_x(poly, wall_x)
                 if poly.shape[0] < 2:
                     continue
+            yield poly, tool
+
+    def draw(self, ax, q, colour, label=None, alpha=0.35, wall_x: float | None = None
+             ) -> None:
+        first = True
+        for poly, tool in self._fills(q, wall_x):
             face = "tab:orange" if tool else colour
             ax.fill(poly[:, 0], poly[:, 1], facecolor=face, edgecolor=colour, lw=0.8,
                     alpha=alpha, label=label if first else None)
             first = False
+
+    def patches(self, ax, q, colour, alpha=0.35, wall_x: float | None = None) -> list:
+        """The polygons :meth:`draw` adds, with the same properties, placed in ``ax``'s
+        data coordinates and clipped to it but not added to it: an animation frame draws
+        them over a background (:func:`_blitted_frames`), with no data limits to widen
+        (its limits are set) and nothing to remove after (``ax.fill`` and its
+        ``add_patch`` were a third of a frame's time)."""
+        from matplotlib.patches import Polygon  # lazy: with the figure (start-up time)
+
+        out = []
+        for poly, tool in self._fills(q, wall_x):
+            patch = Polygon(poly, closed=True)
+            patch.set(facecolor="tab:orange" if tool else colour, edgecolor=colour, lw=0.8,
+                      alpha=alpha)
+            patch.axes = ax
+            patch.set_figure(ax.get_figure(root=False))
+            patch.set_transform(ax.transData)
+            patch.set_clip_path(ax.patch)
+            out.append(patch)
+        return out
 
 
 def _clip_x(poly: np.ndarray, x_max: float) -> np.ndarray:
@@ -281,9 +307,7 @@ def _blitted_frames(view: SideView, result, Q: np.ndarray, idx: np.ndarray, limi
     out = []
     for i in idx:
         canvas.restore_region(background)
-        known = set(ax.patches)
-        view.draw(ax, Q[i], "tab:blue", alpha=0.5, wall_x=result.wall_x_m)
-        bodies = [a for a in ax.patches if a not in known]
+        bodies = view.patches(ax, Q[i], "tab:blue", alpha=0.5, wall_x=result.wall_x_m)
         text.set_text(_frame_title(result, i))
         for artist in sorted(bodies, key=lambda a: a.get_zorder()) + over:
             ax.draw_artist(artist)
@@ -291,8 +315,6 @@ def _blitted_frames(view: SideView, result, Q: np.ndarray, idx: np.ndarray, limi
             return None
         rgba = canvas.buffer_rgba()
         out.append((bytes(rgba), (rgba.shape[1], rgba.shape[0])))
-        for artist in bodies:
-            artist.remove()
     return out
 
 
