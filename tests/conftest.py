@@ -69,14 +69,15 @@ def pytest_configure(config: pytest.Config) -> None:
 
     The fixtures' plugin imports the analyses, the report and the CLI (~2.3 s of CPU), so
     the controller of a distributed run (pytest-xdist's own test: a distribution mode and
-    workers to start, not ``--collect-only``) does not load it; a worker and a run without
-    workers (``-n 0``) do."""
+    workers to start, and not collecting itself as ``--collect-only`` and ``--fixtures``
+    do) does not load it; a worker and a run without workers (``-n 0``) do."""
     worker = hasattr(config, "workerinput")
     if not worker:
         compileall.compile_dir(find_spec("amdesign").submodule_search_locations[0], quiet=2)
+    collects_here = any(config.getoption(name, False) for name in (
+        "collectonly", "showfixtures", "show_fixtures_per_test"))
     controller = (not worker and config.getoption("dist", "no") != "no"
-                  and bool(config.getoption("tx", None))
-                  and not config.getoption("collectonly"))
+                  and bool(config.getoption("tx", None)) and not collects_here)
     if not controller:
         config.pluginmanager.import_plugin("shared_fixtures")
 
