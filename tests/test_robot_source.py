@@ -88,6 +88,9 @@ def test_bare_urdf_says_what_it_borrowed(tmp_path):
     assert res.exit_code == 0, res.output
     notes = [ln for ln in res.stderr.splitlines() if ln.startswith("note:")]
     assert len(notes) == 1 and "borrowed from the default design 'm100-rrr'" in notes[0]
+    # the borrowed task's figures to 3 significant digits, as every other printed number
+    # (the default friction is 3.5 / 6 N: 0.583333 with :g)
+    assert "(force 8.5 N, friction 0.583, clearance 0.05 m)" in notes[0], notes[0]
     json.loads(res.stdout)
 
 

@@ -16,6 +16,7 @@ from amdesign.cli.progress import quiet
 from amdesign.cli.task_args import TaskArgs, parse_xyz  # noqa: F401 (parse_xyz re-exported)
 from amdesign.design import Design, load_design, read_servo_entries
 from amdesign.errors import AmdesignError, ConfigurationError, ConfigurationFormError, DesignError
+from amdesign.formatting import number
 from amdesign.numbers import parse_number
 from amdesign.robot import Robot, load_robot, robot_from_design
 from amdesign.task import Task
@@ -83,8 +84,8 @@ def build_vehicle_and_task(
     robot = build_robot(design, lengths, urdf, ee_frame, servos)
     t = robot.design.task if task is None else task.apply(robot.design.task)
     if urdf is not None:
-        note_on_success(f"{robot.source_note} (force {t.force_N:g} N, friction "
-                        f"{t.friction_coefficient:g}, clearance {t.clearance_m:g} m)")
+        note_on_success(f"{robot.source_note} (force {number(t.force_N)} N, friction "
+                        f"{number(t.friction_coefficient)}, clearance {number(t.clearance_m)} m)")
     return robot, t
 
 
