@@ -123,11 +123,14 @@ def robot_fixture(*names: str):
     """
     fixtures = {"default": "default_robot", "borinot": "borinot"}
 
-    @pytest.fixture(scope="module", params=names)
     def _robot(request):
         return request.getfixturevalue(fixtures[request.param])
 
-    return _robot
+    # the fixture belongs to the module that makes it: `pytest --fixtures` lists each
+    # module's under its own name (pytest sorts them by module, and several of one name
+    # and one module stopped it with a TypeError comparing two FixtureDefs)
+    _robot.__module__ = sys._getframe(1).f_globals.get("__name__", __name__)
+    return pytest.fixture(scope="module", params=names)(_robot)
 
 
 def random_configs(robot, n: int, seed: int) -> np.ndarray:
