@@ -120,6 +120,7 @@ class CollisionBody:
         p = c + R @ self.deepest_local(R.T @ n)
         return float((p - c) @ n), p
 
+
 def _shape(geometry) -> tuple[str, tuple, np.ndarray | None]:
     """Kind, size and hull points of a coal geometry."""
     name = type(geometry).__name__
@@ -319,8 +320,8 @@ class WallCollisions:
 
     def clearance_and_energy(self, data) -> tuple[float, float]:
         """At the kinematics in ``data``: the smallest distance of any body to the wall, m
-        (negative: in the wall; inf: no bodies), and ½ k δ² over the bodies in the wall,
-        J (:meth:`stored_energy_J`), in one pass over the bodies (a run records both at
+        (negative: in the wall; inf: no bodies), and the collisions' spring energy, ½ k δ²
+        over the bodies in the wall, J, in one pass over the bodies (a run records both at
         every control instant)."""
         n, w0 = self.n, self._w0()
         best, energy = math.inf, 0.0
@@ -357,7 +358,3 @@ class WallCollisions:
                 groups.append((joint, centre, radius, members, T_local, bounds))
             self._groups_cache = groups
         return groups
-
-    def stored_energy_J(self, data) -> float:
-        """½ k δ² over the bodies in the wall (kinematics in ``data``), J."""
-        return self.clearance_and_energy(data)[1]
