@@ -61,6 +61,12 @@ def _dot_entries(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if p.name.startswith("."))
 
 
+def _locked_staging(folder: Path) -> bool:
+    """Whether a staging folder in ``folder`` holds its lock file (make_staging_folder has
+    returned: the run is writing its report)."""
+    return any((folder / name / STAGING_LOCK).is_file() for name in _dot_entries(folder))
+
+
 # --- item 4: the user's files in a report folder are kept ---------------------------------
 
 
@@ -161,7 +167,10 @@ def test_item4_11_cli_rerun_after_a_sigkill(tmp_path, quick_report):
     proc = subprocess.Popen([*MAIN, "-q", "report", "-o", out.name, *helpers.KILLED_RUN],
                             cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
-    while not _dot_entries(work) and proc.poll() is None and time.monotonic() < deadline:
+    # killed while it writes: once its staging folder holds the lock (a kill between
+    # mkdtemp and the lock, microseconds that a loaded machine can stretch to a time
+    # slice, leaves an empty folder no run removes: no lock file, so never touched)
+    while not _locked_staging(work) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     assert proc.poll() is None, "the report ended before the kill"
     proc.send_signal(signal.SIGKILL)
