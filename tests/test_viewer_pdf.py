@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import re
 import stat
+import tempfile
 
 import helpers
 import pytest
@@ -40,6 +41,9 @@ def test_a_failed_print_leaves_no_report(tmp_path, monkeypatch):
     fake.write_text("#!/bin/sh\nexit 3\n")  # a browser that dies at once
     fake.chmod(fake.stat().st_mode | stat.S_IXUSR)
     monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    temp = tmp_path / "temp"  # where the browser's profile is made (and must be removed)
+    temp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))
     out = tmp_path / "rep"
 
     def fill(folder):
@@ -49,7 +53,8 @@ def test_a_failed_print_leaves_no_report(tmp_path, monkeypatch):
     with pytest.raises(AmdesignError, match="could not print"):
         write_report_folder(out, fill, _pdf_step())
     assert not out.exists()
-    assert list(tmp_path.iterdir()) == [bin_dir]  # no temporary folder left either
+    assert sorted(tmp_path.iterdir()) == [bin_dir, temp]  # no temporary folder left either
+    assert list(temp.iterdir()) == []  # nor the profile of the browser that died
 
 
 def test_report_pdf_is_printed_into_the_folder(tmp_path, default_robot):

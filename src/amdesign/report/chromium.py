@@ -69,6 +69,11 @@ class _Pipe:
         self.next_id = 0
         self.events: list[dict] = []
 
+    def close(self) -> None:
+        """Close both ends (idempotent)."""
+        self.w.close()
+        self.r.close()
+
     def send(self, method: str, params: dict | None = None, session: str | None = None) -> int:
         self.next_id += 1
         msg: dict = {"id": self.next_id, "method": method, "params": params or {}}
@@ -105,9 +110,20 @@ class Browser:
     """
 
     def __init__(self, chromium: str, window: tuple[int, int] = (1200, 900)) -> None:
+        self.proc: subprocess.Popen | None = None
+        self.pipe: _Pipe | None = None
+        self.profile = tempfile.mkdtemp(prefix="amdesign-chromium-")
+        try:
+            self._start(chromium, window)
+        except BaseException:
+            self.close()  # a browser that failed to start leaves no process and no profile
+            raise
+
+    def _start(self, chromium: str, window: tuple[int, int]) -> None:
+        """Start Chromium on the DevTools pipe and attach one page."""
         to_chrome_r, to_chrome_w = os.pipe()
         from_chrome_r, from_chrome_w = os.pipe()
-        self.profile = tempfile.mkdtemp(prefix="amdesign-chromium-")
+        self.pipe = _Pipe(to_chrome_w, from_chrome_r)  # the parent's ends, closed by close()
         # Chromium reads fd 3 and writes fd 4. A small Python trampoline moves the child's
         # ends there and execs Chromium (no preexec_fn, which is unsafe in a threaded
         # parent); they are first moved above 9 so that the moves cannot clobber each other.
@@ -124,7 +140,6 @@ class Browser:
         finally:
             os.close(child_r)
             os.close(child_w)
-        self.pipe = _Pipe(to_chrome_w, from_chrome_r)
         target = self.pipe.call("Target.createTarget", {"url": "about:blank"})["targetId"]
         self.session = self.pipe.call("Target.attachToTarget",
                                       {"targetId": target, "flatten": True})["sessionId"]
@@ -197,15 +212,21 @@ class Browser:
         return out
 
     def close(self) -> None:
-        try:
-            self.pipe.send("Browser.close")
-        except OSError:
-            pass
-        try:
-            self.proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait(timeout=10)
+        """Ask Chromium to close, wait for it (killed after 10 s), close the pipe and remove
+        the profile; safe on a browser that never started."""
+        if self.pipe is not None and self.proc is not None:
+            try:
+                self.pipe.send("Browser.close")
+            except OSError:
+                pass
+        if self.proc is not None:
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=10)
+        if self.pipe is not None:
+            self.pipe.close()
         shutil.rmtree(self.profile, ignore_errors=True)
 
     def __enter__(self) -> Browser:
