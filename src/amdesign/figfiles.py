@@ -119,7 +119,9 @@ def _ink_crop(fig, dpi: float) -> np.ndarray | None:
     background = np.round(np.asarray(face) * 255.0).astype(np.uint8)
     if not np.array_equal(rgba[0, 0], background):
         return None
-    ink = np.any(rgba != background, axis=2)
+    # a pixel's four bytes read as one 32-bit word: one comparison per pixel, not four and
+    # a reduction (~0.1 ms against ~11 ms for a 840 × 600 canvas)
+    ink = rgba.view(np.uint32)[..., 0] != background.view(np.uint32)[0]
     rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
     h, w = ink.shape
     if not rows.size or rows[0] == 0 or cols[0] == 0 or rows[-1] == h - 1 \
