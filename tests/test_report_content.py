@@ -111,6 +111,18 @@ def test_side_view_file_is_sized_to_the_drawing(report):
     assert inked[0] < 0.05 * h and inked[-1] > 0.95 * h  # no empty band above or below
 
 
+def test_side_view_svg_is_the_same_file_when_drawn_again(quick_report, default_robot, tmp_path):
+    """The report's side view drawn again for the same robot and pose gives the same SVG,
+    byte for byte (no date in it; its element ids from a fixed salt, not random)."""
+    from amdesign.report.sections.design import _side_view
+
+    q = quick_report.assessment.contact.config_rad
+    _side_view(default_robot, q, tmp_path / "side_view.png")
+    again = (tmp_path / "side_view.svg").read_bytes()
+    assert b"<dc:date>" not in again
+    assert again == (quick_report.folder / "figures" / "side_view.svg").read_bytes()
+
+
 def test_the_page_opens_with_the_verdict_then_every_finding(report):
     """Read in a minute: the headline first, then the whole list, then the sections."""
     folder, doc, html, _ = report

@@ -28,7 +28,12 @@ def _side_view(robot: Robot, q, path: Path) -> None:
     fig.legend(loc="outside lower center", ncol=2, fontsize=8, frameon=False,
                handlelength=1.2)
     path.write_bytes(tight_png(fig, 120))
-    fig.savefig(path.with_suffix(".svg"), bbox_inches="tight")
+    import matplotlib  # lazy: with the figure (start-up time)
+
+    # the same drawing gives the same file: no date, element ids from a fixed salt (else
+    # random), so a re-run of an unchanged design rewrites the SVG byte for byte
+    with matplotlib.rc_context({"svg.hashsalt": "amdesign"}):
+        fig.savefig(path.with_suffix(".svg"), bbox_inches="tight", metadata={"Date": None})
 
 
 def design_section(ctx: ReportContext) -> Part:
