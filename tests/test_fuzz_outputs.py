@@ -22,6 +22,8 @@ import pytest
 
 from amdesign.errors import AmdesignError
 from amdesign.io import (
+    ABANDONED_AFTER_S,
+    MAKING_LOCK,
     STAGING_LOCK,
     clear_inputs,
     make_staging_folder,
@@ -136,6 +138,39 @@ def test_item11_a_stale_staging_folder_is_removed_a_live_one_kept(tmp_path):
         os.close(fd)
 
 
+def test_item11_a_folder_left_by_a_kill_before_its_lock_goes_once_it_is_old(tmp_path):
+    """A run killed between making its staging folder and locking it leaves the folder
+    empty, or with only the lock file being made: the next run removes it once it has
+    not changed for ABANDONED_AFTER_S. A fresh one may be a run about to lock it, one with
+    anything else in it may hold a user's files, and a lock file held is a live run:
+    those stay."""
+    import fcntl
+
+    def folder(name: str, files=(), age_s: float = ABANDONED_AFTER_S + 60.0) -> Path:
+        path = tmp_path / name
+        path.mkdir()
+        for f in files:
+            (path / f).write_bytes(b"")
+        then = time.time() - age_s
+        os.utime(path, (then, then))
+        return path
+
+    empty, making = folder(".rep.k1"), folder(".rep.k2", [MAKING_LOCK])
+    fresh = folder(".rep.k3", age_s=ABANDONED_AFTER_S - 60.0)
+    mine = folder(".rep.k4", ["notes.txt"])
+    held = folder(".rep.k5", [MAKING_LOCK])
+    fd = os.open(held / MAKING_LOCK, os.O_RDWR)
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    os.utime(held, (time.time() - 2 * ABANDONED_AFTER_S,) * 2)
+    try:
+        write_report_folder(tmp_path / "rep", _filler("a.png"))
+    finally:
+        os.close(fd)
+    assert not empty.exists() and not making.exists()
+    assert fresh.is_dir() and (mine / "notes.txt").is_file() and (held / MAKING_LOCK).is_file()
+    assert (tmp_path / "rep" / "a.png").is_file()
+
+
 def test_item11_output_sets_clean_up_after_a_killed_run_too(tmp_path):
     stale = tmp_path / ".out.x1"
     stale.mkdir()
@@ -169,7 +204,8 @@ def test_item4_11_cli_rerun_after_a_sigkill(tmp_path, quick_report):
     deadline = time.monotonic() + 120
     # killed while it writes: once its staging folder holds the lock (a kill between
     # mkdtemp and the lock, microseconds that a loaded machine can stretch to a time
-    # slice, leaves an empty folder no run removes: no lock file, so never touched)
+    # slice, leaves an empty folder that a run removes only once it is old: the test
+    # before this one)
     while not _locked_staging(work) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     assert proc.poll() is None, "the report ended before the kill"

@@ -21,6 +21,7 @@ import signal
 import stat
 import sys
 import tempfile
+import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -184,6 +185,17 @@ STAGING_LOCK = ".amdesign-staging"
 (``flock``) by the process that writes it, so a folder whose lock no one holds was left by
 a killed run and may go. Removed before the folder's files are moved into place."""
 
+MAKING_LOCK = ".lock"
+"""The name the lock file is made under, held, then renamed to :data:`STAGING_LOCK` (so
+that the lock file exists only while held)."""
+
+ABANDONED_AFTER_S = 600.0
+"""A staging folder without its lock file that is empty, or holds only a
+:data:`MAKING_LOCK` no one holds, and has not changed for this long (s) was left by a run
+killed between making the folder and locking it (microseconds) and may go: it holds no
+file of anyone's. Every other folder without the lock file is never touched (one whose
+lock was released holds a finished report and the user's files moved into it)."""
+
 
 def make_staging_folder(parent: Path, name: str) -> tuple[Path, int]:
     """A new staging folder ``.<name>.XXXXXXXX`` in ``parent`` (created if absent) and the
@@ -199,9 +211,9 @@ def make_staging_folder(parent: Path, name: str) -> tuple[Path, int]:
     except ImportError:  # no flock (not POSIX): no lock, and no stale folder is ever removed
         return tmp, -1
     # locked under a temporary name, then renamed: the lock file exists only while held
-    fd = os.open(tmp / ".lock", os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
+    fd = os.open(tmp / MAKING_LOCK, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
     fcntl.flock(fd, fcntl.LOCK_EX)
-    os.rename(tmp / ".lock", tmp / STAGING_LOCK)
+    os.rename(tmp / MAKING_LOCK, tmp / STAGING_LOCK)
     return tmp, fd
 
 
@@ -219,7 +231,9 @@ def release_staging(tmp: Path, fd: int) -> None:
 
 def remove_stale_staging(parent: Path, name: str) -> None:
     """Remove the staging folders ``.<name>.*`` in ``parent`` whose lock no process holds
-    (left by a run that was killed); a folder without the lock file is never touched."""
+    (left by a run that was killed), and those a run killed before it locked its folder
+    left empty (:data:`ABANDONED_AFTER_S`); no other folder without the lock file is
+    touched."""
     try:
         import fcntl
 
@@ -233,6 +247,7 @@ def remove_stale_staging(parent: Path, name: str) -> None:
         try:
             fd = os.open(Path(entry.path) / STAGING_LOCK, os.O_RDWR | os.O_NOFOLLOW)
         except OSError:
+            _remove_if_abandoned(Path(entry.path), fcntl)
             continue
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -243,6 +258,31 @@ def remove_stale_staging(parent: Path, name: str) -> None:
             shutil.rmtree(entry.path, ignore_errors=True)
         finally:
             os.close(fd)
+
+
+def _remove_if_abandoned(folder: Path, fcntl) -> None:
+    """Remove ``folder`` (a staging folder without its lock file) when a run killed while
+    it made the folder left it: empty or with only a :data:`MAKING_LOCK` no one holds, and
+    unchanged for :data:`ABANDONED_AFTER_S`. ``os.rmdir`` removes only an empty folder,
+    so a file put there meanwhile keeps it."""
+    try:
+        names = os.listdir(folder)
+        old = time.time() - os.stat(folder, follow_symlinks=False).st_mtime
+    except OSError:
+        return
+    if old < ABANDONED_AFTER_S or not set(names) <= {MAKING_LOCK}:
+        return
+    try:
+        if names:
+            fd = os.open(folder / MAKING_LOCK, os.O_RDWR | os.O_NOFOLLOW)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # held: its run goes on
+                os.unlink(folder / MAKING_LOCK)
+            finally:
+                os.close(fd)
+        os.rmdir(folder)
+    except OSError:
+        return
 
 
 def _check_folder_target(folder: Path) -> Path:
