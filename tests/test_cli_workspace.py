@@ -8,7 +8,11 @@ import trimesh
 from helpers import runner
 
 from amdesign.cli.app import app
-from amdesign.robot import example_robot_urdf
+from amdesign.design import default_design
+from amdesign.formatting import degrees
+from amdesign.robot import example_robot_urdf, robot_from_design
+from amdesign.workspace.analysis import analyse_workspace
+from amdesign.workspace.figures import POSE_LABEL, xz_plot
 
 BORINOT = str(example_robot_urdf("borinot_description/urdf/borinot_flying_arm_2.urdf"))
 KEYS = ["samples", "seed", "reach_max_m", "reach_min_m", "xz_area_m2", "volume_m3",
@@ -91,6 +95,26 @@ def test_human_output_is_a_table():
     res = runner.invoke(app, ["workspace", "--samples", "1000"])
     assert res.exit_code == 0
     assert "reach max" in res.stdout and "CoG shift max" in res.stdout
+
+
+def test_the_one_contact_pose_in_the_table_the_json_and_the_figure(default_doc, tmp_path):
+    """The command names the assessment's one contact pose (the report's), not the workspace
+    analysis's own 'typical' pose (issue 27: two poses for one quantity): the table's row,
+    the JSON (no 'typical' pose left in it) and the pose the X-Z figure draws."""
+    q = default_doc["contact_config_rad"]
+    assert not [k for k in default_doc["application_space"] if k.startswith("typical")]
+    res = runner.invoke(app, ["workspace", "--samples", "3000", "--seed", "1"])
+    row = next(line for line in res.stdout.splitlines() if line.strip().startswith(
+        "contact pose"))
+    assert degrees(q) in row and "typical" not in res.stdout
+    robot = robot_from_design(default_design())
+    ws = analyse_workspace(robot, robot.design.task, samples=3000, seed=1)
+    drawn = ws.at_pose(q, robot.ee_placement(np.asarray(q)).translation)
+    fig = xz_plot(drawn, robot)
+    pose = next(line for line in fig.axes[0].get_lines() if line.get_label() == POSE_LABEL)
+    tip = robot.ee_placement(np.asarray(q)).translation
+    assert pose.get_xdata()[-1] == pytest.approx(tip[0], abs=1e-9)
+    assert pose.get_ydata()[-1] == pytest.approx(tip[2], abs=1e-9)
 
 
 @pytest.mark.parametrize("args,needle", [

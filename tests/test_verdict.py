@@ -207,6 +207,24 @@ def test_old_contact_section_names_its_replacement(tmp_path, default_toml):
     assert res.exit_code != 0 and "[task]" in res.output
 
 
+def test_a_command_s_verdict_says_what_it_does_not_check():
+    """A command checks its own analyses: its headline does not say that the design does its
+    task when nothing failed there, and names what it left out (the report checks all)."""
+    from amdesign.verdict import verdict
+
+    ok = Finding(OK, "workspace_area", "workspace", 1.0, 0.0, "", None, "area fine")
+    fail = Finding(FAIL, "servo_margin", "joint3", 0.4, 1.5, "", None, "joint3 short")
+    whole = verdict([ok], []).headline
+    assert whole == "The design does its task: every check passes."
+    scoped = verdict([ok], [], unchecked=("the servo sizing", "the statics")).headline
+    assert "does its task" not in scoped and "every check passes" not in scoped
+    assert "does not check the servo sizing or the statics" in scoped
+    assert "amdesign report checks them all" in scoped
+    failing = verdict([fail], [], unchecked=("the workspace",)).headline
+    assert failing.startswith("The design does not do its task: 1 blocking finding on joint3.")
+    assert "does not check the workspace" in failing
+
+
 def test_the_servo_fix_headline_says_what_it_did_not_recheck():
     """The servo fix re-assesses the static scopes, not the runs: a verdict blocked by a run
     does not promise that the new servos pass it."""

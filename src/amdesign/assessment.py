@@ -69,6 +69,11 @@ SCOPES = ("workspace", "contact", "servos", "sizing", "statics", "simulations")
 """What a view can ask the verdict about (a command its own analyses, the report all);
 "servos" is the servo check at the contact pose alone, for the views that do not size."""
 
+SCOPE_WORDS = {"workspace": "the workspace", "sizing": "the servo sizing",
+               "statics": "the statics", "simulations": "the simulations"}
+"""The scopes a verdict without them names as not checked (the contact pose and the
+servos there are parts of the others)."""
+
 
 @dataclass(frozen=True)
 class Assessment(WholeBodyStages):
@@ -317,8 +322,9 @@ class Assessment(WholeBodyStages):
         failing = any(f.level == FAIL and f.code in FIXABLE for f in items)
         fx = self.fixes if (with_fixes and sized and failing) else None
         sf = self.servo_fix if (with_fixes and sized and failing) else None
+        unchecked = tuple(w for k, w in SCOPE_WORDS.items() if k not in scope)
         return verdict(items, assumptions(self.vehicle, self.task, self.overrides, fx), fx,
-                       sf)
+                       sf, unchecked)
 
 
 def assess(vehicle: Robot, task: Task | None = None, options: AssessOptions | None = None,

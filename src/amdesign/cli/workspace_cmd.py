@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Annotated
 
+import numpy as np
 import typer
 from rich.markup import escape
 
@@ -40,7 +41,7 @@ from amdesign.workspace.figures import write_all
 from amdesign.workspace.summary import WorkspaceSummary, empty_reason
 
 
-def _table(s: WorkspaceSummary):
+def _table(s: WorkspaceSummary, contact_config_rad):
     app_ = s.application_space
     man = s.manipulability
     names = s.joint_names
@@ -59,7 +60,7 @@ def _table(s: WorkspaceSummary):
         ("application z range", numbers(app_.z_range_m), "m"),
         ("rejected: orientation / clearance / collision",
          f"{diag.orientation_failed} / {diag.clearance_failed} / {diag.collision_failed}", None),
-        ("typical contact pose", degrees(_list(app_.typical_contact_config_rad)), None),
+        ("contact pose", degrees(_list(contact_config_rad)), None),
         ("CoG shift max", number(s.cog_shift_max_m * 1000), "mm"),
         ("  at configuration", degrees(_list(s.cog_shift_config_rad), free=free), None),
         ("CoG shift max (application)",
@@ -122,17 +123,21 @@ def workspace_command(
     pose = a.contact
     v = a.verdict(("workspace", "contact"))
     verdict = v.findings
+    # the one contact pose (the report's and every command's), not the workspace
+    # analysis's own 'typical' pose of the application space
     doc = {"task": task.to_dict(), "contact_config_rad": pose.config_rad,
-           "contact_pose": pose.to_dict(), **result.to_dict(),
+           "contact_pose": pose.to_dict(), **result.to_dict(typical_pose=False),
            "findings": [f.to_dict() for f in verdict], "verdict": v.to_dict()}
     if out is not None:
-        doc["files"] = [str(p) for p in write_file_set(out, lambda tmp: write_all(result, robot,
+        q = pose.config_rad
+        drawn = result.at_pose(q, robot.ee_placement(np.asarray(q, dtype=float)).translation)
+        doc["files"] = [str(p) for p in write_file_set(out, lambda tmp: write_all(drawn, robot,
                                                                                    tmp))]
     if json_output:
         print_json(doc)
     else:
         s = result.summary
-        console.print(_table(s))
+        console.print(_table(s, pose.config_rad))
         why = empty_reason(s.application_space)
         if why:
             console.print(escape(f"no application space: {why}"), highlight=False)

@@ -152,16 +152,24 @@ class Verdict:
                 "servo_fix_text": self.servo_fix_text}
 
 
+def _listed(names: tuple[str, ...]) -> str:
+    """'a', 'a or b', 'a, b or c'."""
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " or " + names[-1]
+
+
 RUN_CODES = frozenset({"simulation", "simulation_3d", "servo_peak_dynamic", "envelope_3d",
                        "transition", "fullsystem_not_run"})
 """The findings of the dynamic runs, which the servo fix's re-check does not repeat (it
 re-assesses the workspace, contact, sizing and statics scopes)."""
 
 
-def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None) -> Verdict:
+def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
+            unchecked: tuple[str, ...] = ()) -> Verdict:
     """The verdict of ``items`` (sorted findings): the fixes attached, the headline, the
     FAILs grouped per subject in order of appearance, one per check (the peak check's
-    first failing scope)."""
+    first failing scope). ``unchecked``: what the findings leave out (a command checks its
+    own analyses: the report checks them all), named in the headline, so that a command's
+    "every check passes" is not read as the design's."""
     items = attach_fixes(items, fixes)
     blocks: dict[str, list[Finding]] = {}
     for f in items:
@@ -172,13 +180,19 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None)
             continue
         group.append(f)
     ok = not blocks
+    every = "every check passes" if not unchecked else "every check here passes"
     if ok:
-        headline = "The design does its task: every check passes."
+        headline = ("The design does its task: every check passes." if not unchecked else
+                    "Every check of this command passes; it does not check "
+                    + _listed(unchecked) + " (amdesign report checks them all).")
     else:
         n = sum(len(v) for v in blocks.values())
         headline = (f"The design does not do its task: {n} blocking "
                     f"finding{'' if n == 1 else 's'} on "
                     + ", ".join(blocks) + ".")
+        if unchecked:
+            headline += (" This command does not check " + _listed(unchecked)
+                         + " (amdesign report checks them all).")
         if servo_fix is not None and servo_fix.passes:
             runs = [k for k, v in blocks.items() if any(f.code in RUN_CODES for f in v)]
             if runs:  # the servo fix is re-checked without the runs: say what it leaves
@@ -186,8 +200,7 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None)
                              "contact, sizing and statics checks pass; the runs that block ("
                              + ", ".join(runs) + ") were not repeated with them.")
             else:
-                headline += (" With " + " / ".join(servo_fix.servos) + " it would: every "
-                             "check passes.")
+                headline += (" With " + " / ".join(servo_fix.servos) + f" it would: {every}.")
     return Verdict(ok, headline, [Block(k, v) for k, v in blocks.items()], items,
                    list(assumptions), fixes, servo_fix)
 

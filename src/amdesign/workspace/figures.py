@@ -82,9 +82,10 @@ def _wall_line(ax, offset: float, n_b: np.ndarray, **style) -> None:
     ax.plot(seg[:, 0], seg[:, 1], **style)
 
 
-POSE_LABEL = "typical contact pose"
-"""The key's name for the pose the figures draw (``result.typical_config_rad``); the report
-draws its one contact pose and calls it so."""
+POSE_LABEL = "contact pose"
+"""The key's name for the pose the figures draw (``result.typical_config_rad``): the views
+(the report, ``workspace -o``) draw the one contact pose
+(:meth:`~amdesign.workspace.result.WorkspaceResult.at_pose`)."""
 
 
 def xz_figure(result: WorkspaceResult, robot: Robot, path: Path,
@@ -201,7 +202,8 @@ def cog_plot(result: WorkspaceResult, robot: Robot, max_points: int = 20000):
 
 
 def volume_figure(result: WorkspaceResult, robot: Robot, path: Path,
-                  max_faces: int = 60_000, point_label: str = "typical contact point") -> Path:
+                  max_faces: int = 60_000,
+                  point_label: str = "tool tip at the contact pose") -> Path:
     """Write :func:`volume_plot` as PNG to ``path`` (the tool tip named ``point_label``)."""
     return _save(volume_plot(result, robot, max_faces, point_label), path)
 
@@ -221,7 +223,7 @@ def figure_mesh(result: WorkspaceResult, robot: Robot, pixels: int = 300):
 
 
 def volume_plot(result: WorkspaceResult, robot: Robot, max_faces: int = 60_000,
-                point_label: str = "typical contact point"):
+                point_label: str = "tool tip at the contact pose"):
     """The 3-D workspace (its mesh, m, body frame, as the figure can show it:
     :func:`figure_mesh`) seen from above the wall side, shaded by a fixed light, with the
     typical contact point and the platform's CoM."""

@@ -5,6 +5,7 @@ SI units, body frame.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,6 +17,13 @@ from amdesign.workspace.summary import WorkspaceSummary
 
 if TYPE_CHECKING:
     import trimesh  # imported when the mesh is first asked for (figures, report), not before
+
+
+TYPICAL_POSE_KEYS = ("typical_contact_config_rad", "typical_contact_point_m")
+"""The application space's keys of the analysis's own 'typical' contact pose."""
+
+_CACHED = ("mesh", "_samples")
+"""The cached properties a copy at another pose shares (:meth:`WorkspaceResult.at_pose`)."""
 
 
 @dataclass(frozen=True)
@@ -37,9 +45,31 @@ class WorkspaceResult:
     app_configs: np.ndarray = field(repr=False)
     typical_config_rad: np.ndarray | None = field(repr=False)
 
-    def to_dict(self) -> dict:
-        """The JSON-ready summary (no NaN: missing values are None)."""
-        return self.summary.to_dict()
+    def to_dict(self, typical_pose: bool = True) -> dict:
+        """The JSON-ready summary (no NaN: missing values are None); without the analysis's
+        own 'typical' contact pose and point when ``typical_pose`` is False (a view that
+        names the assessment's one contact pose instead)."""
+        d = self.summary.to_dict()
+        if not typical_pose:
+            for key in TYPICAL_POSE_KEYS:
+                d["application_space"].pop(key, None)
+        return d
+
+    def at_pose(self, q_rad, tip_m) -> WorkspaceResult:
+        """This result with ``q_rad`` (rad) as the pose its figures draw and its summary's
+        application space names, the tool tip there ``tip_m`` (body frame, m): a view's
+        one contact pose in place of the analysis's own 'typical' one (the median of the
+        application-space samples, another pose). The mesh and the samples are built here
+        (once) and shared with the copy."""
+        q = np.asarray(q_rad, dtype=float)
+        app = dataclasses.replace(self.summary.application_space,
+                                  typical_contact_config_rad=q,
+                                  typical_contact_point_m=np.asarray(tip_m, dtype=float))
+        drawn = dataclasses.replace(self, summary=dataclasses.replace(
+            self.summary, application_space=app), typical_config_rad=q)
+        for name in _CACHED:  # built once, shared (a copy would build its own)
+            drawn.__dict__[name] = getattr(self, name)
+        return drawn
 
     @functools.cached_property
     def _samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -31,31 +30,12 @@ def area_text(a) -> str:
     return f"{cell(a.area_m2 * 1e4)} ± {cell(a.area_error_m2 * 1e4, 2)} cm²"
 
 
-_CACHED = ("mesh", "_samples")
-"""The workspace result's cached properties, shared with its copy at the contact pose."""
-
-
 def at_contact_pose(ws: WorkspaceResult, robot, q_rad: np.ndarray) -> WorkspaceResult:
     """The workspace result with the one contact pose ``q_rad`` (rad) as the pose its
-    figures draw (the workspace analysis's own 'typical' pose is a different one: the report
-    shows one contact pose everywhere); the tool tip there, body frame, m."""
+    figures draw (:meth:`WorkspaceResult.at_pose`: the report shows one contact pose
+    everywhere); the tool tip there, body frame, m."""
     q = np.asarray(q_rad, dtype=float)
-    app = dataclasses.replace(ws.summary.application_space, typical_contact_config_rad=q,
-                              typical_contact_point_m=robot.ee_placement(q).translation)
-    summary = dataclasses.replace(ws.summary, application_space=app)
-    drawn = dataclasses.replace(ws, summary=summary, typical_config_rad=q)
-    for name in _CACHED:  # the mesh and samples built once, shared (not rebuilt by the copy)
-        drawn.__dict__[name] = getattr(ws, name)
-    return drawn
-
-
-def _summary_data(s) -> dict:
-    """The workspace summary for report.json, without the workspace analysis's own
-    'typical' pose (the report's one contact pose is ``contact_pose``)."""
-    d = s.to_dict()
-    for key in ("typical_contact_config_rad", "typical_contact_point_m"):
-        d["application_space"].pop(key, None)
-    return d
+    return ws.at_pose(q, robot.ee_placement(q).translation)
 
 
 def workspace_section(ctx: ReportContext) -> Part:
@@ -114,7 +94,7 @@ def workspace_section(ctx: ReportContext) -> Part:
     )
     if a.empty_reason:
         section.paragraphs.append(f"No application space: {a.empty_reason}.")
-    return Part([section], [], {"workspace": _summary_data(s)},
+    return Part([section], [], {"workspace": ws.to_dict(typical_pose=False)},
                 ["figures/workspace_xz.png", "figures/workspace_3d.png", "workspace.stl"])
 
 
