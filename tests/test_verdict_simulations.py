@@ -56,6 +56,10 @@ def test_every_planar_cause_is_named(robot):
     assert "thrust demand 30.0 N above the 21 N limit" in f.message
     assert "desired force not reached (ends at 4.00 N of 8.5 N)" in f.message
     assert f.value == 30.0 and f.limit == 21.0
+    # a final force past the desired one is no shortfall (borinot's case A: 4.79 N of 3 N)
+    (over,) = [f for f in findings(robot.design.task, simulations={"k": {
+        **d, "final_contact_force_N": 4.79, "force_N": 3.0}}) if f.code == "simulation"]
+    assert "desired force overshot (ends at 4.79 N of 3 N)" in over.message
 
 
 def test_saturation_times_per_joint():

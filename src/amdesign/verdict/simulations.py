@@ -44,7 +44,9 @@ def _cause_words(code: str, d) -> str:
         return f"pitch rate {rate:.2f} rad/s above its {rate_lim:g} rad/s limit"
     final, force = _get(d, "final_contact_force_N"), _get(d, "force_N")
     if c == Cause.FORCE_NOT_REACHED and final is not None and force is not None:
-        return f"desired force not reached (ends at {final:.2f} N of {force:g} N)"
+        # the cause is a final force off the desired one either way: above it is no shortfall
+        missed = "overshot" if final > force else "not reached"
+        return f"desired force {missed} (ends at {final:.2f} N of {force:g} N)"
     return DESCRIPTIONS[c]
 
 
