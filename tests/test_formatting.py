@@ -4,7 +4,18 @@ import math
 
 import numpy as np
 
-from amdesign.formatting import MISSING, NO_LOAD, degrees, fixed, label, margin, number, numbers
+from amdesign.formatting import (
+    MISSING,
+    NO_LOAD,
+    NO_LOAD_NM,
+    degrees,
+    fixed,
+    label,
+    margin,
+    number,
+    numbers,
+    torque,
+)
 from amdesign.report.document import cell
 
 
@@ -55,3 +66,11 @@ def test_a_margin_without_load_is_no_load():
     assert margin(387583847894619904.0) == NO_LOAD and margin(math.inf) == NO_LOAD
     assert margin(2841.88, 0.0106) == "2841.88"
     assert margin(5.0, 0.0) == NO_LOAD
+
+
+def test_a_torque_below_no_load_prints_as_zero():
+    """9.4e-15 N·m is the rounding of a zero (a yaw joint pressing square): 0, not 9.42e-15;
+    a real torque keeps its digits, a missing one its dash."""
+    assert torque(9.42e-15) == "0" and torque(-3.9e-15, 4) == "0"
+    assert torque(0.5 * NO_LOAD_NM) == "0" and torque(2 * NO_LOAD_NM) == "2e-06"
+    assert torque(1.4712) == "1.47" and torque(None) == "—"

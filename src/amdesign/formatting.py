@@ -45,6 +45,15 @@ def number(x, digits: int = 3) -> str:
     return _plain(f"{v:.{digits}g}")
 
 
+def torque(x, digits: int = 3) -> str:
+    """A torque, N·m, as :func:`number`, but 0 below :data:`NO_LOAD_NM`: a joint that
+    carries nothing (the yaw joint of an arm pressing square) computes 9e-15 N·m, the
+    rounding of a zero, not a figure to print."""
+    if x is not None and math.isfinite(float(x)) and abs(float(x)) < NO_LOAD_NM:
+        return "0"
+    return number(x, digits)
+
+
 def fixed(x, decimals: int = 2) -> str:
     """``x`` with ``decimals`` digits after the point (— for None/NaN, never ``-0.00``)."""
     if x is None or (isinstance(x, float) and math.isnan(x)):

@@ -33,7 +33,7 @@ from amdesign.cli.options import (
 from amdesign.cli.strict import FloatOption, IntOption
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
-from amdesign.formatting import fixed
+from amdesign.formatting import fixed, number
 from amdesign.fullsystem.planar.figures import statics_figure
 from amdesign.fullsystem.plotting import series_csv
 from amdesign.io import write_files
@@ -88,7 +88,7 @@ def statics_command(
         print_json(doc)
         finish(verdict, strict)
         return
-    t = table(f"Statics in contact — {robot.name}, μ = {result.friction_coefficient:g}",
+    t = table(f"Statics in contact — {robot.name}, μ = {number(result.friction_coefficient)}",
               ("F_H [N]", "θ [deg]", "T1 [N]", "T2 [N]"), label_column=False)
     step = max(1, len(result.force_N) // 10)
     for i in range(0, len(result.force_N), step):

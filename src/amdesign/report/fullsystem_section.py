@@ -16,6 +16,7 @@ from pathlib import Path
 
 from amdesign.assessment import Assessment
 from amdesign.errors import InvalidValue
+from amdesign.formatting import torque
 from amdesign.fullsystem.cases import CASE_A, CASE_B
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, sentence
 from amdesign.fullsystem.wholebody.contact import check_wall_normal
@@ -46,7 +47,8 @@ def _verdict(feasible: bool, causes: list) -> str:
 
 
 def _joints(values) -> str:
-    return " / ".join(cell(v, 3) for v in values) or "—"
+    """Per-joint torques, N·m (a rounding zero as 0)."""
+    return " / ".join(torque(v, 3) for v in values) or "—"
 
 
 def envelope_size(sweep_grid: int) -> tuple[int, int, int]:
@@ -125,7 +127,7 @@ def _steady_table(a: Assessment, res3d) -> tuple[Table, dict]:
         rows.append([f"rotor {i + 1} thrust N", cell(a, 4), cell(b, 4)])
     for j, (a, b) in enumerate(zip(eq.servo_torques_Nm, res3d.steady_servo_torques_Nm or
                                    [None] * len(eq.servo_torques_Nm), strict=True)):
-        rows.append([f"servo {j + 1} torque N·m", cell(a, 4), cell(b, 4)])
+        rows.append([f"servo {j + 1} torque N·m", torque(a, 4), torque(b, 4)])
     data = {"equilibrium": eq.to_dict(), "steady_pitch_rad": res3d.steady_pitch_rad,
             "steady_rotor_thrusts_N": res3d.steady_rotor_thrusts_N,
             "steady_servo_torques_Nm": res3d.steady_servo_torques_Nm}

@@ -17,8 +17,9 @@ def _tables(sz: dict, load) -> list[Table]:
                    cell(j["ok"])]
                   for j in sz["joints"]]
     over = "at the contact pose" if sz.get("mode") == "config" else "over the application space"
-    tables = [Table(f"Peak check {over} (F_n = {load.force_N:g} N, F_f = "
-                    f"{load.friction_force_N:g} N): pass when peak rating >= {sf:g} × total",
+    tables = [Table(f"Peak check {over} (F_n = {cell(load.force_N)} N, F_f = "
+                    f"{cell(load.friction_force_N)} N): pass when peak rating >= {sf:g} × "
+                    "total",
                     ["joint", "servo", "peak rating [N·m]", "contact [N·m]", "gravity [N·m]",
                      "total [N·m]", "margin", "ok"], joint_rows)]
     d = sz["duty"]
