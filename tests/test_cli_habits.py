@@ -305,7 +305,9 @@ def test_orientation_tolerance_is_radians_unless_degrees():
     (["size", "--force", "abc"], 2), (["size", "--bogus"], 2),
     (["size", "--config", "1,2"], 2), (["size", "--config", "a,b,c"], 2),
     (["size", "--wall-normal", "1,2"], 2), (["simulate", "--model", "foo"], 2),
-    (["workspace", "--sampler", "x"], 2),
+    (["workspace", "--sampler", "x"], 2), (["dh", "--lengths", "0.1,0.2"], 2),
+    (["dh", "--lengths", "a,b,c"], 2), (["dh", "--lengths", "0.1,-0.2,0.3"], 1),
+    (["compare", "examples/borinot.toml"], 2),
     (["size", "--force", "-1"], 1), (["size", "--wall-normal", "0,0,0"], 1),
     (["workspace", "--samples", "0"], 1), (["report", "--grid", "3"], 1)])
 def test_usage_errors_exit_2_and_refused_values_1(args, code):

@@ -69,5 +69,10 @@ class ConfigurationFormError(ConfigurationError, UsageError):
     """A ``--config`` that is not a list of the robot's joint count of numbers."""
 
 
+class LengthsFormError(DesignError, UsageError):
+    """A ``--lengths`` that is not three numbers (a length that is not positive is a
+    DesignError alone: a value refused)."""
+
+
 class CatalogueError(AmdesignError):
     """A servo name is not in the catalogue, or the catalogue is malformed."""

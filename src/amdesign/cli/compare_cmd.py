@@ -17,7 +17,7 @@ from amdesign.cli.progress import progress
 from amdesign.cli.report_cmd import report_options
 from amdesign.cli.strict import IntOption
 from amdesign.cli.tables import findings, table
-from amdesign.errors import AmdesignError
+from amdesign.errors import AmdesignError, UsageError
 from amdesign.io import safe_file_name
 from amdesign.robot import robot_from_design
 
@@ -62,7 +62,7 @@ def compare_command(
     from amdesign.report.writer import write_report_folder  # lazy: as above
 
     if len(designs) < 2:
-        raise AmdesignError(f"compare needs at least two design files, got {len(designs)}")
+        raise UsageError(f"compare needs at least two design files, got {len(designs)}")
     if samples < 1000:
         raise AmdesignError(f"--samples {samples}: the report needs at least 1000 samples")
     if not 5 <= grid <= 200:

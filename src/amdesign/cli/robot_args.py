@@ -15,7 +15,13 @@ from amdesign.cli.edge import err_console, note_on_success
 from amdesign.cli.progress import quiet
 from amdesign.cli.task_args import TaskArgs, parse_xyz  # noqa: F401 (parse_xyz re-exported)
 from amdesign.design import Design, load_design, read_servo_entries
-from amdesign.errors import AmdesignError, ConfigurationError, ConfigurationFormError, DesignError
+from amdesign.errors import (
+    AmdesignError,
+    ConfigurationError,
+    ConfigurationFormError,
+    DesignError,
+    LengthsFormError,
+)
 from amdesign.formatting import number
 from amdesign.numbers import parse_number
 from amdesign.robot import Robot, load_robot, robot_from_design
@@ -143,16 +149,19 @@ def degrees_hint(q_rad: np.ndarray, robot: Robot) -> str | None:
 
 
 def parse_lengths(text: str) -> list[float]:
-    """Parse ``l1,l2,l3`` (m) from the CLI; three positive finite numbers."""
+    """Parse ``l1,l2,l3`` (m) from the CLI; three positive finite numbers. Not three
+    numbers: LengthsFormError (a malformed command line, exit 2); a length that is not positive
+    and finite: DesignError (exit 1)."""
     parts = text.split(",")
     if len(parts) != 3:
-        raise DesignError(f"--lengths '{text}': expected 3 lengths (l1,l2,l3), got {len(parts)}")
+        raise LengthsFormError(
+            f"--lengths '{text}': expected 3 lengths (l1,l2,l3), got {len(parts)}")
     values = []
     for name, part in zip(("l1", "l2", "l3"), parts, strict=True):
         try:
             v = parse_number(part)
         except ValueError:
-            raise DesignError(
+            raise LengthsFormError(
                 f"--lengths '{text}': {name} = '{part}' is not a number; expected three "
                 "numbers in metres, e.g. 0.06,0.32,0.205"
             ) from None
