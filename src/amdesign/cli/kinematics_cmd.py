@@ -15,7 +15,7 @@ import typer
 from amdesign.cli.app import app, handle_errors
 from amdesign.cli.kinematics_out import dh_output, fk_output, ik_output
 from amdesign.cli.options import (
-    DegreesOpt,
+    ConfigDegreesOpt,
     DesignOpt,
     EeFrameOpt,
     JsonOpt,
@@ -44,7 +44,7 @@ def fk_command(
     config: Annotated[
         str, typer.Option("--config", help="Joint values q1,q2,... (rad, or deg with --degrees).")
     ],
-    degrees: DegreesOpt = False,
+    degrees: ConfigDegreesOpt = False,
     design: DesignOpt = None,
     lengths: LengthsOpt = None,
     urdf: UrdfOpt = None,

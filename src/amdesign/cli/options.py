@@ -43,6 +43,10 @@ DegreesOpt = Annotated[
     bool, typer.Option("--degrees", help="Angles (--config, --orientation-tolerance) in "
                        "degrees (default: radians).")
 ]
+ConfigDegreesOpt = Annotated[
+    bool, typer.Option("--degrees", help="--config in degrees (default: radians).")
+]
+"""``--degrees`` of the commands whose only angle option is ``--config`` (fk, view)."""
 OutOpt = Annotated[
     Path | None, typer.Option("-o", "--out", help="Folder to write figures and data into.")
 ]

@@ -13,7 +13,7 @@ from rich.markup import escape
 from amdesign.assessment import AssessOptions, assess
 from amdesign.cli.app import app, console, handle_errors
 from amdesign.cli.options import (
-    DegreesOpt,
+    ConfigDegreesOpt,
     DesignOpt,
     EeFrameOpt,
     LengthsOpt,
@@ -53,7 +53,7 @@ def view_command(
         typer.Option("--config", help="Starting configuration q1,q2,... (rad; deg with "
                      "--degrees). Default: the contact pose of 'amdesign statics'."),
     ] = None,
-    degrees: DegreesOpt = False,
+    degrees: ConfigDegreesOpt = False,
     port: Annotated[
         int | None,
         IntOption("--port", help=f"Port on 127.0.0.1 (default: {DEFAULT_PORT}, or the next "
