@@ -103,6 +103,22 @@ def test_dynamic_peak_levels_follow_the_numbers(a, short_run):
     assert f.level == FAIL and "first at 0.25 s" in f.message
 
 
+def test_a_run_ruled_out_only_at_rest_says_with_what_friction_and_what_it_holds(a, short_run):
+    """The default design's run as the default scenario ends (its causes the statics at rest
+    only: the run's hold carries less friction than the task's μ F; the short run's own
+    force shortfall taken out): the finding says that the statics take the full friction
+    and how much they hold."""
+    res = replace(short_run, run_causes=[], causes=list(short_run.static_causes))
+    assert res.static_causes and res.static_holdable_force_N
+    sf = float(a.vehicle.design.arm.safety_factor)
+    (f,) = [f for f in run_3d_findings(res, sf, "a run", list(a.vehicle.joint_names))
+            if f.code == "simulation_3d"]
+    assert "the 3-D statics at rest with the task's full friction downward rule the task " \
+           f"out; they hold at most {res.static_holdable_force_N:.2f} N." in f.message
+    mu_F = a.task.friction_coefficient * a.task.force_N
+    assert f"at rest pressing 8.5 N with {mu_F:.3g} N of friction downward" in f.message
+
+
 def test_a_servo_that_saturates_in_the_run_fails(robot, monkeypatch):
     """A weak elbow (0.3 N·m peak rating in the plant): the run saturates it and the
     verdict FAILs that joint at the time the run's own servo cause gives."""

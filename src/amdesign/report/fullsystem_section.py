@@ -46,6 +46,19 @@ def _verdict(feasible: bool, causes: list) -> str:
     return "feasible" if feasible else "infeasible: " + _words(causes)
 
 
+def _verdict_3d(r) -> str:
+    """A 3-D run's verdict cell, its causes split by where they were found: in the run, or
+    only in the statics at rest with the task's full friction downward (a run's hold
+    carries only the friction it needs, so its peak demand can be inside the limit)."""
+    if r.feasible:
+        return "feasible"
+    parts = ["in the run: " + _words(r.run_causes)] if r.run_causes else []
+    static = [c for c in r.static_causes if c not in r.run_causes]
+    if static:
+        parts.append("at rest with the full friction: " + _words(static))
+    return "infeasible: " + ("; ".join(parts) or _words(r.causes))
+
+
 def _joints(values) -> str:
     """Per-joint torques, N·m (a rounding zero as 0)."""
     return " / ".join(torque(v, 3) for v in values) or "—"
@@ -79,7 +92,7 @@ def _touchdown_row(a: Assessment, case_name: str, case):
            cell(r.rotor_thrust_demand_min_N), f"{cell(r.rotor_thrust_limit_N)} per rotor",
            f"{cell(r.max_altitude_error_m)} (tip; CoM {cell(r.max_com_height_change_m)})",
            f"{_joints(r.servo_torque_peak_Nm)} / RMS {_joints(r.servo_torque_rms_Nm)}",
-           _verdict(r.feasible, r.causes)]
+           _verdict_3d(r)]
     return r, row, data
 
 
@@ -110,7 +123,7 @@ def _models_table(a: Assessment, res3d):
                  cell(res3d.max_altitude_error_m),
                  f"{_joints(res3d.servo_torque_peak_Nm)} / RMS "
                  f"{_joints(res3d.servo_torque_rms_Nm)}",
-                 _verdict(res3d.feasible, res3d.causes)])
+                 _verdict_3d(res3d)])
     header = ["case", "model", "peak thrust demand N", "min thrust demand N", "limit N",
               "height error m", "servo peak / RMS N·m (applied)", "verdict"]
     return Table("Paper cases under the three models (3-D: demand per rotor, servos "

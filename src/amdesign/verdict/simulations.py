@@ -114,8 +114,11 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
     level = _run_level(res)
     why = " ".join(sentence(c, res.cause_details.get(c)) for c in res.causes)
     static_only = not res.feasible and not res.run_causes
-    tail = (" The run itself shows none of these: the 3-D statics at rest rule the task "
-            "out." if static_only else "")
+    held = res.static_holdable_force_N
+    tail = (" The run itself shows none of these (its pad carries only the friction the hold "
+            "needs): the 3-D statics at rest with the task's full friction downward rule the "
+            "task out" + (f"; they hold at most {held:.2f} N." if held is not None else ".")
+            if static_only else "")
     head = run[0].upper() + run[1:]
     out = [Finding(level, "simulation_3d", "3-D run", None, None, "", "fig-scenario3d",
                    f"{head}: {'feasible.' if res.feasible else 'infeasible. ' + why}{tail} "

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from amdesign.formatting import number
 from amdesign.fullsystem.causes import Cause
 from amdesign.fullsystem.wholebody.contact import WALL_NORMAL
 from amdesign.fullsystem.wholebody.equilibrium import Equilibrium3D, deflected_equilibrium
@@ -84,14 +85,18 @@ def static_check(wb: WholeBody, rotors: RotorSet, q_contact, force_N: float,
                        in_application_space=bool(in_application_space),
                        holdable_force_N=holdable,
                        details=_details(causes, eq, rotors.thrust_limit_N, limit, force_N,
-                                        preload_N))
+                                        preload_N, friction_coefficient))
 
 
 def _details(causes, eq: Equilibrium3D, thrust_limit: float, servo_limit, force_N: float,
-             preload_N: float) -> dict:
-    """What broke each static cause's limit (:attr:`StaticCheck.details`)."""
+             preload_N: float, friction_coefficient: float = 0.0) -> dict:
+    """What broke each static cause's limit (:attr:`StaticCheck.details`), at the state
+    it was checked in: pressing ``force_N`` with the friction μ F downward (the worst
+    case of the sizing; a run's hold carries only the friction it needs)."""
     T = np.asarray(eq.rotor_thrusts_N, dtype=float)
-    at = f"at rest pressing {force_N:g} N"
+    friction = friction_coefficient * force_N
+    at = f"at rest pressing {force_N:g} N" + (
+        f" with {number(friction)} N of friction downward" if friction > 0.0 else "")
     out: dict = {}
     if str(Cause.THRUST_ABOVE_LIMIT) in causes:
         i = int(np.argmax(T))
