@@ -225,6 +225,21 @@ def test_a_command_s_verdict_says_what_it_does_not_check():
     assert "does not check the workspace" in failing
 
 
+def test_the_headline_counts_blocks_and_says_what_the_other_fails_are():
+    """A joint's peak check failing over the application space and at the contact pose is
+    one blocking finding; the headline says what the findings' other FAIL is."""
+    from amdesign.verdict import verdict
+
+    app_space = Finding(FAIL, "servo_margin", "joint2", 0.9, 1.5, "", None, "over the set")
+    at_pose = Finding(FAIL, "servo_margin_contact", "joint2", 1.2, 1.5, "", None, "at pose")
+    v = verdict([app_space, at_pose], [])
+    assert [f.code for b in v.blocking for f in b.findings] == ["servo_margin"]
+    assert v.headline == ("The design does not do its task: 1 blocking finding on joint2. "
+                          "The 1 other FAIL in the findings is the same peak check at the "
+                          "contact pose.")
+    assert "other FAIL" not in verdict([app_space], []).headline
+
+
 def test_the_servo_fix_headline_says_what_it_did_not_recheck():
     """The servo fix re-assesses the static scopes, not the runs: a verdict blocked by a run
     does not promise that the new servos pass it."""

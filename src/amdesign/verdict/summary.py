@@ -110,6 +110,10 @@ PEAK_CODES = ("servo_margin", "servo_margin_contact")
 """The peak check's findings (over the application space, at the contact pose): a joint's
 block shows the first that fails, the other stays among the findings."""
 
+PEAK_SCOPE_WORDS = {"servo_margin": "over the application space",
+                    "servo_margin_contact": "at the contact pose"}
+"""Where each of :data:`PEAK_CODES` checks, in words."""
+
 
 @dataclass(frozen=True)
 class Block:
@@ -172,11 +176,13 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
     "every check passes" is not read as the design's."""
     items = attach_fixes(items, fixes)
     blocks: dict[str, list[Finding]] = {}
+    again: list[Finding] = []
     for f in items:
         if f.level != FAIL:
             continue
         group = blocks.setdefault(f.subject, [])
         if f.code in PEAK_CODES and any(g.code in PEAK_CODES for g in group):
+            again.append(f)  # the same peak check failing in its other scope
             continue
         group.append(f)
     ok = not blocks
@@ -190,6 +196,12 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
         headline = (f"The design does not do its task: {n} blocking "
                     f"finding{'' if n == 1 else 's'} on "
                     + ", ".join(blocks) + ".")
+        if again:  # the findings list every FAIL: say why they hold more than n
+            k = len(again)
+            where = sorted({PEAK_SCOPE_WORDS[f.code] for f in again})
+            headline += (f" The {k} other FAIL{'' if k == 1 else 's'} in the findings "
+                         f"{'is' if k == 1 else 'are'} the same peak check"
+                         f"{'' if k == 1 else 's'} {' and '.join(where)}.")
         if unchecked:
             headline += (" This command does not check " + _listed(unchecked)
                          + " (amdesign report checks them all).")
