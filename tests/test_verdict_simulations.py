@@ -117,6 +117,11 @@ def test_a_run_ruled_out_only_at_rest_says_with_what_friction_and_what_it_holds(
            f"out; they hold at most {res.static_holdable_force_N:.2f} N." in f.message
     mu_F = a.task.friction_coefficient * a.task.force_N
     assert f"at rest pressing 8.5 N with {mu_F:.3g} N of friction downward" in f.message
+    assert f.fix == (f"the 3-D statics at rest pass at force ≤ "
+                     f"{res.static_holdable_force_N:.2f} N (now 8.5 N); the run was not "
+                     "repeated there")
+    assert [g.fix for g in run_3d_findings(short_run, sf, "a run", list(
+        a.vehicle.joint_names)) if g.code == "simulation_3d"] == [None]  # a run cause too
 
 
 def test_a_servo_that_saturates_in_the_run_fails(robot, monkeypatch):

@@ -120,10 +120,13 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
             "task out" + (f"; they hold at most {held:.2f} N." if held is not None else ".")
             if static_only else "")
     head = run[0].upper() + run[1:]
+    fix = (f"the 3-D statics at rest pass at force ≤ {held:.2f} N (now "
+           f"{res.desired_force_N:g} N); the run was not repeated there"
+           if static_only and held is not None else None)
     out = [Finding(level, "simulation_3d", "3-D run", None, None, "", "fig-scenario3d",
                    f"{head}: {'feasible.' if res.feasible else 'infeasible. ' + why}{tail} "
                    f"Final normal force {res.final_normal_force_N:.2f} N of "
-                   f"{res.desired_force_N:g} N.")]
+                   f"{res.desired_force_N:g} N.", fix)]
     sat = list(getattr(res, "servo_saturation_time_s", None) or [None] * len(joints))
     for name, peak, rating, demand, t_sat in zip(
             joints, res.servo_torque_peak_Nm, res.servo_peak_rating_Nm,
