@@ -7,11 +7,13 @@ import helpers
 import numpy as np
 import pytest
 
-from amdesign.sizing.fixes import BISECTIONS
+from amdesign.sizing.fixes import BISECTIONS, BreakEven, JointFix
 from amdesign.sizing.loads import make_load_case, torques
 from amdesign.sizing.rating import ratings, rms_torque
 from amdesign.sizing.selection import with_servos
 from amdesign.verdict import FAIL
+from amdesign.verdict.stages import _heat
+from amdesign.verdict.summary import _break_even_text
 
 
 @pytest.fixture(scope="module")
@@ -100,3 +102,34 @@ def test_the_servo_fix_is_the_full_reassessment_of_the_built_design(default_robo
     assert sf.arm_mass_kg == built.arm_mass_kg
     assert sf.cog_shift_max_m == b.workspace.summary.cog_shift_max_m
     assert sf.application_area_m2 == b.workspace.summary.application_space.area_m2
+
+
+def test_a_fix_says_plainly_which_assumptions_no_value_makes_pass():
+    """z1's heat check: no μ and no force down to 0 passes, and not even a 0 s press (its
+    hold between touches alone is above the rating): said as such, not as 'passes at no μ
+    ... passes' or 'presses of at most 0.00 s'; found values stay 'passes at ...'."""
+    none = JointFix("joint2", "heat", [BreakEven("friction_coefficient", 0.5833333, None, ""),
+                                       BreakEven("force_N", 8.5, None, "N"),
+                                       BreakEven("press_s", 5.0, 0.0, "s")])
+    assert _break_even_text(none) == (
+        "no μ in [0, 0.583] passes; no force in [0, 8.5 N] passes; no press length passes "
+        "(the hold between touches alone is too much)")
+    some = JointFix("joint1", "heat", [BreakEven("friction_coefficient", 0.5833333, 0.339, ""),
+                                       BreakEven("press_s", 5.0, 1.69, "s"),
+                                       BreakEven("force_N", 8.5, None, "N")])
+    assert _break_even_text(some) == ("passes at μ ≤ 0.339 (now 0.583), or presses of at "
+                                      "most 1.69 s (now 5 s); no force in [0, 8.5 N] passes")
+
+
+def test_a_heat_finding_whose_hold_alone_overheats_allows_no_press():
+    """longest_press_s is 0 when resting alone overheats: the finding says no press length
+    passes, not 'presses of up to 0.0 s'."""
+    joint = {"name": "joint2", "servo": "S", "heat_margin": 0.4, "continuous_rating_Nm": 0.1,
+             "rms_torque_Nm": 0.25, "continuous_source": "the rule × stall",
+             "longest_press_s": 0.0}
+    (f,) = _heat([joint], {"press_s": 5.0, "cycle_s": 30.0})
+    assert f.level == FAIL and "allows presses" not in f.message
+    assert f.message.endswith("no press length passes: the hold between touches alone is "
+                              "above its continuous rating")
+    (g,) = _heat([{**joint, "longest_press_s": 1.3}], {"press_s": 5.0, "cycle_s": 30.0})
+    assert g.message.endswith("it allows presses of up to 1.3 s per cycle")

@@ -50,10 +50,12 @@ def _heat(heat, duty) -> list[Finding]:
         src = ("the maker's" if _get(h, "continuous_source") == "maker"
                else "the rule × stall")
         press = _get(h, "longest_press_s")
+        allows = (f"it allows presses of up to {press:.1f} s per cycle" if press > 0.0 else
+                  "no press length passes: the hold between touches alone is above its "
+                  "continuous rating")
         msg = (f"{name}: {servo} heat over the duty cycle ({press_s:g} s pressing of every "
                f"{cycle_s:g} s): RMS {rms:.2f} N·m {'≤' if ok else '>'} its continuous "
-               f"rating {cont:.2f} N·m ({src}); it allows presses of up to "
-               f"{press:.1f} s per cycle")
+               f"rating {cont:.2f} N·m ({src}); {allows}")
         out.append(Finding(OK if ok else FAIL, "servo_heat", str(name), float(margin), 1.0,
                            "", f"fig-torque_map_{name}", msg))
     return out

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from amdesign.formatting import number
 from amdesign.verdict.finding import FAIL, LEVELS, OK, WARN, Finding
 
 
@@ -51,17 +52,20 @@ ASSUMPTION_WORDS = {"friction_coefficient": ("μ", ""), "force_N": ("force", " N
 
 
 def _break_even_text(fix) -> str:
-    """A joint fix's break-even values in words."""
-    parts = []
+    """A joint fix's break-even values in words: the values at which it passes, then the
+    assumptions no value of which (down to 0) makes it pass."""
+    found, none = [], []
     for b in fix.break_even:
         word, unit = ASSUMPTION_WORDS[b.assumption]
-        if b.value is None:
-            parts.append(f"no {word} in [0, {b.current:g}{unit}] passes")
+        if b.assumption == "press_s" and (b.value is None or b.value <= 0.0):
+            none.append("no press length passes (the hold between touches alone is too much)")
+        elif b.value is None:
+            none.append(f"no {word} in [0, {number(b.current)}{unit}] passes")
         elif b.assumption == "press_s":
-            parts.append(f"presses of at most {b.value:.2f} s (now {b.current:g} s)")
+            found.append(f"presses of at most {b.value:.2f} s (now {b.current:g} s)")
         else:
-            parts.append(f"{word} ≤ {b.value:.3g}{unit} (now {b.current:.3g}{unit})")
-    return "passes at " + ", or ".join(parts)
+            found.append(f"{word} ≤ {b.value:.3g}{unit} (now {b.current:.3g}{unit})")
+    return "; ".join((["passes at " + ", or ".join(found)] if found else []) + none)
 
 
 def _servo_fix_text(sf) -> str:
