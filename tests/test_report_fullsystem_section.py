@@ -117,3 +117,10 @@ def test_the_envelope_is_asked_for_not_run_by_default(robot, monkeypatch):
     assert "not asked for" in part["paragraph"] and "report --envelope" in part["paragraph"]
     asked = helpers.assessment(robot, sweep_grid=40, envelope=True)
     assert asked.options.envelope and fs.envelope_size(asked.options.sweep_grid)[0] > 0
+    # at a grid too small for an envelope the reason is the one that holds: not asked for,
+    # or (asked for) the grid
+    small = fs._envelope_part(helpers.assessment(robot, sweep_grid=10), 10, None)
+    assert "not asked for" in small["paragraph"] and "grid" not in small["paragraph"]
+    small_asked = fs._envelope_part(helpers.assessment(robot, sweep_grid=10, envelope=True),
+                                    10, None)
+    assert "not run at this report's sweep grid (10; from 12 up)" in small_asked["paragraph"]

@@ -207,8 +207,8 @@ def _envelope_part(a: Assessment, sweep_grid: int, pool) -> dict:
     saying how to run them when the report's grid is too small for an envelope."""
     n, pose_grid, nm_runs = envelope_size(sweep_grid)
     if n == 0 or not a.options.envelope:
-        why = (f"not run at this report's sweep grid ({sweep_grid}; from 12 up)" if n == 0
-               else "not asked for")
+        why = ("not asked for" if not a.options.envelope else
+               f"not run at this report's sweep grid ({sweep_grid}; from 12 up)")
         return {"paragraph": f"Touch-down envelope and recommended approach: {why}; "
                 "`amdesign report --envelope` adds them (about a minute of CPU on the "
                 "default design), `amdesign simulate --model 3d --sweep "
