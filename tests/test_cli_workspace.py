@@ -97,6 +97,20 @@ def test_human_output_is_a_table():
     assert "reach max" in res.stdout and "CoG shift max" in res.stdout
 
 
+def test_the_rejected_samples_and_the_accepted_ones_add_up(default_doc):
+    """The table's rejections (orientation / clearance / thrust / collision) and the
+    accepted samples make up every sample drawn (thrust was missing: the new-user review
+    found 87 of the default design's 200,000 unaccounted)."""
+    res = runner.invoke(app, ["workspace", "--samples", "3000", "--seed", "1"])
+    row = next(line for line in res.stdout.splitlines() if "rejected:" in line)
+    assert "orientation / clearance / thrust / collision" in row
+    counts = [int(v) for v in row.split()[-7::2]]
+    diag = default_doc["application_space"]["diagnosis"]
+    assert counts == [diag["orientation_failed"], diag["clearance_failed"],
+                      diag["thrust_failed"], diag["collision_failed"]]
+    assert sum(counts) + diag["accepted"] == diag["samples"] == 3000
+
+
 def test_the_one_contact_pose_in_the_table_the_json_and_the_figure(default_doc, tmp_path):
     """The command names the assessment's one contact pose (the report's), not the workspace
     analysis's own 'typical' pose (issue 27: two poses for one quantity): the table's row,

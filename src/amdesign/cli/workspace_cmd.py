@@ -58,8 +58,9 @@ def _table(s: WorkspaceSummary, contact_config_rad):
         ("application volume", number(app_.volume_m3 * 1e6), "cm³"),
         ("application x range", numbers(app_.x_range_m), "m"),
         ("application z range", numbers(app_.z_range_m), "m"),
-        ("rejected: orientation / clearance / collision",
-         f"{diag.orientation_failed} / {diag.clearance_failed} / {diag.collision_failed}", None),
+        ("rejected: orientation / clearance / thrust / collision",
+         f"{diag.orientation_failed} / {diag.clearance_failed} / {diag.thrust_failed} / "
+         f"{diag.collision_failed}", None),
         ("contact pose", degrees(_list(contact_config_rad)), None),
         ("CoG shift max", number(s.cog_shift_max_m * 1000), "mm"),
         ("  at configuration", degrees(_list(s.cog_shift_config_rad), free=free), None),
