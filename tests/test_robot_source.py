@@ -123,6 +123,12 @@ def test_report_on_each_example(tmp_path, name):
     assert "Paper reference design" not in text and "Matrice 100" not in text.split("\n")[0]
     if name == "hextilt":
         assert any("short of the propeller tips" in f["message"] for f in doc["findings"])
+        # no pose reaches the wall ahead of the rotors: nothing starts from a touch the arm
+        # cannot make (the runs from its neutral pose diverged, at 160 rad/s)
+        assert doc["dynamics"] == {"run": False, "reason": "no application space"}
+        assert "fullsystem" not in doc and "simulation" not in doc
+        assert not [f for f in doc["findings"] if f["code"].startswith("simulation")]
+        assert "Not run: the tool cannot touch the wall ahead of the rotors" in text
     assert doc["sizing"]["joints"]
 
 

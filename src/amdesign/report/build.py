@@ -30,6 +30,7 @@ from amdesign.report.sections.verdict import verdict_section
 from amdesign.report.sections.view3d import view3d_section
 from amdesign.report.sections.workspace import cog_section, workspace_section
 from amdesign.verdict import sort_findings
+from amdesign.workspace.summary import empty_reason
 
 __all__ = ["SECTIONS", "STEPS", "STEP_SECONDS", "build_report"]
 
@@ -60,7 +61,9 @@ it tells the time left."""
 
 IN_FLIGHT = ("contact simulation", "transition", "feasibility map", "full-system dynamics")
 """The steps whose sections fly the vehicle (touch-down, transition, feasibility map, 3-D
-runs): not run for a vehicle that cannot hover with the arm at the contact pose."""
+runs): not run for a vehicle that cannot hover with the arm at the contact pose, nor for a
+contact pose outside the application space (no pose reaches the wall ahead of the rotors
+facing it: every run would start from a touch the arm cannot make)."""
 
 
 def grounded_part(a: Assessment, margin_N: float) -> Part:
@@ -78,6 +81,22 @@ def grounded_part(a: Assessment, margin_N: float) -> Part:
     section = Section(id="dynamics", title="Contact dynamics (not run)", paragraphs=[text])
     return Part([section], [], {"dynamics": {"run": False, "reason": "cannot hover",
                                              "hover_margin_N": margin_N}})
+
+
+def untouched_part(a: Assessment) -> Part:
+    """What the report says instead of the in-flight sections when no pose is in the
+    application space (:func:`amdesign.workspace.summary.empty_reason` says why)."""
+    why = empty_reason(a.workspace.summary.application_space)
+    text = (f"Not run: the tool cannot touch the wall ahead of the rotors facing it at any "
+            f"pose ({why}); the contact pose {angles(a.contact.config_rad)} "
+            f"({a.contact.description}) is not a contact. The touch-down cases, the "
+            "transition from free "
+            "flight, the feasibility map and the full-system runs all start from that "
+            "touch, so they do not apply; the workspace section says what would give an "
+            "application space.")
+    section = Section(id="dynamics", title="Contact dynamics (not run)", paragraphs=[text])
+    return Part([section], [], {"dynamics": {"run": False,
+                                             "reason": "no application space"}})
 
 
 def build_report(
@@ -103,21 +122,21 @@ def build_report(
     }, "task": a.task.to_dict()})
     last = None
     parts = []
-    margin, flies = ctx.hover_margin_N, ctx.flies
+    margin, flies, runs = ctx.hover_margin_N, ctx.flies, ctx.runs
     for step, section in SECTIONS:
         if step != last:
             tick(step)
             last = step
-        if step in IN_FLIGHT and not flies:
+        if step in IN_FLIGHT and not runs:
             if step == IN_FLIGHT[0]:
-                parts.append(grounded_part(a, margin))
+                parts.append(grounded_part(a, margin) if not flies else untouched_part(a))
             continue
         parts.append(section(ctx))
     if extra_sections is not None:
         tick("optimisation")
         parts.append(extra_sections(folder))
     fullsystem = next((p.data["fullsystem"] for p in parts if "fullsystem" in p.data), None)
-    parts.insert(1, reconcile_part(a, fullsystem, flies))  # after the verdict: one story
+    parts.insert(1, reconcile_part(a, fullsystem, runs))  # after the verdict: one story
     for part in parts:
         whole.sections += part.sections
         whole.findings += part.findings

@@ -19,6 +19,7 @@ from amdesign.report.document import Finding, Section
 from amdesign.report.runs import CAPTIONS, report_simulations
 from amdesign.robot import Robot
 from amdesign.verdict import Verdict
+from amdesign.workspace.summary import empty_reason
 
 
 @dataclass
@@ -57,15 +58,30 @@ class ReportContext:
 
     @property
     def flies(self) -> bool:
-        """Whether the vehicle can hover at the contact pose (the in-flight sections run)."""
+        """Whether the vehicle can hover at the contact pose."""
         return self.hover_margin_N >= 0.0
+
+    @property
+    def touches(self) -> bool:
+        """Whether the tool can touch the wall ahead of the rotors, facing it: the contact
+        pose is in the application space, or the space is not empty (a ``--config`` the
+        user gave outside it still runs: its runs say what it breaks). False when no pose
+        reaches the wall so: the contact pose is then a fallback (the neutral pose)."""
+        return bool(self.a.contact.in_application_space) or not empty_reason(
+            self.a.workspace.summary.application_space)
+
+    @property
+    def runs(self) -> bool:
+        """Whether the in-flight sections run: the vehicle hovers at the contact pose and
+        the tool can touch the wall there (each starts from flight or from that touch)."""
+        return self.flies and self.touches
 
     @cached_property
     def verdict(self) -> Verdict:
         """The whole report's verdict: every stage, the report's runs and the default 3-D
-        scenario (when the vehicle can hover), the fixes."""
-        return self.a.verdict(simulations=report_simulations(self.a) if self.flies else None,
-                              captions=CAPTIONS, scenario_3d=self.flies)
+        scenario (when they run, :attr:`runs`), the fixes."""
+        return self.a.verdict(simulations=report_simulations(self.a) if self.runs else None,
+                              captions=CAPTIONS, scenario_3d=self.runs)
 
     @property
     def figures(self) -> Path:
