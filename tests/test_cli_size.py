@@ -75,6 +75,18 @@ def test_human_output_says_insufficient():
     assert "Force capacity" in res.stdout
 
 
+def test_the_application_space_title_counts_samples_and_grid_points_apart():
+    """The worst-case table's title: the configurations it searched are the samples that
+    passed and the region grid's points (907 = 113 of 200,000 samples + 794 grid points on
+    the default design): not '907 of 200000 samples'."""
+    doc = json.loads(run(["size", "--samples", "3000", "--json"]).stdout)
+    a = doc["application_space"]
+    assert 0 < a["sampled"] < a["size"] and a["samples"] == 3000
+    text = " ".join(run(["size", "--samples", "3000"]).stdout.split())
+    assert (f"({a['size']} configurations: {a['sampled']} of 3000 samples, seed 0, and "
+            f"{a['size'] - a['sampled']} grid points;") in text
+
+
 def test_urdf_uses_effort_limits():
     urdf = example_robot_urdf("borinot_description/urdf/borinot_flying_arm_2.urdf")
     res = run(["size", "--urdf", str(urdf), "--ee-frame", "flying_arm_2__ee",

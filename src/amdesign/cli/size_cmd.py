@@ -102,8 +102,10 @@ def _print_human(report: SizingReport, verdict: Verdict) -> None:
     else:
         a = report.application_space
         console.print(_joint_table(
-            f"Worst case over the application space ({a.size} of {a.samples} samples, "
-            f"seed {a.seed}; {a.source})", report.joints, True, report.safety_factor))
+            f"Worst case over the application space ({a.size} configurations: "
+            f"{a.sampled} of {a.samples} samples, seed {a.seed}, and "
+            f"{a.size - a.sampled} grid points; {a.source})", report.joints, True,
+            report.safety_factor))
         console.print(_joint_table("Worst case over the whole workspace",
                                    report.workspace_joints or [], True, report.safety_factor))
     if report.mode != "config":

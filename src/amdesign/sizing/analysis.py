@@ -39,12 +39,14 @@ from amdesign.workspace.application import ApplicationSpace
 class AppSpaceSummary:
     """The application space a sizing run searched (issue 15: typed, not a dict).
 
-    size: configurations; samples, seed: how they were drawn; tool_tol_rad: orientation
+    size: configurations, ``sampled`` of them from the samples (the rest the region
+    grid's points); samples, seed: how they were drawn; tool_tol_rad: orientation
     tolerance, rad; body_pitch_rad: the attitude's pitch, rad; attitude: "contact" or
     "level"; source: the constraints in words.
     """
 
     size: int
+    sampled: int
     samples: int
     seed: int
     tool_tol_rad: float
@@ -63,7 +65,8 @@ class AppSpaceSummary:
         where = (f"at the contact equilibrium (body pitch {cons.pitch_rad:.3f} rad)"
                  if cons.attitude == "contact" else "with the body level")
         return cls(
-            size=application.size, samples=application.samples, seed=application.seed,
+            size=application.size, sampled=application.sampled,
+            samples=application.samples, seed=application.seed,
             tool_tol_rad=float(tol), body_pitch_rad=float(cons.pitch_rad),
             attitude=cons.attitude,
             source=(f"application space {where}: tool axis within {tol:.3f} rad of "
