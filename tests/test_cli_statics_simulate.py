@@ -40,6 +40,11 @@ def test_statics_human_output():
     r = runner.invoke(app, ["statics", "--mu", "0.3", "--config", "0,35,-35", "--degrees"])
     assert r.exit_code == 0, r.output
     assert "max static force" in r.stdout
+    # the table shows a tenth of the points, and says so and where the rest are
+    text = " ".join(r.stdout.split())
+    assert "μ = 0.3; one in 4 of the 41 points (all: --json, or statics.csv with -o)" in text
+    table = r.stdout.split("──")[-1].split("max static force")[0]
+    assert len([line for line in table.splitlines() if line.strip()]) == 11
 
 
 PAPER_POSE = ["--config", "0,35,-35", "--degrees"]

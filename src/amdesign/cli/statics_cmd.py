@@ -88,10 +88,13 @@ def statics_command(
         print_json(doc)
         finish(verdict, strict)
         return
-    t = table(f"Statics in contact — {robot.name}, μ = {number(result.friction_coefficient)}",
-              ("F_H [N]", "θ [deg]", "T1 [N]", "T2 [N]"), label_column=False)
-    step = max(1, len(result.force_N) // 10)
-    for i in range(0, len(result.force_N), step):
+    n = len(result.force_N)
+    step = max(1, n // 10)
+    shown = (f"; one in {step} of the {n} points (all: --json, or statics.csv with -o)"
+             if step > 1 else "")
+    t = table(f"Statics in contact — {robot.name}, μ = {number(result.friction_coefficient)}"
+              + shown, ("F_H [N]", "θ [deg]", "T1 [N]", "T2 [N]"), label_column=False)
+    for i in range(0, n, step):
         t.add_row(fixed(result.force_N[i]), fixed(math.degrees(result.pitch_rad[i])),
                   fixed(result.T1_N[i]), fixed(result.T2_N[i]))
     console.print(t)
