@@ -316,6 +316,24 @@ def test_usage_errors_exit_2_and_refused_values_1(args, code):
     assert len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize("command", ["workspace", "size", "statics", "simulate", "optimize"])
+def test_an_output_folder_that_is_a_file_is_refused_before_the_work(command, tmp_path,
+                                                                    monkeypatch):
+    """``-o`` naming a file: one line, exit 1, the file as it was, and no analysis run
+    first (the work would only be refused at the end: seconds to minutes lost)."""
+    import amdesign.assessment
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the analysis ran before the -o check")
+
+    monkeypatch.setattr(amdesign.assessment, "Assessment", no_work)
+    target = tmp_path / "notes.txt"
+    target.write_text("mine")
+    code, err = entry_here(command, "-o", target)
+    assert code == 1 and err.strip() == f"error: output '{target}' exists and is not a folder"
+    assert target.read_text() == "mine"
+
+
 def test_a_wrapped_verdict_line_stays_under_its_item():
     """The blocking findings, their fixes and the assumptions wrap under themselves: no
     continuation line falls back to column 0 (the headline's own wrap aside)."""

@@ -285,6 +285,13 @@ def _remove_if_abandoned(folder: Path, fcntl) -> None:
         return
 
 
+def check_output_folder(folder: str | Path | None) -> None:
+    """Refuse, before any work, an output folder that :func:`write_file_set` would refuse
+    at the end (an existing file, a link loop): AmdesignError; None (no ``-o``) passes."""
+    if folder is not None:
+        _check_folder_target(Path(folder))
+
+
 def _check_folder_target(folder: Path) -> Path:
     check_no_loop(folder)
     real = Path(os.path.realpath(folder))

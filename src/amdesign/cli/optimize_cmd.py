@@ -31,7 +31,7 @@ from amdesign.cli.strict import FloatOption, IntOption
 from amdesign.cli.tables import bullets, table
 from amdesign.errors import AmdesignError
 from amdesign.formatting import number
-from amdesign.io import write_file_set
+from amdesign.io import check_output_folder, write_file_set
 from amdesign.numbers import parse_number
 from amdesign.optimize.breaks import BREAK_RULE
 from amdesign.optimize.evaluation import Evaluation
@@ -207,6 +207,7 @@ def optimize_command(
 ) -> None:
     """Find the lightest build that does the task (servos chosen per design) over the arm's
     mount, link lengths and tool, beside the default design, with its checks."""
+    check_output_folder(out)  # before the work: a file there is refused at the end
     base = resolve_design(design, None)
     task = TaskArgs(force, mu, wall_normal, tool_axis, orientation_tolerance,
                     clearance, press_time, cycle_time, degrees=degrees).apply(base.task)

@@ -51,7 +51,7 @@ from amdesign.fullsystem.planar.params import model_notes
 from amdesign.fullsystem.planar.simulate import check_model
 from amdesign.fullsystem.plotting import series_csv
 from amdesign.fullsystem.settling import settling_text
-from amdesign.io import write_files
+from amdesign.io import check_output_folder, write_files
 
 Num = Annotated[float, FloatOption()]
 
@@ -135,6 +135,7 @@ def simulate_command(
     strict: StrictOpt = False,
 ) -> None:
     """Simulate the contact controller from a touch-down state (default: paper case A)."""
+    check_output_folder(out)  # before the work: a file there is refused at the end
     usage_check(check_model, model)
     given = {"--x0": x0, "--xdot0": xdot0, "--theta0": theta0, "--thetadot0": thetadot0,
              "--duration": duration, "--hover": hover, "--press": press, "--hold": hold,

@@ -39,7 +39,7 @@ from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
 from amdesign.errors import AmdesignError
 from amdesign.formatting import degrees, fixed, margin, number
-from amdesign.io import write_file_set
+from amdesign.io import check_output_folder, write_file_set
 from amdesign.servos import KGCM_TO_NM
 from amdesign.sizing.analysis import SizingReport, torque_map_data
 from amdesign.sizing.figures import write_torque_maps
@@ -188,6 +188,7 @@ def size_command(
     strict: StrictOpt = False,
 ) -> None:
     """Servo torques from contact loads: per joint contact, gravity, total, margin; capacity."""
+    check_output_folder(out)  # before the work: a file there is refused at the end
     if samples < 1:
         raise AmdesignError(f"--samples {samples}: need at least 1 sample")
     args = TaskArgs(force, mu, wall_normal, tool_axis, orientation_tolerance, clearance,

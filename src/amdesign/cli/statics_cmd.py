@@ -36,7 +36,7 @@ from amdesign.cli.verdict_out import finish, print_verdict
 from amdesign.formatting import fixed, number
 from amdesign.fullsystem.planar.figures import statics_figure
 from amdesign.fullsystem.plotting import series_csv
-from amdesign.io import write_files
+from amdesign.io import check_output_folder, write_files
 
 
 @app.command("statics")
@@ -63,6 +63,7 @@ def statics_command(
     strict: StrictOpt = False,
 ) -> None:
     """Static equilibrium in contact: pitch, T1 and T2 against the contact force."""
+    check_output_folder(out)  # before the work: a file there is refused at the end
     robot, task = build_vehicle_and_task(design, lengths, urdf, ee_frame, TaskArgs(
         force, mu, wall_normal, tool_axis, orientation_tolerance, clearance, degrees=degrees))
     q = tuple(parse_config(config, robot, degrees)) if config is not None else None

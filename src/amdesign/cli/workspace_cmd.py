@@ -34,7 +34,7 @@ from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
 from amdesign.errors import AmdesignError, UsageError
 from amdesign.formatting import degrees, label, number, numbers
-from amdesign.io import write_file_set
+from amdesign.io import check_output_folder, write_file_set
 from amdesign.sampling import SAMPLERS
 from amdesign.workspace.analysis import DEFAULT_SAMPLES, STEPS
 from amdesign.workspace.figures import write_all
@@ -109,6 +109,7 @@ def workspace_command(
     strict: StrictOpt = False,
 ) -> None:
     """Reach, X-Z workspace and volume, application space, CoG shift and manipulability."""
+    check_output_folder(out)  # before the work: a file there is refused at the end
     if samples < 1:
         raise AmdesignError(f"--samples {samples}: must be at least 1")
     if sampler not in SAMPLERS:
