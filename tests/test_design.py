@@ -119,6 +119,8 @@ def test_end_effector_longer_than_l3(data):
 def test_missing_and_invalid_files(tmp_path):
     with pytest.raises(DesignError, match="does not exist"):
         load_design(tmp_path / "nope.toml")
+    with pytest.raises(DesignError, match="is a folder; give a design TOML file"):
+        load_design(tmp_path)  # also what '--design ""' arrives as ('.')
     bad = tmp_path / "bad.toml"
     bad.write_text("name = [unclosed\n")
     with pytest.raises(DesignError, match="not valid TOML"):

@@ -256,6 +256,8 @@ def load_design(path: str | Path | None = None) -> Design:
     if path is None:
         return default_design()
     p = Path(path)
+    if p.is_dir():  # '' on the command line arrives as '.'
+        raise DesignError(f"design file '{p}' is a folder; give a design TOML file")
     if not p.is_file():
         raise DesignError(f"design file '{p}' does not exist")
     source = str(p)
