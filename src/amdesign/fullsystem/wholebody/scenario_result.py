@@ -16,6 +16,7 @@ import numpy as np
 
 from amdesign.fullsystem.causes import FORCE_TOLERANCE, SLIP_TOLERANCE_M, Cause, cause_list
 from amdesign.fullsystem.wholebody.plant import ENERGY_FLOWS
+from amdesign.fullsystem.wholebody.scenario_run import series_of
 from amdesign.fullsystem.wholebody.servos import torque_statistics
 from amdesign.results import WithSeries
 
@@ -179,7 +180,7 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
               ) -> Scenario3DResult:
     """The typed result of a finished run (``run``: the scenario's phase and recording
     state)."""
-    s = {k: np.asarray(v, dtype=float) for k, v in run.rec.items()}
+    s = series_of(run.rows)
     T = np.asarray(run.arrays["T"])
     Td = np.asarray(run.arrays["T_demand"])
     tau, tau_d = _torques(run, plant, len(T))

@@ -59,7 +59,7 @@ class _Run:
         self.tip_touch = np.zeros(3)
         self.F_touch = trigger
         self.flags = dict.fromkeys(Cause, False)
-        self.rec: dict[str, list] = {k: [] for k in RECORDED}
+        self.rows: list[tuple] = []  # one tuple of RECORDED's values per control instant
         self.arrays: dict[str, list] = {"T": [], "T_demand": [], "tau": [], "tau_demand": [],
                                         "q": []}
         self.pitch_rate_max = 0.0
@@ -174,7 +174,12 @@ class _Run:
             f_d = ctrl.thrust_vector(p, v_world, self.p_ref, v_ref, f_wall)
         r_tip = p_tip - (p + R @ ctrl.c)
         wrench, Rd = ctrl.wrench(R, omega, f_d, R.T @ cross3(r_tip, f_wall))
-        e_att = float(np.arccos(np.clip((np.trace(Rd.T @ R) - 1.0) / 2.0, -1.0, 1.0)))
+        c = (float(np.trace(Rd.T @ R)) - 1.0) / 2.0
+        if c > 1.0:  # clipped as np.clip would (a NaN passes), at a scalar's cost
+            c = 1.0
+        elif c < -1.0:
+            c = -1.0
+        e_att = float(np.arccos(c))
         return ctrl.thrusts(wrench), e_att
 
     def flag(self, cause: Cause, t: float, **detail) -> None:
@@ -204,9 +209,7 @@ class _Run:
         com = q[:3] + R @ self.ctrl.c
         stored = self.plant.stored_energy(y)
         flows = self.plant.energy_flows(y)
-        values = (*values, com[0], com[2], *stored.values(), *flows.values())
-        for key, val in zip(RECORDED, values, strict=True):
-            self.rec[key].append(float(val))
+        self.rows.append((*values, com[0], com[2], *stored.values(), *flows.values()))
         if self.plant.collisions is not None:  # found by stored_energy, at y
             self.min_clearance = min(self.min_clearance, self.plant.clearance_m)
         dem = last["servo_demand"]
@@ -262,6 +265,13 @@ class _Run:
         self.pitch_rate_max = max(self.pitch_rate_max, rate)
         if rate > self.rate_limit:
             self.flag(Cause.RATE_LIMIT, t, value=rate, limit=self.rate_limit, unit="rad/s")
+
+
+def series_of(rows: list[tuple]) -> dict[str, np.ndarray]:
+    """The recorded series of a run, {name: (N,) float array}, from its rows (one tuple of
+    :data:`RECORDED`'s values per control instant)."""
+    table = np.array(rows, dtype=float).reshape(len(rows), len(RECORDED))
+    return {k: table[:, i].copy() for i, k in enumerate(RECORDED)}
 
 
 RECORDED = ("t", "phase", "x", "y", "z", "height_error", "roll", "pitch", "yaw", "normal_force",
