@@ -52,12 +52,12 @@ def test_models_table_has_the_three_models_for_both_cases(robot, quick):
     assert "servo_torque" in a3["causes"]
     assert "_" not in table.rows[2][-1]
     # each 3-D verdict says where its causes were found: in the run, or only in the
-    # statics at rest with the task's full friction (the run's hold needs less)
+    # statics at rest (with the task's full friction: the run's hold needs less)
     for row, r in ((table.rows[2], direct),):
         verdict = row[-1]
         assert verdict.startswith("infeasible: ")
         assert ("in the run: " in verdict) == bool(r.run_causes)
-        assert ("at rest with the full friction: " in verdict) == bool(
+        assert ("in the statics at rest: " in verdict) == bool(
             set(r.static_causes) - set(r.run_causes))
     detail = direct.cause_details["servo_torque"]["where"]
     mu_F = robot.design.task.friction_coefficient * robot.design.task.force_N

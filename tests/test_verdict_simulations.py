@@ -122,6 +122,26 @@ def test_a_run_ruled_out_only_at_rest_says_with_what_friction_and_what_it_holds(
                      "repeated there")
     assert [g.fix for g in run_3d_findings(short_run, sf, "a run", list(
         a.vehicle.joint_names)) if g.code == "simulation_3d"] == [None]  # a run cause too
+    names = list(a.vehicle.joint_names)
+
+    def only(**changes):
+        probe = replace(res, **changes)
+        (g,) = [g for g in run_3d_findings(probe, sf, "a run", names)
+                if g.code == "simulation_3d"]
+        return g
+
+    # a wall out of reach (or a force below the preload) is no matter of friction or
+    # force: neither is named, no force fix
+    for causes in (["wall_unreachable"], ["servo_torque", "wall_unreachable"],
+                   ["force_below_preload"]):
+        g = only(static_causes=causes, causes=causes)
+        assert "friction" not in g.message.split("The run itself")[-1] and g.fix is None
+        assert "The run itself shows none of these: the 3-D statics at rest rule the " \
+               "task out." in g.message
+    # no friction: the force limit without the friction words
+    g = only(friction_coefficient=0.0)
+    assert "with the task's full friction" not in g.message and "friction the hold" \
+        not in g.message and "they hold at most" in g.message and g.fix is not None
 
 
 def test_a_servo_that_saturates_in_the_run_fails(robot, monkeypatch):

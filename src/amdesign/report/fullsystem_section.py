@@ -48,14 +48,14 @@ def _verdict(feasible: bool, causes: list) -> str:
 
 def _verdict_3d(r) -> str:
     """A 3-D run's verdict cell, its causes split by where they were found: in the run, or
-    only in the statics at rest with the task's full friction downward (a run's hold
-    carries only the friction it needs, so its peak demand can be inside the limit)."""
+    only in the statics at rest (which take the task's full friction downward; a run's
+    hold carries only the friction it needs, so its peak demand can be inside the limit)."""
     if r.feasible:
         return "feasible"
     parts = ["in the run: " + _words(r.run_causes)] if r.run_causes else []
     static = [c for c in r.static_causes if c not in r.run_causes]
     if static:
-        parts.append("at rest with the full friction: " + _words(static))
+        parts.append("in the statics at rest: " + _words(static))
     return "infeasible: " + ("; ".join(parts) or _words(r.causes))
 
 
@@ -289,7 +289,7 @@ def fullsystem_section(a: Assessment, folder: Path, sweep_grid: int | None = Non
             _explanation(study, runs["A"].static_causes),
             f"3-D scenario hover → approach → touch → press → hold → retract "
             f"({res3d.duration_s:.1f} s simulated in {wall_s:.2f} s wall time, "
-            f"{cell(speed)}× real time): {_verdict(res3d.feasible, res3d.causes)}. "
+            f"{cell(speed)}× real time): {_verdict_3d(res3d)}. "
             + (why + " " if why else "")
             + f"Final normal force {res3d.final_normal_force_N:.2f} N of "
             f"{res3d.desired_force_N:g} N ({res3d.controller} law); rotors from "

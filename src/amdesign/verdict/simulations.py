@@ -99,6 +99,11 @@ def run_3d_words(res, scenario: Scenario | None = None) -> str:
     return f"the 3-D scenario ({phases}, {sc.controller} law)"
 
 
+FORCE_LIMITED = frozenset({"thrust_above_limit", "thrust_below_zero", "servo_torque"})
+"""The static causes a smaller force removes (the statics at rest hold some force: their
+largest is :attr:`Scenario3DResult.static_holdable_force_N`)."""
+
+
 def _run_level(res) -> str:
     if res.feasible:
         return OK
@@ -115,14 +120,24 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
     why = " ".join(sentence(c, res.cause_details.get(c)) for c in res.causes)
     static_only = not res.feasible and not res.run_causes
     held = res.static_holdable_force_N
-    tail = (" The run itself shows none of these (its pad carries only the friction the hold "
-            "needs): the 3-D statics at rest with the task's full friction downward rule the "
-            "task out" + (f"; they hold at most {held:.2f} N." if held is not None else ".")
-            if static_only else "")
+    # the force the statics at rest hold bounds only their force causes (thrust, servos):
+    # a wall out of reach or a force below the preload is no question of how hard to press
+    by_force = bool(res.static_causes) and set(res.static_causes) <= FORCE_LIMITED
+    friction = float(res.friction_coefficient) > 0.0
+    tail = ""
+    if static_only and by_force:
+        tail = (" The run itself shows none of these"
+                + (" (its pad carries only the friction the hold needs)" if friction else "")
+                + ": the 3-D statics at rest"
+                + (" with the task's full friction downward" if friction else "")
+                + " rule the task out"
+                + (f"; they hold at most {held:.2f} N." if held is not None else "."))
+    elif static_only:
+        tail = " The run itself shows none of these: the 3-D statics at rest rule the task out."
     head = run[0].upper() + run[1:]
     fix = (f"the 3-D statics at rest pass at force ≤ {held:.2f} N (now "
            f"{res.desired_force_N:g} N); the run was not repeated there"
-           if static_only and held is not None else None)
+           if static_only and by_force and held is not None else None)
     out = [Finding(level, "simulation_3d", "3-D run", None, None, "", "fig-scenario3d",
                    f"{head}: {'feasible.' if res.feasible else 'infeasible. ' + why}{tail} "
                    f"Final normal force {res.final_normal_force_N:.2f} N of "
