@@ -1,19 +1,21 @@
 """`amdesign workspace` through typer's CliRunner: JSON, files, URDFs, bad input."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
 from helpers import runner
 
+from amdesign.cli import workspace_cmd
 from amdesign.cli.app import app
 from amdesign.design import default_design
 from amdesign.formatting import degrees
 from amdesign.robot import example_robot_urdf, robot_from_design
-from amdesign.workspace.analysis import analyse_workspace
 from amdesign.workspace.figures import POSE_LABEL, xz_plot
 
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 BORINOT = str(example_robot_urdf("borinot_description/urdf/borinot_flying_arm_2.urdf"))
 KEYS = ["samples", "seed", "reach_max_m", "reach_min_m", "xz_area_m2", "volume_m3",
         "application_space", "cog_shift_max_m", "cog_shift_config_rad", "cog_bounds_m",
@@ -111,24 +113,40 @@ def test_the_rejected_samples_and_the_accepted_ones_add_up(default_doc):
     assert sum(counts) + diag["accepted"] == diag["samples"] == 3000
 
 
-def test_the_one_contact_pose_in_the_table_the_json_and_the_figure(default_doc, tmp_path):
+def test_the_one_contact_pose_in_the_table_the_json_and_the_figure(default_doc, tmp_path,
+                                                                  monkeypatch):
     """The command names the assessment's one contact pose (the report's), not the workspace
     analysis's own 'typical' pose (issue 27: two poses for one quantity): the table's row,
-    the JSON (no 'typical' pose left in it) and the pose the X-Z figure draws."""
+    the JSON (no 'typical' pose left in it) and the pose ``-o``'s figures draw (with
+    POSE_LABEL, at the tool tip there); with no application space the fallback pose is
+    said to be one and not drawn."""
     q = default_doc["contact_config_rad"]
     assert not [k for k in default_doc["application_space"] if k.startswith("typical")]
     res = runner.invoke(app, ["workspace", "--samples", "3000", "--seed", "1"])
     row = next(line for line in res.stdout.splitlines() if line.strip().startswith(
         "contact pose"))
     assert degrees(q) in row and "typical" not in res.stdout
+    drawn = []
+    monkeypatch.setattr(workspace_cmd, "write_all",
+                        lambda result, robot, tmp: drawn.append(result) or [])
+    assert runner.invoke(app, ["workspace", "--samples", "3000", "--seed", "1", "-o",
+                               str(tmp_path / "a")]).exit_code == 0
     robot = robot_from_design(default_design())
-    ws = analyse_workspace(robot, robot.design.task, samples=3000, seed=1)
-    drawn = ws.at_pose(q, robot.ee_placement(np.asarray(q)).translation)
-    fig = xz_plot(drawn, robot)
+    (result,) = drawn
+    assert list(result.typical_config_rad) == q
+    fig = xz_plot(result, robot)
     pose = next(line for line in fig.axes[0].get_lines() if line.get_label() == POSE_LABEL)
     tip = robot.ee_placement(np.asarray(q)).translation
     assert pose.get_xdata()[-1] == pytest.approx(tip[0], abs=1e-9)
     assert pose.get_ydata()[-1] == pytest.approx(tip[2], abs=1e-9)
+    # hextilt: no application space, its contact pose the neutral fallback
+    hextilt = ["workspace", "--design", str(EXAMPLES / "hextilt.toml"), "--samples", "2000"]
+    text = " ".join(runner.invoke(app, hextilt).stdout.split())
+    assert "contact pose (0.0, 0.0, 0.0, 0.0, 0.0)° (application space empty: the " \
+           "neutral pose)" in text
+    drawn.clear()
+    runner.invoke(app, [*hextilt, "-o", str(tmp_path / "h")])
+    assert drawn[0].typical_config_rad is None  # nothing drawn as a contact
 
 
 @pytest.mark.parametrize("args,needle", [

@@ -41,7 +41,7 @@ from amdesign.workspace.figures import write_all
 from amdesign.workspace.summary import WorkspaceSummary, empty_reason
 
 
-def _table(s: WorkspaceSummary, contact_config_rad):
+def _table(s: WorkspaceSummary, pose):
     app_ = s.application_space
     man = s.manipulability
     names = s.joint_names
@@ -61,7 +61,8 @@ def _table(s: WorkspaceSummary, contact_config_rad):
         ("rejected: orientation / clearance / thrust / collision",
          f"{diag.orientation_failed} / {diag.clearance_failed} / {diag.thrust_failed} / "
          f"{diag.collision_failed}", None),
-        ("contact pose", degrees(_list(contact_config_rad)), None),
+        ("contact pose", degrees(_list(pose.config_rad)) + (
+            "" if pose.in_application_space else f" ({pose.description})"), None),
         ("CoG shift max", number(s.cog_shift_max_m * 1000), "mm"),
         ("  at configuration", degrees(_list(s.cog_shift_config_rad), free=free), None),
         ("CoG shift max (application)",
@@ -131,15 +132,16 @@ def workspace_command(
            "contact_pose": pose.to_dict(), **result.to_dict(typical_pose=False),
            "findings": [f.to_dict() for f in verdict], "verdict": v.to_dict()}
     if out is not None:
-        q = pose.config_rad
-        drawn = result.at_pose(q, robot.ee_placement(np.asarray(q, dtype=float)).translation)
+        q = pose.config_rad  # drawn when it is a contact (a fallback pose is none)
+        drawn = result.at_pose(q, robot.ee_placement(np.asarray(q, dtype=float)).translation
+                               ) if pose.in_application_space else result
         doc["files"] = [str(p) for p in write_file_set(out, lambda tmp: write_all(drawn, robot,
                                                                                    tmp))]
     if json_output:
         print_json(doc)
     else:
         s = result.summary
-        console.print(_table(s, pose.config_rad))
+        console.print(_table(s, pose))
         why = empty_reason(s.application_space)
         if why:
             console.print(escape(f"no application space: {why}"), highlight=False)
