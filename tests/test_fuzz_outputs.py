@@ -142,8 +142,8 @@ def test_item11_a_folder_left_by_a_kill_before_its_lock_goes_once_it_is_old(tmp_
     """A run killed between making its staging folder and locking it leaves the folder
     empty, or with only the lock file being made: the next run removes it once it has
     not changed for ABANDONED_AFTER_S. A fresh one may be a run about to lock it, one with
-    anything else in it may hold a user's files, and a lock file held is a live run:
-    those stay."""
+    anything else in it may hold a user's files, a lock file held is a live run, and a
+    folder not named as mkdtemp names one is a user's: those stay."""
     import fcntl
 
     def folder(name: str, files=(), age_s: float = ABANDONED_AFTER_S + 60.0) -> Path:
@@ -155,10 +155,11 @@ def test_item11_a_folder_left_by_a_kill_before_its_lock_goes_once_it_is_old(tmp_
         os.utime(path, (then, then))
         return path
 
-    empty, making = folder(".rep.k1"), folder(".rep.k2", [MAKING_LOCK])
-    fresh = folder(".rep.k3", age_s=ABANDONED_AFTER_S - 60.0)
-    mine = folder(".rep.k4", ["notes.txt"])
-    held = folder(".rep.k5", [MAKING_LOCK])
+    empty, making = folder(".rep.k1abcdef"), folder(".rep.k2abcdef", [MAKING_LOCK])
+    fresh = folder(".rep.k3abcdef", age_s=ABANDONED_AFTER_S - 60.0)
+    mine = folder(".rep.k4abcdef", ["notes.txt"])
+    held = folder(".rep.k5abcdef", [MAKING_LOCK])
+    users = [folder(".rep.old"), folder(".rep.d"), folder(".rep.k6abcdefg")]  # not mkdtemp's
     fd = os.open(held / MAKING_LOCK, os.O_RDWR)
     fcntl.flock(fd, fcntl.LOCK_EX)
     os.utime(held, (time.time() - 2 * ABANDONED_AFTER_S,) * 2)
@@ -168,6 +169,7 @@ def test_item11_a_folder_left_by_a_kill_before_its_lock_goes_once_it_is_old(tmp_
         os.close(fd)
     assert not empty.exists() and not making.exists()
     assert fresh.is_dir() and (mine / "notes.txt").is_file() and (held / MAKING_LOCK).is_file()
+    assert all(u.is_dir() for u in users)  # a user's empty folders of such names stay
     assert (tmp_path / "rep" / "a.png").is_file()
 
 

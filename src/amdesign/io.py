@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import stat
@@ -189,6 +190,10 @@ MAKING_LOCK = ".lock"
 """The name the lock file is made under, held, then renamed to :data:`STAGING_LOCK` (so
 that the lock file exists only while held)."""
 
+MKDTEMP_SUFFIX = r"[a-z0-9_]{8}"
+"""The random part of a name ``tempfile.mkdtemp`` makes (8 of a-z, 0-9 and _): a folder
+without the lock file is taken for an abandoned staging folder only when so named."""
+
 ABANDONED_AFTER_S = 600.0
 """A staging folder without its lock file that is empty, or holds only a
 :data:`MAKING_LOCK` no one holds, and has not changed for this long (s) was left by a run
@@ -247,7 +252,8 @@ def remove_stale_staging(parent: Path, name: str) -> None:
         try:
             fd = os.open(Path(entry.path) / STAGING_LOCK, os.O_RDWR | os.O_NOFOLLOW)
         except OSError:
-            _remove_if_abandoned(Path(entry.path), fcntl)
+            if re.fullmatch(re.escape(prefix) + MKDTEMP_SUFFIX, entry.name):
+                _remove_if_abandoned(Path(entry.path), fcntl)  # a name mkdtemp made
             continue
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
