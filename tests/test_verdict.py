@@ -220,6 +220,9 @@ def test_a_command_s_verdict_says_what_it_does_not_check():
     assert "does its task" not in scoped and "every check passes" not in scoped
     assert "does not check the servo sizing or the statics" in scoped
     assert "amdesign report checks them all" in scoped
+    v = verdict([ok], [], unchecked=("the statics",))
+    assert v.does_task and v.to_dict()["unchecked"] == ["the statics"]  # the JSON says so
+    assert verdict([ok], []).to_dict()["unchecked"] == []
     failing = verdict([fail], [], unchecked=("the workspace",)).headline
     assert failing.startswith("The design does not do its task: 1 blocking finding on joint3.")
     assert "does not check the workspace" in failing

@@ -135,7 +135,11 @@ class Block:
 class Verdict:
     """The verdict a reader meets first: does the design do its task, the blocking
     findings grouped per subject (one per check), every finding, the assumptions it rests
-    on, the fixes computed for the FAILs and the lightest servos that pass (re-checked)."""
+    on, the fixes computed for the FAILs and the lightest servos that pass (re-checked).
+
+    ``does_task``: no blocking finding among the checks made; ``unchecked``: what those
+    checks leave out (a command's verdict; empty for the report's, which makes them
+    all), so ``does_task`` with ``unchecked`` is a pass of those checks only."""
 
     does_task: bool
     headline: str
@@ -144,6 +148,7 @@ class Verdict:
     assumptions: list
     fixes: object | None
     servo_fix: object | None
+    unchecked: tuple[str, ...] = ()
 
     @property
     def servo_fix_text(self) -> str | None:
@@ -151,7 +156,8 @@ class Verdict:
         return None if self.servo_fix is None else _servo_fix_text(self.servo_fix)
 
     def to_dict(self) -> dict:
-        return {"does_task": self.does_task, "headline": self.headline,
+        return {"does_task": self.does_task, "unchecked": list(self.unchecked),
+                "headline": self.headline,
                 "blocking": [b.to_dict() for b in self.blocking],
                 "findings": [f.to_dict() for f in self.findings],
                 "assumptions": [a.to_dict() for a in self.assumptions],
@@ -218,6 +224,6 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
             else:
                 headline += (" With " + " / ".join(servo_fix.servos) + f" it would: {every}.")
     return Verdict(ok, headline, [Block(k, v) for k, v in blocks.items()], items,
-                   list(assumptions), fixes, servo_fix)
+                   list(assumptions), fixes, servo_fix, tuple(unchecked))
 
 
