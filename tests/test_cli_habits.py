@@ -12,6 +12,7 @@ import pytest
 from helpers import invoke as run
 from helpers import invoke_main
 
+from amdesign.cli import optimize_cmd
 from amdesign.cli.progress import StageLog
 
 ENTRY = ("import sys; from amdesign.cli import main; "
@@ -327,10 +328,14 @@ def test_an_output_folder_that_is_a_file_is_refused_before_the_work(command, tmp
         raise AssertionError("the analysis ran before the -o check")
 
     monkeypatch.setattr(amdesign.assessment, "Assessment", no_work)
+    monkeypatch.setattr(optimize_cmd, "run_optimize", no_work)  # its pool's processes
     target = tmp_path / "notes.txt"
     target.write_text("mine")
     code, err = entry_here(command, "-o", target)
     assert code == 1 and err.strip() == f"error: output '{target}' exists and is not a folder"
+    code, err = entry_here(command, "-o", target / "sub")  # a folder to make in the file
+    assert code == 1 and err.strip() == (f"error: output '{target / 'sub'}': '{target}' is a "
+                                         "file, not a folder")
     assert target.read_text() == "mine"
 
 
