@@ -12,7 +12,7 @@ from amdesign.sizing.loads import make_load_case, torques
 from amdesign.sizing.rating import ratings, rms_torque
 from amdesign.sizing.selection import with_servos
 from amdesign.verdict import FAIL
-from amdesign.verdict.stages import _heat
+from amdesign.verdict.stages import _heat, servo_findings
 from amdesign.verdict.summary import _break_even_text
 
 
@@ -133,3 +133,15 @@ def test_a_heat_finding_whose_hold_alone_overheats_allows_no_press():
                               "above its continuous rating")
     (g,) = _heat([{**joint, "longest_press_s": 1.3}], {"press_s": 5.0, "cycle_s": 30.0})
     assert g.message.endswith("it allows presses of up to 1.3 s per cycle")
+
+
+def test_a_joint_with_no_load_prints_what_it_needs():
+    """'no load' covers a rounding zero (7.7e-19 N·m: printed 0) and a margin past 1e6 (a
+    30 N·m servo needing 2e-5 N·m: printed as needed, not as under 1e-6)."""
+    joint = {"name": "joint1", "servo": "S", "peak_rating_Nm": 30.0}
+    (zero,) = servo_findings([{**joint, "torque_total_Nm": 7.7e-19, "margin": 3.9e19}],
+                             "servo_margin", "over the set", 1.5, FAIL)
+    assert zero.message.endswith("no load (required 0 N·m)")
+    (tiny,) = servo_findings([{**joint, "torque_total_Nm": 2e-5, "margin": 1.5e6}],
+                             "servo_margin", "over the set", 1.5, FAIL)
+    assert tiny.message.endswith("no load (required 2e-05 N·m)")

@@ -4,7 +4,7 @@ the mass budget, the application space, the CoG shift and the vehicle's statics 
 
 from __future__ import annotations
 
-from amdesign.formatting import NO_LOAD, NO_LOAD_NM
+from amdesign.formatting import NO_LOAD, torque
 from amdesign.formatting import margin as margin_text
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
 from amdesign.verdict.finding import get as _get
@@ -28,7 +28,7 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str) -> list[
                f"(margin {margin_text(margin, req)})")
         if margin_text(margin, req) == NO_LOAD:
             msg = (f"{name}: {servo} {where}: peak rating {peak:.2f} N·m, no load (required "
-                   f"under {NO_LOAD_NM:g} N·m)")
+                   f"{torque(req)} N·m)")  # 'no load' also past a margin of 1e6
         out.append(Finding(OK if ok else fail, code, str(name), float(margin), float(sf), "",
                            f"fig-torque_map_{name}", msg))
     return out
