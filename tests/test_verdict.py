@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import helpers
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -226,6 +227,24 @@ def test_a_command_s_verdict_says_what_it_does_not_check():
     failing = verdict([fail], [], unchecked=("the workspace",)).headline
     assert failing.startswith("The design does not do its task: 1 blocking finding on joint3.")
     assert "does not check the workspace" in failing
+
+
+def test_a_command_s_verdict_rests_only_on_the_assumptions_its_checks_use(robot):
+    """workspace checks no servo (its verdict rests on no rating, safety factor or duty
+    cycle), statics the peaks at the contact pose (ratings and safety factor, no duty
+    cycle), size both checks (all of them); a servo's mass counts everywhere."""
+    a = helpers.assessment(robot, samples=2000)
+    names = {scope: {x.name for x in a.verdict(scope, with_fixes=False).assumptions}
+             for scope in (("workspace", "contact"), ("contact", "servos", "statics"),
+                           ("contact", "sizing"))}
+    rated = {"servo ratings", "safety factor"}
+    assert not names[("workspace", "contact")] & (rated | {"duty cycle"})
+    assert rated <= names[("contact", "servos", "statics")]
+    assert "duty cycle" not in names[("contact", "servos", "statics")]
+    assert rated | {"duty cycle"} <= names[("contact", "sizing")]
+    assert {"force", "friction"} <= names[("workspace", "contact")]
+    masses = {n for n in names[("contact", "sizing")] if n.endswith(": mass")}
+    assert masses and masses <= names[("workspace", "contact")]
 
 
 def test_the_headline_counts_blocks_and_says_what_the_other_fails_are():

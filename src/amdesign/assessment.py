@@ -323,8 +323,9 @@ class Assessment(WholeBodyStages):
         fx = self.fixes if (with_fixes and sized and failing) else None
         sf = self.servo_fix if (with_fixes and sized and failing) else None
         unchecked = tuple(w for k, w in SCOPE_WORDS.items() if k not in scope)
-        return verdict(items, assumptions(self.vehicle, self.task, self.overrides, fx), fx,
-                       sf, unchecked)
+        rests_on = assumptions(self.vehicle, self.task, self.overrides, fx, servos=sized,
+                               heat="sizing" in scope)
+        return verdict(items, rests_on, fx, sf, unchecked)
 
 
 def assess(vehicle: Robot, task: Task | None = None, options: AssessOptions | None = None,

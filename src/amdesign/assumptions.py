@@ -58,9 +58,13 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str) -> str | None:
 
 
 def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
-                fixes: Fixes | None = None) -> list[Assumption]:
+                fixes: Fixes | None = None, servos: bool = True, heat: bool = True
+                ) -> list[Assumption]:
     """What the verdict of ``robot`` pressing ``task`` rests on (``overrides``: what the
-    command line changed, in the user's words)."""
+    command line changed, in the user's words). ``servos``: the verdict checks the servos'
+    peaks (their ratings and the safety factor count); ``heat``: it makes the heat check
+    (the duty cycle and the continuous ratings count). A servo's mass counts for every
+    verdict (the vehicle's mass, CoG and equilibrium)."""
     changed = {o.split(" ", 1)[0] for o in overrides}
     d = robot.design
     where = f"the design '{d.name}' ([task])" if robot.from_design or d.robot is not None \
@@ -82,6 +86,8 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
                    "plane (servos), downward (the vehicle's equilibrium)",
                    src("--mu", "friction_coefficient"),
                    break_even=_break_even(fixes, "friction_coefficient", "")),
+    ]
+    rating_rows = [
         Assumption("servo ratings", "peak = the stall torque; continuous = the maker's "
                    f"continuous torque where published, else {r.continuous_rule:g} × stall",
                    r.rule_source),
@@ -89,6 +95,9 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
                    "the design's arm.safety_factor" if robot.from_design or d.robot
                    else "borrowed from the default design",
                    break_even=_break_even(fixes, "safety_factor", "")),
+    ]
+    out += rating_rows if servos or heat else []
+    out += [] if not heat else [
         Assumption("duty cycle", f"{task.press_s:g} s pressing of every {task.cycle_s:g} s; "
                    "between touches the arm holds "
                    + ("the contact pose" if task.rest_config_rad is None else
@@ -103,11 +112,13 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
                 continue
             seen.add(name)
             s = d.servo_named(name)
-            for fig in ("stall_torque", "continuous_torque", "mass"):
+            counted = (("stall_torque",) if servos or heat else ()) + (
+                ("continuous_torque",) if heat else ()) + ("mass",)
+            for fig in counted:
                 if s.estimated(fig):
                     out.append(Assumption(f"{name}: {fig.replace('_', ' ')}", _figure(s, fig),
                                           s.source(fig), estimate=True))
-            if s.continuous_source == "rule" and not s.estimated("continuous_torque"):
+            if heat and s.continuous_source == "rule" and not s.estimated("continuous_torque"):
                 out.append(Assumption(f"{name}: continuous torque",
                                       _figure(s, "continuous_torque"),
                                       s.source("continuous_torque"), estimate=True))

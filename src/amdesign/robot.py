@@ -233,6 +233,8 @@ def load_robot(
     :class:`FrameNotFound` when the frame does not exist.
     """
     path = Path(urdf_path)
+    if path.is_dir():  # '' on the command line arrives as '.'
+        raise UrdfError(f"URDF file '{path}' is a folder; give a URDF file")
     if not path.is_file():
         raise UrdfError(f"URDF file '{path}' does not exist")
     note_input(path)

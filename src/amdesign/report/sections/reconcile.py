@@ -16,16 +16,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from amdesign.assessment import Assessment
+from amdesign.formatting import torque
 from amdesign.fullsystem.cases import CASE_A
 from amdesign.report.context import Part
 from amdesign.report.document import Section, Table, angle, angles, cell
 
 __all__ = ["Row", "reconcile_part", "reconcile_rows"]
-
-ZERO_NM = 1e-9
-"""Below this, N·m, a torque is a rounding residue (a joint the load does not reach) and
-prints as 0."""
-
 
 @dataclass(frozen=True)
 class Row:
@@ -124,10 +120,6 @@ def reconcile_rows(a: Assessment, fullsystem: dict | None, flies: bool = True) -
     return _planar_rows(a, flies) + _fullsystem_rows(fullsystem)
 
 
-def _torque(x: float) -> str:
-    return "0" if abs(x) < ZERO_NM else cell(x)
-
-
 def reconcile_part(a: Assessment, fullsystem: dict | None, flies: bool = True) -> Part:
     """The reconciliation section: one table, the models' pitch and servo torques at the
     contact pose and the task's force, and why they differ."""
@@ -136,7 +128,7 @@ def reconcile_part(a: Assessment, fullsystem: dict | None, flies: bool = True) -
     header = ["model", "pitch", *[f"{n} [N·m]" for n in names], "arm configuration",
               "why it differs from the sizing row"]
     cells = [[r.model, angle(r.pitch_rad),
-              *([_torque(t) for t in r.torques_Nm] if r.torques_Nm is not None
+              *([torque(t) for t in r.torques_Nm] if r.torques_Nm is not None
                 else ["— (rigid arm)"] * len(names)),
               angles(r.config_rad), r.why] for r in rows]
     text = (f"The contact pose is {angles(a.contact.config_rad)} everywhere in this report "
@@ -145,7 +137,9 @@ def reconcile_part(a: Assessment, fullsystem: dict | None, flies: bool = True) -
             "different assumptions, so their pitch and servo torques differ; the sizing row "
             "is what the servo checks use.")
     if not any(r.key.startswith("3d") for r in rows):
-        text += " The 3-D models did not run for this report (see the full-system section)."
+        text += (" The 3-D models did not run for this report (see the full-system section)."
+                 if flies else " The 3-D models did not run for this report (see the "
+                 "contact dynamics section: why they do not apply).")
     section = Section(id="reconcile", title="One contact pose, several models",
                       paragraphs=[text],
                       tables=[Table(f"Pitch and servo torques at the contact pose and "

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from amdesign.formatting import margin
+from amdesign.formatting import margin, torque
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
 from amdesign.sizing.analysis import torque_map_data
@@ -12,8 +12,8 @@ from amdesign.sizing.figures import write_torque_maps
 def _tables(sz: dict, load) -> list[Table]:
     sf = sz["safety_factor"]
     joint_rows = [[j["name"], j.get("servo") or "—", cell(j["peak_rating_Nm"]),
-                   cell(j["torque_contact_Nm"]), cell(j["torque_gravity_Nm"]),
-                   cell(j["torque_total_Nm"]), margin(j["margin"], j["torque_total_Nm"]),
+                   torque(j["torque_contact_Nm"]), torque(j["torque_gravity_Nm"]),
+                   torque(j["torque_total_Nm"]), margin(j["margin"], j["torque_total_Nm"]),
                    cell(j["ok"])]
                   for j in sz["joints"]]
     over = "at the contact pose" if sz.get("mode") == "config" else "over the application space"
@@ -29,8 +29,8 @@ def _tables(sz: dict, load) -> list[Table]:
         "continuous rating",
         ["joint", "press [N·m]", "rest [N·m]", "RMS [N·m]", "continuous [N·m]", "margin",
          "longest press [s]", "ok"],
-        [[h["name"], cell(h["press_torque_Nm"]), cell(h["rest_torque_Nm"]),
-          cell(h["rms_torque_Nm"]), cell(h["continuous_rating_Nm"]) + (
+        [[h["name"], torque(h["press_torque_Nm"]), torque(h["rest_torque_Nm"]),
+          torque(h["rms_torque_Nm"]), cell(h["continuous_rating_Nm"]) + (
               " (maker)" if h["continuous_source"] == "maker" else " (rule)"),
           margin(h["heat_margin"]), cell(h["longest_press_s"]), cell(h["ok"])]
          for h in sz["heat"]]))
@@ -42,7 +42,7 @@ def _tables(sz: dict, load) -> list[Table]:
             ["joint", "servo", "peak [N·m]", "continuous [N·m]", "mass [kg]",
              "required [N·m] (no SF)", "margin", "heat margin"],
             [[c["name"], c["servo"], cell(c["peak_rating_Nm"]), cell(c["continuous_rating_Nm"]),
-              cell(c["servo_mass_kg"]), cell(c["required_Nm"]),
+              cell(c["servo_mass_kg"]), torque(c["required_Nm"]),
               margin(c["margin"], c["required_Nm"]), margin(c["heat_margin"])]
              for c in sel["joints"]]))
     elif sel:
