@@ -11,7 +11,7 @@ from helpers import runner
 from amdesign.cli import workspace_cmd
 from amdesign.cli.app import app
 from amdesign.design import default_design
-from amdesign.formatting import degrees
+from amdesign.formatting import angles
 from amdesign.robot import example_robot_urdf, robot_from_design
 from amdesign.workspace.figures import POSE_LABEL, xz_plot
 
@@ -100,13 +100,13 @@ def test_human_output_is_a_table():
 
 
 def test_the_rejected_samples_and_the_accepted_ones_add_up(default_doc):
-    """The table's rejections (orientation / clearance / thrust / collision) and the
+    """The table's rejections (orientation, clearance, thrust, collision) and the
     accepted samples make up every sample drawn (thrust was missing: the new-user review
     found 87 of the default design's 200,000 unaccounted)."""
     res = runner.invoke(app, ["workspace", "--samples", "3000", "--seed", "1"])
-    row = next(line for line in res.stdout.splitlines() if "rejected:" in line)
-    assert "orientation / clearance / thrust / collision" in row
-    counts = [int(v) for v in row.split()[-7::2]]
+    rows = [line for line in res.stdout.splitlines() if "rejected:" in line]
+    assert "orientation / clearance" in rows[0] and "thrust / collision" in rows[1]
+    counts = [int(v) for row in rows for v in row.split()[-3::2]]
     diag = default_doc["application_space"]["diagnosis"]
     assert counts == [diag["orientation_failed"], diag["clearance_failed"],
                       diag["thrust_failed"], diag["collision_failed"]]
@@ -125,7 +125,7 @@ def test_the_one_contact_pose_in_the_table_the_json_and_the_figure(default_doc, 
     res = runner.invoke(app, ["workspace", "--samples", "3000", "--seed", "1"])
     row = next(line for line in res.stdout.splitlines() if line.strip().startswith(
         "contact pose"))
-    assert degrees(q) in row and "typical" not in res.stdout
+    assert angles(q) in row and "typical" not in res.stdout
     drawn = []
     monkeypatch.setattr(workspace_cmd, "write_all",
                         lambda result, robot, tmp: drawn.append(result) or [])
@@ -142,8 +142,8 @@ def test_the_one_contact_pose_in_the_table_the_json_and_the_figure(default_doc, 
     # hextilt: no application space, its contact pose the neutral fallback
     hextilt = ["workspace", "--design", str(EXAMPLES / "hextilt.toml"), "--samples", "2000"]
     text = " ".join(runner.invoke(app, hextilt).stdout.split())
-    assert "contact pose (0.0, 0.0, 0.0, 0.0, 0.0)° (application space empty: the " \
-           "neutral pose)" in text
+    assert "contact pose (0.000, 0.000, 0.000, 0.000, 0.000) rad (application space " \
+           "empty: the neutral pose)" in text
     drawn.clear()
     runner.invoke(app, [*hextilt, "-o", str(tmp_path / "h")])
     assert drawn[0].typical_config_rad is None  # nothing drawn as a contact

@@ -85,6 +85,28 @@ def numbers(values: Iterable | None, digits: int = 3, scale: float = 1.0) -> str
                            for v in values) + "]"
 
 
+ANGLE_DECIMALS = 3
+"""Decimals of every angle printed in rad (the report's and the commands' tables): the
+README's one unit for angles (radians unless ``--degrees``), to the verdict's digits (its
+contact pose and pitch)."""
+
+
+def angle(x_rad: float | None) -> str:
+    """One angle, rad: ``0.262 rad`` (— for None)."""
+    return MISSING if x_rad is None else f"{fixed(float(x_rad), ANGLE_DECIMALS)} rad"
+
+
+def angles(q_rad: Iterable | None, free: Iterable[int] = ()) -> str:
+    """A configuration, rad: ``(0.000, 0.235, 0.071) rad``; joints in ``free`` (indices)
+    print as ``any`` (the quantity shown does not depend on them); — for None."""
+    if q_rad is None:
+        return MISSING
+    skip = set(free)
+    parts = ["any" if i in skip else MISSING if v is None else fixed(float(v), ANGLE_DECIMALS)
+             for i, v in enumerate(q_rad)]
+    return "(" + ", ".join(parts) + ") rad"
+
+
 def degrees(q_rad: Iterable | None, decimals: int = 1,
             free: Iterable[int] = ()) -> str:
     """A configuration (rad) in degrees, ``(a, b, c)°``, each rounded to ``decimals``.

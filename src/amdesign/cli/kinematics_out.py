@@ -42,12 +42,12 @@ def dh_output(design: Path | None, lengths: str | None, urdf: Path | None,
         return
     out = table(f"DH table of {robot.name}: A = Rz(q + offset)·Tz(d)·Tx(a)·Rx(α); the link "
                 "length a is the 'r' of the JSON", ("i", "joint", "a (r) [m]", "d [m]", "α [rad]",
-                                                    "α [deg]", "θ offset [deg]"),
+                                                    "α [deg]", "θ offset [rad]"),
                 left=("joint",))
     for i, row in enumerate(table_.rows, start=1):
         out.add_row(
             str(i), escape(row.joint), number(row.r, 6), number(row.d, 6), fixed(row.alpha, 6),
-            fixed(math.degrees(row.alpha), 3), fixed(math.degrees(row.theta_offset), 3),
+            fixed(math.degrees(row.alpha), 3), fixed(row.theta_offset, 6),
         )
     console.print(out)
     console.print(_matrix_table("base: body → DH frame 0", table_.base))
@@ -116,11 +116,11 @@ def ik_output(target: str, method: str, seed: int, design: Path | None, lengths:
         print_json(doc)
         return
     where = ", ".join(f"{v:g}" for v in result.target_m)
-    t = table(f"IK of ({where}) m, {result.method}; joint angles [deg]",
+    t = table(f"IK of ({where}) m, {result.method}; joint angles [rad]",
               ("#", "branch", *robot.joint_names, "residual [m]"), left=("branch",))
     for i, sol in enumerate(result.solutions, start=1):
         label = sol.branch if result.method == "numeric" else f"yaw {sol.yaw_index}, {sol.branch}"
-        t.add_row(str(i), escape(label), *(fixed(math.degrees(v), 3) for v in sol.q),
+        t.add_row(str(i), escape(label), *(fixed(v, 6) for v in sol.q),
                   f"{sol.residual_m:.2e}")
     console.print(t)
     if result.singular:

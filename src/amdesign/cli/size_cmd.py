@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Annotated
 
 import typer
@@ -38,7 +37,7 @@ from amdesign.cli.strict import IntOption
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
 from amdesign.errors import AmdesignError
-from amdesign.formatting import degrees, fixed, margin, number
+from amdesign.formatting import angle, angles, fixed, margin, number
 from amdesign.io import check_output_folder, write_file_set
 from amdesign.servos import KGCM_TO_NM
 from amdesign.sizing.analysis import SizingReport, torque_map_data
@@ -58,7 +57,7 @@ def _joint_table(title: str, joints, show_config: bool, sf: float):
                  f"\n{fixed(j.peak_rating_Nm)} N·m\n({fixed(j.peak_rating_Nm / KGCM_TO_NM, 1)}"
                  " kg·cm)")
         ok = "—" if j.ok is None else ("[green]yes[/]" if j.ok else "[bold red]NO[/]")
-        name = escape(j.name) + (f"\n[dim]at {degrees(j.config_rad, 0)}[/]" if show_config
+        name = escape(j.name) + (f"\n[dim]at {angles(j.config_rad)}[/]" if show_config
                                  else "")
         t.add_row(name, escape(j.servo or "effort limit") + rated, fixed(j.torque_contact_Nm),
                   fixed(j.torque_gravity_Nm), fixed(j.torque_total_Nm),
@@ -91,13 +90,13 @@ def _print_human(report: SizingReport, verdict: Verdict) -> None:
         f"[bold]{escape(report.robot)}[/]: normal force {ld.force_N:.2f} N along "
         f"n = ({normal}) (world), friction up to {ld.friction_force_N:.2f} N "
         f"(μ = {ld.friction_coefficient:.3f}); "
-        f"body pitch in contact {math.degrees(ld.pitch_rad):.1f}°; safety factor "
+        f"body pitch in contact {angle(ld.pitch_rad)}; safety factor "
         f"{report.safety_factor:g} on the peak check; ratings: {report.rating_source}"
     )
-    console.print(escape(f"Contact pose {degrees(report.contact_config_rad)}: "
+    console.print(escape(f"Contact pose {angles(report.contact_config_rad)}: "
                          f"{report.contact_rule}"), highlight=False)
     if report.mode == "config":
-        console.print(_joint_table(f"Joint torques at q = {degrees(report.config_rad)}",
+        console.print(_joint_table(f"Joint torques at q = {angles(report.config_rad)}",
                                    report.joints, False, report.safety_factor))
     else:
         a = report.application_space
@@ -114,7 +113,7 @@ def _print_human(report: SizingReport, verdict: Verdict) -> None:
     console.print(_heat_table(report))
     c = report.capacity
     console.print(escape(
-        f"Force capacity within the peak check at {degrees(c.config_rad)}: "
+        f"Force capacity within the peak check at {angles(c.config_rad)}: "
         f"{fixed(c.max_normal_force_N)} N normal "
         f"with μ = {c.mu:.3f} (limited by {c.limiting_joint or '—'}; cvxpy "
         f"{fixed(c.cvxpy_normal_force_N)} N, {'agrees' if c.agree else 'DISAGREES'})"),
@@ -122,7 +121,7 @@ def _print_human(report: SizingReport, verdict: Verdict) -> None:
     if c.min_over_set_N is not None:
         console.print(escape(
             f"Smallest capacity over the application space: {fixed(c.min_over_set_N)} N at "
-            f"{degrees(c.min_config_rad, 0)} (limited by {c.min_limiting_joint or '—'})"),
+            f"{angles(c.min_config_rad)} (limited by {c.min_limiting_joint or '—'})"),
             highlight=False)
     m = report.mass_budget
     console.print(f"Mass budget: arm {m.arm_kg * 1000:.0f} g of {m.payload_limit_kg * 1000:.0f} g "

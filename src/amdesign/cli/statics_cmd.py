@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Annotated
 
@@ -33,7 +32,7 @@ from amdesign.cli.options import (
 from amdesign.cli.strict import FloatOption, IntOption
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
-from amdesign.formatting import fixed, number
+from amdesign.formatting import ANGLE_DECIMALS, fixed, number
 from amdesign.fullsystem.planar.figures import statics_figure
 from amdesign.fullsystem.plotting import series_csv
 from amdesign.io import check_output_folder, write_files
@@ -94,9 +93,9 @@ def statics_command(
     shown = (f"; one in {step} of the {n} points (all: --json, or statics.csv with -o)"
              if step > 1 else "")
     t = table(f"Statics in contact — {robot.name}, μ = {number(result.friction_coefficient)}"
-              + shown, ("F_H [N]", "θ [deg]", "T1 [N]", "T2 [N]"), label_column=False)
+              + shown, ("F_H [N]", "θ [rad]", "T1 [N]", "T2 [N]"), label_column=False)
     for i in range(0, n, step):
-        t.add_row(fixed(result.force_N[i]), fixed(math.degrees(result.pitch_rad[i])),
+        t.add_row(fixed(result.force_N[i]), fixed(result.pitch_rad[i], ANGLE_DECIMALS),
                   fixed(result.T1_N[i]), fixed(result.T2_N[i]))
     console.print(t)
     fmax = result.max_static_force_N

@@ -33,7 +33,7 @@ from amdesign.cli.strict import IntOption
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
 from amdesign.errors import AmdesignError, UsageError
-from amdesign.formatting import degrees, label, number, numbers
+from amdesign.formatting import angles, label, number, numbers
 from amdesign.io import check_output_folder, write_file_set
 from amdesign.sampling import SAMPLERS
 from amdesign.workspace.analysis import DEFAULT_SAMPLES, STEPS
@@ -58,13 +58,14 @@ def _table(s: WorkspaceSummary, pose):
         ("application volume", number(app_.volume_m3 * 1e6), "cm³"),
         ("application x range", numbers(app_.x_range_m), "m"),
         ("application z range", numbers(app_.z_range_m), "m"),
-        ("rejected: orientation / clearance / thrust / collision",
-         f"{diag.orientation_failed} / {diag.clearance_failed} / {diag.thrust_failed} / "
-         f"{diag.collision_failed}", None),
-        ("contact pose", degrees(_list(pose.config_rad)) + (
+        ("rejected: orientation / clearance",
+         f"{diag.orientation_failed} / {diag.clearance_failed}", None),
+        ("rejected: thrust / collision", f"{diag.thrust_failed} / {diag.collision_failed}",
+         None),
+        ("contact pose", angles(_list(pose.config_rad)) + (
             "" if pose.in_application_space else f" ({pose.description})"), None),
         ("CoG shift max", number(s.cog_shift_max_m * 1000), "mm"),
-        ("  at configuration", degrees(_list(s.cog_shift_config_rad), free=free), None),
+        ("  at configuration", angles(_list(s.cog_shift_config_rad), free=free), None),
         ("CoG shift max (application)",
          number(None if not math.isfinite(cog_app) else cog_app * 1000), "mm"),
         ("manipulability min / mean",

@@ -6,37 +6,15 @@ templates' data, and saved as JSON with every number shown.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from amdesign.formatting import MISSING, fixed
+from amdesign.formatting import ANGLE_DECIMALS, angle, angles  # noqa: F401 - shared
 from amdesign.formatting import number as cell  # noqa: F401 - the one number formatter
 from amdesign.results import jsonable
 from amdesign.verdict import Finding
 
 __all__ = ["Figure", "Finding", "ReportDocument", "Section", "Table", "angle", "angles",
            "cell"]
-
-ANGLE_DECIMALS = 3
-"""Decimals of every angle the report prints, in rad: the README's one unit for angles
-(radians unless ``--degrees``), to the verdict's digits (its contact pose and pitch)."""
-
-
-def angle(x_rad: float | None) -> str:
-    """One angle, rad: ``0.262 rad`` (— for None)."""
-    return MISSING if x_rad is None else f"{fixed(float(x_rad), ANGLE_DECIMALS)} rad"
-
-
-def angles(q_rad: Iterable | None, free: Iterable[int] = ()) -> str:
-    """A configuration, rad: ``(0.000, 0.235, 0.071) rad``; joints in ``free`` (indices)
-    print as ``any`` (the quantity shown does not depend on them); — for None."""
-    if q_rad is None:
-        return MISSING
-    skip = set(free)
-    parts = ["any" if i in skip else MISSING if v is None else fixed(float(v), ANGLE_DECIMALS)
-             for i, v in enumerate(q_rad)]
-    return "(" + ", ".join(parts) + ") rad"
-
 
 @dataclass(frozen=True)
 class Figure:
