@@ -8,7 +8,7 @@ from amdesign.formatting import (
     MISSING,
     NO_LOAD,
     NO_LOAD_NM,
-    degrees,
+    angles,
     fixed,
     label,
     margin,
@@ -33,14 +33,6 @@ def test_fixed_never_prints_minus_zero():
     assert fixed(-0.0001) == "0.00" and fixed(-0.004, 2) == "0.00"
     assert fixed(-0.006, 2) == "-0.01" and fixed(3.14159, 3) == "3.142"
     assert fixed(None) == MISSING
-
-
-def test_degrees_rounds_noise_and_names_free_joints():
-    q = [-0.23946, 5.215e-08 * math.pi / 180, -6.057e-08]
-    assert degrees(q) == "(-13.7, 0.0, 0.0)°"
-    assert degrees(q, free=[0]) == "(any, 0.0, 0.0)°"
-    assert degrees([math.pi / 2, -math.pi / 4], 0) == "(90, -45)°"
-    assert degrees(None) == MISSING
 
 
 def test_lists_and_labels():
@@ -74,3 +66,10 @@ def test_a_torque_below_no_load_prints_as_zero():
     assert torque(9.42e-15) == "0" and torque(-3.9e-15, 4) == "0"
     assert torque(0.5 * NO_LOAD_NM) == "0" and torque(2 * NO_LOAD_NM) == "2e-06"
     assert torque(1.4712) == "1.47" and torque(None) == "—"
+
+
+def test_angles_in_rad_name_free_joints_and_missing_values():
+    """A pose in rad to three decimals with its unit, a free joint as 'any', never -0."""
+    assert angles([-0.2391, 0.0, -1e-9]) == "(-0.239, 0.000, 0.000) rad"
+    assert angles([0.5, 0.25], free=[0]) == "(any, 0.250) rad"
+    assert angles(None) == MISSING and angles([None, 1.0]) == f"({MISSING}, 1.000) rad"

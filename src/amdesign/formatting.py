@@ -2,7 +2,7 @@
 
 Every table cell and every number in a sentence goes through these functions, so the
 CLI and the report print the same value the same way: significant digits, no ``-0``,
-``—`` for a missing value, angles in degrees rounded to a tenth. Units are written once,
+``—`` for a missing value, angles in rad to three decimals. Units are written once,
 SI in brackets after the quantity (``x [m]``), by :func:`label`.
 """
 
@@ -105,21 +105,6 @@ def angles(q_rad: Iterable | None, free: Iterable[int] = ()) -> str:
     parts = ["any" if i in skip else MISSING if v is None else fixed(float(v), ANGLE_DECIMALS)
              for i, v in enumerate(q_rad)]
     return "(" + ", ".join(parts) + ") rad"
-
-
-def degrees(q_rad: Iterable | None, decimals: int = 1,
-            free: Iterable[int] = ()) -> str:
-    """A configuration (rad) in degrees, ``(a, b, c)°``, each rounded to ``decimals``.
-
-    Joints in ``free`` (indices) are printed as ``any``: the quantity shown does not
-    depend on them (e.g. the base yaw for the CoG shift). — for None.
-    """
-    if q_rad is None:
-        return MISSING
-    skip = set(free)
-    parts = ["any" if i in skip else (MISSING if v is None else fixed(math.degrees(v), decimals))
-             for i, v in enumerate(q_rad)]
-    return "(" + ", ".join(parts) + ")°"
 
 
 _POWERS = str.maketrans({"1": "¹", "2": "²", "3": "³", "4": "⁴", "5": "⁵", "6": "⁶"})

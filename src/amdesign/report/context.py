@@ -14,7 +14,6 @@ from pathlib import Path
 
 from amdesign.assessment import Assessment
 from amdesign.equilibrium import hover_margin_N
-from amdesign.formatting import degrees as deg  # noqa: F401 - shared formatter
 from amdesign.report.document import Finding, Section
 from amdesign.report.runs import CAPTIONS, report_simulations
 from amdesign.robot import Robot
