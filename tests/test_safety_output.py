@@ -12,12 +12,14 @@ import signal
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import helpers
 import pytest
 from typer.testing import CliRunner
 
+import amdesign.report.writer as writer
 from amdesign.cli.app import app
 from amdesign.errors import AmdesignError
 from amdesign.io import (
@@ -270,6 +272,28 @@ def test_case10_a_signal_during_report_leaves_nothing(tmp_path, signum):
     assert proc.returncode == 130, err
     assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("error: ")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_case10_a_signal_held_while_the_staging_folder_is_made_leaves_nothing(tmp_path,
+                                                                              monkeypatch):
+    """A signal that arrives while the staging folder is made is held, then raised as the
+    mask is restored on leaving that block: the cleanup must already cover it (it did not:
+    the folder stayed, seen once under load as test_case10's SIGHUP run)."""
+    real_held = writer.held_signals
+    calls = []
+
+    @contextmanager
+    def raised_on_leaving():
+        with real_held():
+            yield
+        calls.append(1)
+        if len(calls) == 1:  # the first block: the staging folder's
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(writer, "held_signals", raised_on_leaving)
+    with pytest.raises(KeyboardInterrupt):
+        write_report_folder(tmp_path / "rep", _fill)
+    assert calls == [1] and list(tmp_path.iterdir()) == []
 
 
 def test_case10_a_symlinked_report_target_keeps_its_link(tmp_path):

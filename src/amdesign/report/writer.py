@@ -226,12 +226,12 @@ def write_report_folder(out_dir: Path, fill: Callable[[Path], ReportDocument],
     out_dir = Path(out_dir)
     check_report_folder(out_dir)
     real = Path(os.path.realpath(out_dir))
+    tmp, lock = None, -1
     try:
-        with held_signals():  # a signal right after the folder is made would leave it
+        # the folder is made with the signals held, inside this try: a signal held there is
+        # raised as the mask is restored, on leaving the with, and must find the cleanup
+        with held_signals():
             tmp, lock = make_staging_folder(real.parent, real.name)
-    except OSError as err:
-        raise AmdesignError(f"cannot write the report into '{out_dir}': {err.strerror}") from None
-    try:
         tmp.chmod(0o777 & ~current_umask())  # mkdtemp makes 0700; give the usual folder mode
         doc = fill(tmp)
         _write_pages(tmp, doc, finish)
@@ -240,11 +240,16 @@ def write_report_folder(out_dir: Path, fill: Callable[[Path], ReportDocument],
             lock = -1
             _swap_in(tmp, out_dir, real)
     except OSError as err:
-        release_staging(tmp, lock)
-        shutil.rmtree(tmp, ignore_errors=True)
+        _drop_staging(tmp, lock)
         raise AmdesignError(f"cannot write the report into '{out_dir}': {err.strerror}") from None
     except BaseException:
-        release_staging(tmp, lock)
-        shutil.rmtree(tmp, ignore_errors=True)
+        _drop_staging(tmp, lock)
         raise
     return doc
+
+
+def _drop_staging(tmp: Path | None, lock: int) -> None:
+    """Remove a staging folder (None: none was made yet) with its lock."""
+    if tmp is not None:
+        release_staging(tmp, lock)
+        shutil.rmtree(tmp, ignore_errors=True)
