@@ -88,6 +88,11 @@ def test_dynamic_peak_levels_follow_the_numbers(a, short_run):
         assert out[name].value == res.servo_torque_peak_Nm[j]
         assert out[name].limit == res.servo_peak_rating_Nm[j]
         assert f"{res.servo_torque_peak_Nm[j]:.2f} N·m" in out[name].message
+        # why it can pass beside the peak check's FAIL: the run's load is not its worst case
+        assert out[name].message.endswith("the run's own load, not the peak check's worst "
+                                          "case (μ F in each joint's worst direction)")
+    frictionless = run_3d_findings(replace(res, friction_coefficient=0.0), sf, "a run", names)
+    assert not any("own load" in f.message for f in frictionless)
     peak = np.asarray(res.servo_torque_peak_Nm)
     j = int(np.argmax(peak))
     at = [float(v) for v in res.servo_peak_rating_Nm]

@@ -142,6 +142,10 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
                    f"{head}: {'feasible.' if res.feasible else 'infeasible. ' + why}{tail} "
                    f"Final normal force {res.final_normal_force_N:.2f} N of "
                    f"{res.desired_force_N:g} N.", fix)]
+    # beside the peak check's FAILs a reader needs why a joint can pass here: the run's
+    # friction is what its motion needs, the check's μ F in the joint's worst direction
+    own = ("; the run's own load, not the peak check's worst case (μ F in each joint's "
+           "worst direction)" if friction else "")
     sat = list(getattr(res, "servo_saturation_time_s", None) or [None] * len(joints))
     for name, peak, rating, demand, t_sat in zip(
             joints, res.servo_torque_peak_Nm, res.servo_peak_rating_Nm,
@@ -158,7 +162,7 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
         out.append(Finding(lv, "servo_peak_dynamic", str(name), float(peak), float(rating),
                            "N·m", "fig-scenario3d",
                            f"{name}: dynamic peak in {run}: largest applied torque "
-                           f"{peak:.2f} N·m {text}"))
+                           f"{peak:.2f} N·m {text}{own}"))
     return out
 
 
