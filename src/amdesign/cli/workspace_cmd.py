@@ -32,6 +32,7 @@ from amdesign.cli.progress import progress
 from amdesign.cli.strict import IntOption
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
+from amdesign.contact import ContactPose
 from amdesign.errors import AmdesignError, UsageError
 from amdesign.formatting import angles, label, number, numbers
 from amdesign.io import check_output_folder, write_file_set
@@ -41,7 +42,7 @@ from amdesign.workspace.figures import write_all
 from amdesign.workspace.summary import WorkspaceSummary, empty_reason
 
 
-def _table(s: WorkspaceSummary, pose):
+def _table(s: WorkspaceSummary, pose: ContactPose):
     app_ = s.application_space
     man = s.manipulability
     names = s.joint_names

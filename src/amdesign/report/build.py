@@ -61,9 +61,10 @@ it tells the time left."""
 
 IN_FLIGHT = ("contact simulation", "transition", "feasibility map", "full-system dynamics")
 """The steps whose sections fly the vehicle (touch-down, transition, feasibility map, 3-D
-runs): not run for a vehicle that cannot hover with the arm at the contact pose, nor for a
-contact pose outside the application space (no pose reaches the wall ahead of the rotors
-facing it: every run would start from a touch the arm cannot make)."""
+runs): not run for a vehicle that cannot hover with the arm at the contact pose, nor when
+the application space is empty (no pose reaches the wall ahead of the rotors facing it:
+every run would start from a touch the arm cannot make; a ``--config`` outside a non-empty
+one still runs)."""
 
 
 def grounded_part(a: Assessment, margin_N: float) -> Part:
