@@ -164,10 +164,9 @@ def test_the_workspace_figures_draw_the_contact_pose(built):
     a, _, _, _ = built
     import matplotlib.pyplot as plt
 
-    from amdesign.report.sections.workspace import at_contact_pose
     from amdesign.workspace.figures import xz_plot
 
-    drawn = at_contact_pose(a.workspace, a.vehicle, a.contact_config)
+    drawn = a.workspace.at_pose(a.vehicle, a.contact_config)
     assert drawn.mesh is a.workspace.mesh  # shared, not rebuilt
     fig = xz_plot(drawn, a.vehicle, pose_label="contact pose")
     ax = fig.axes[0]

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from typing import Annotated
 
-import numpy as np
 import typer
 from rich.markup import escape
 
@@ -134,9 +133,8 @@ def workspace_command(
            "contact_pose": pose.to_dict(), **result.to_dict(typical_pose=False),
            "findings": [f.to_dict() for f in verdict], "verdict": v.to_dict()}
     if out is not None:
-        q = pose.config_rad  # drawn when it is a contact (a fallback pose is none)
-        drawn = result.at_pose(q, robot.ee_placement(np.asarray(q, dtype=float)).translation
-                               ) if pose.in_application_space else result
+        # the contact pose drawn when it is a contact (a fallback pose is none)
+        drawn = result.at_pose(robot, pose.config_rad) if pose.in_application_space else result
         doc["files"] = [str(p) for p in write_file_set(out, lambda tmp: write_all(drawn, robot,
                                                                                    tmp))]
     if json_output:

@@ -16,7 +16,11 @@ import numpy as np
 from amdesign.workspace.summary import WorkspaceSummary
 
 if TYPE_CHECKING:
-    import trimesh  # imported when the mesh is first asked for (figures, report), not before
+    import trimesh
+
+    from amdesign.robot import (
+        Robot,  # imported when the mesh is first asked for (figures, report), not before
+    )
 
 
 TYPICAL_POSE_KEYS = ("typical_contact_config_rad", "typical_contact_point_m")
@@ -55,16 +59,17 @@ class WorkspaceResult:
                 d["application_space"].pop(key, None)
         return d
 
-    def at_pose(self, q_rad, tip_m) -> WorkspaceResult:
+    def at_pose(self, robot: Robot, q_rad) -> WorkspaceResult:
         """This result with ``q_rad`` (rad) as the pose its figures draw and its summary's
-        application space names, the tool tip there ``tip_m`` (body frame, m): a view's
+        application space names, with ``robot``'s tool tip there (body frame, m): a view's
         one contact pose in place of the analysis's own 'typical' one (the median of the
         application-space samples, another pose). The mesh and the samples are built here
         (once) and shared with the copy."""
         q = np.asarray(q_rad, dtype=float)
         app = dataclasses.replace(self.summary.application_space,
                                   typical_contact_config_rad=q,
-                                  typical_contact_point_m=np.asarray(tip_m, dtype=float))
+                                  typical_contact_point_m=np.asarray(
+                                      robot.ee_placement(q).translation, dtype=float))
         drawn = dataclasses.replace(self, summary=dataclasses.replace(
             self.summary, application_space=app), typical_config_rad=q)
         for name in _CACHED:  # built once, shared (a copy would build its own)

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from amdesign.formatting import label, numbers
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
@@ -15,7 +13,6 @@ from amdesign.workspace.figures import (
     write_mesh,
     xz_figure,
 )
-from amdesign.workspace.result import WorkspaceResult
 
 
 def _list(v) -> list | None:
@@ -30,19 +27,11 @@ def area_text(a) -> str:
     return f"{cell(a.area_m2 * 1e4)} ± {cell(a.area_error_m2 * 1e4, 2)} cm²"
 
 
-def at_contact_pose(ws: WorkspaceResult, robot, q_rad: np.ndarray) -> WorkspaceResult:
-    """The workspace result with the one contact pose ``q_rad`` (rad) as the pose its
-    figures draw (:meth:`WorkspaceResult.at_pose`: the report shows one contact pose
-    everywhere); the tool tip there, body frame, m."""
-    q = np.asarray(q_rad, dtype=float)
-    return ws.at_pose(q, robot.ee_placement(q).translation)
-
-
 def workspace_section(ctx: ReportContext) -> Part:
     """Reach, the X-Z section and volume, the application space; the mesh file."""
     ws, robot = ctx.a.workspace, ctx.robot
     s = ws.summary
-    drawn = at_contact_pose(ws, robot, ctx.a.contact_config)
+    drawn = ws.at_pose(robot, ctx.a.contact_config)  # the one contact pose
     xz_figure(drawn, robot, ctx.figures / "workspace_xz.png", pose_label="contact pose")
     volume_figure(drawn, robot, ctx.figures / "workspace_3d.png",
                   point_label="tool tip at the contact pose")
