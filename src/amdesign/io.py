@@ -303,7 +303,7 @@ def _check_folder_target(folder: Path) -> Path:
     real = Path(os.path.realpath(folder))
     if real.exists() and not real.is_dir():
         raise AmdesignError(f"output '{folder}' exists and is not a folder")
-    above = next((p for p in real.parents if p.exists()), None)  # the folder made in it
+    above = next((p for p in folder.parents if p.exists()), None)  # named as given
     if above is not None and not above.is_dir():
         raise AmdesignError(f"output '{folder}': '{above}' is a file, not a folder")
     return real
