@@ -168,3 +168,47 @@ def test_a_mesh_body_s_deepest_point_is_the_same_in_its_own_frame():
         assert any(np.allclose(local, v) for v in pts)  # a vertex of the hull
         assert np.allclose(c + R @ local, p, atol=1e-12)
         assert float(local @ (R.T @ n)) == pytest.approx(ext, abs=1e-12)
+
+
+def test_clearance_and_energy_are_each_body_s_support_in_the_world(robot):
+    """The clearance and the collisions' spring energy (one pass over the bodies, per kind
+    of body as arrays) equal each body's depth computed on its own in the world: its
+    frame's height above the wall plus its support along the normal (seeded poses with
+    bodies of every kind on the root and the arm's joints, some in the wall)."""
+    rng = np.random.default_rng(3)
+    wb = whole_body(robot)
+    shapes = [("box", (0.05, 0.02, 0.01), None), ("cylinder", (0.1, 0.005), None),
+              ("capsule", (0.02, 0.06), None), ("sphere", (0.03,), None),
+              ("points", (), rng.normal(size=(12, 3)) * [0.04, 0.02, 0.01])]
+    bodies = []
+    for joint in range(1, wb.model.njoints):
+        for kind, size, pts in shapes:
+            placement = pin.SE3(pin.rpy.rpyToMatrix(*rng.uniform(-1, 1, 3)),
+                                rng.normal(size=3) * 0.05)
+            bodies.append(CollisionBody(f"{kind}{joint}", "l", joint, placement, kind, size,
+                                        points=pts))
+    q0 = wb.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], np.zeros(wb.n_arm))
+    n = np.array([1.0, 0.0, 0.0])
+    in_wall = 0
+    for wall_x in (0.05, 0.15, 0.3, 2.0):
+        wall = Wall(point_m=np.array([wall_x, 0.0, 0.0]), normal=n, stiffness_N_per_m=50.0,
+                    preload_N=2.0, damping_N_s_per_m=1.0, travel_m=0.15,
+                    friction_coefficient=0.5)
+        coll = WallCollisions(wb, bodies, wall, q0)
+        for _ in range(3):
+            q = wb.configuration(rng.normal(size=3) * 0.05, [0.0, 0.0, 0.0, 1.0],
+                                 rng.uniform(-1.0, 1.0, wb.n_arm))
+            pin.forwardKinematics(wb.model, wb.data, q)
+            depths = []
+            for b in coll.bodies:
+                oM = wb.data.oMi[b.joint] * b.placement
+                depths.append(float((oM.translation - wall.point_m) @ n)
+                              + b.support(oM.rotation.T @ n))
+            energy = sum(0.5 * b.stiffness_N_per_m * d * d
+                         for b, d in zip(coll.bodies, depths, strict=True) if d > 0.0)
+            clearance, got = coll.clearance_and_energy(wb.data)
+            assert clearance == pytest.approx(-max(depths), abs=1e-12)
+            assert got == pytest.approx(energy, rel=1e-12, abs=1e-15)
+            in_wall += energy > 0.0
+        assert wall_x < 2.0 or clearance > 0.0  # far: nothing in the wall
+    assert in_wall >= 3  # bodies of the poses near the wall are in it

@@ -114,6 +114,7 @@ class Plant3D:
         self.q_lower = np.asarray(wb.model.lowerPositionLimit[7:], dtype=float)
         self.q_upper = np.asarray(wb.model.upperPositionLimit[7:], dtype=float)
         self.k_stop = Meff * SERVO_MAX_BANDWIDTH_RAD_S ** 2
+        self._lower_list, self._upper_list = self.q_lower.tolist(), self.q_upper.tolist()
         self.T_cmd = np.zeros(self.nr)
         self.servo_enabled = True
         self.last: dict = {}
@@ -204,14 +205,25 @@ class Plant3D:
         """The energy integrals of a state (:data:`ENERGY_FLOWS`), J."""
         return {k: float(v) for k, v in zip(ENERGY_FLOWS, y[self.i_E:], strict=True)}
 
-    def stored_energy(self, y) -> dict:
+    def _within_limits(self, q_arm: np.ndarray) -> bool:
+        """Whether every arm joint of ``q_arm`` (rad) lies within its limits (no end stop
+        acts: its spring's force and energy are zero), in scalar arithmetic (it runs four
+        times per step)."""
+        for x, lo, hi in zip(q_arm.tolist(), self._lower_list, self._upper_list, strict=True):
+            if not lo <= x <= hi:  # a NaN is outside too: the numpy path handles it
+                return False
+        return True
+
+    def stored_energy(self, y, q=None, v=None) -> dict:
         """The energies a state holds, J: kinetic, potential (gravity, from z = 0), the
         tool's spring and pad (:meth:`.contact.Wall.stored_energy_J`), the joints' end
         stops (½ K over²) and the collisions' springs (½ k δ²). Sets :attr:`clearance_m`,
         the smallest distance of any collision body to the wall there (m; inf: none),
-        found in the same pass."""
+        found in the same pass. ``q``, ``v``: :meth:`split` of ``y`` when the caller has
+        it (not split again)."""
         wb = self.wb
-        q, v, _ = self.split(y)
+        if q is None or v is None:
+            q, v, _ = self.split(y)
         pin.forwardKinematics(wb.model, wb.data, q, v)
         out = {"kinetic_J": float(pin.computeKineticEnergy(wb.model, wb.data, q, v)),
                "potential_J": float(pin.computePotentialEnergy(wb.model, wb.data, q))}
@@ -220,8 +232,12 @@ class Plant3D:
             tip = pin.updateFramePlacement(wb.model, wb.data, wb.ee_frame_id).translation
             tool = self.wall.stored_energy_J(tip, y[self.i_A:self.i_E])
         out["tool_spring_and_pad_J"] = tool
-        over = np.maximum(q[7:] - self.q_upper, 0.0) + np.minimum(q[7:] - self.q_lower, 0.0)
-        out["joint_stops_J"] = float(0.5 * np.sum(self.k_stop * over * over))
+        if self._within_limits(q[7:]):
+            out["joint_stops_J"] = 0.0
+        else:
+            over = (np.maximum(q[7:] - self.q_upper, 0.0)
+                    + np.minimum(q[7:] - self.q_lower, 0.0))
+            out["joint_stops_J"] = float(0.5 * np.sum(self.k_stop * over * over))
         coll, self.clearance_m = 0.0, math.inf
         if self.collisions is not None:
             self.clearance_m, coll = self.collisions.clearance_and_energy(wb.data)
@@ -259,16 +275,17 @@ class Plant3D:
         demand = servo = _EMPTY
         if self.na:
             q_arm = q[7:]
-            # end stops: the part of q past its limits
-            stop = self.k_stop * (np.minimum(np.maximum(q_arm, self.q_lower), self.q_upper)
-                                  - q_arm)
             if self.servo_enabled:
                 demand = self.kp * (self.q_ref - q_arm) - self.kd * v[6:]
                 servo = np.minimum(np.maximum(demand, self._neg_limit), self.servo_limit)
-                tau = np.concatenate((self.A_origin @ T, servo + stop))
             else:
                 servo = np.zeros(self.na)
-                tau = np.concatenate((self.A_origin @ T, stop))
+            if self._within_limits(q_arm):  # no end stop pushes: the servos alone
+                tau = np.concatenate((self.A_origin @ T, servo))
+            else:  # end stops: the part of q past its limits
+                stop = self.k_stop * (np.minimum(np.maximum(q_arm, self.q_lower),
+                                                 self.q_upper) - q_arm)
+                tau = np.concatenate((self.A_origin @ T, servo + stop))
         else:
             tau = self.A_origin @ T
         d_coll = 0.0
