@@ -30,10 +30,17 @@ def _side_view(robot: Robot, q, path: Path) -> None:
     path.write_bytes(tight_png(fig, 120))
     import matplotlib  # lazy: with the figure (start-up time)
 
+    # the SVG in the layout the PNG's draw made (the constrained layout laid out once,
+    # not twice more for the SVG's tight box and its draw), cropped to that draw's tight
+    # box: one SVG draw, ~0.15 s less (measured 2026-12-21: 0.26 s -> 0.1 s)
+    box = fig.get_tightbbox(fig.canvas.get_renderer())
+    fig.set_layout_engine("none")
+    pad = matplotlib.rcParams["savefig.pad_inches"]
     # the same drawing gives the same file: no date, element ids from a fixed salt (else
     # random), so a re-run of an unchanged design rewrites the SVG byte for byte
     with matplotlib.rc_context({"svg.hashsalt": "amdesign"}):
-        fig.savefig(path.with_suffix(".svg"), bbox_inches="tight", metadata={"Date": None})
+        fig.savefig(path.with_suffix(".svg"), bbox_inches=box.padded(pad, pad),
+                    metadata={"Date": None})
 
 
 def design_section(ctx: ReportContext) -> Part:
