@@ -12,8 +12,10 @@ CPU time is user + system of each child process and everything it waited for (th
 workspace sweep's forked workers included): the difference of
 ``resource.getrusage(RUSAGE_CHILDREN)`` around each child. Every round runs the report,
 then the commands; the printed figures are the medians over ``--repeat`` rounds (default
-3), with the ratio report / sum of the commands (target: <= 1). The load average is printed
-before and after, the machine may be shared.
+3), with the ratio report / sum of the commands (target: <= 1), and each round's own ratio
+(the report against the commands of its round: the machine's speed can change by half
+between rounds minutes apart). The load average is printed before and after, the machine
+may be shared.
 
 ``--with-envelope`` adds a wider reference: those commands plus what else the report runs
 (the feasibility map, ``simulate --sweep theta0,thetadot0``, and the 3-D envelope with the
@@ -133,7 +135,12 @@ def main() -> None:
     for ref in ("sum of the commands", "sum of the commands -o", "sum of every analysis"):
         if ref in rows:
             ratio = report / statistics.median(rows[ref])
-            print(f"report / {ref}: {ratio:.2f}x (target <= 1)")
+            # each round's report against the same round's commands, run within a minute
+            # of it: the machine's speed drifts less inside a round than across rounds
+            rounds = [r / c for r, c in zip(rows["report"], rows[ref], strict=True)]
+            print(f"report / {ref}: {ratio:.2f}x (target <= 1); per round "
+                  f"{', '.join(f'{x:.2f}' for x in rounds)} (median "
+                  f"{statistics.median(rounds):.2f}x)")
 
 
 if __name__ == "__main__":
