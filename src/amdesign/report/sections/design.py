@@ -32,7 +32,7 @@ def _side_view(robot: Robot, q, path: Path) -> None:
 
     # the SVG in the layout the PNG's draw made (the constrained layout laid out once,
     # not twice more for the SVG's tight box and its draw), cropped to that draw's tight
-    # box: one SVG draw, ~0.15 s less (measured 2026-12-21: 0.26 s -> 0.1 s)
+    # box: one SVG draw, ~0.1 s less (measured 2026-12-21: 0.26 s -> 0.15 s)
     box = fig.get_tightbbox(fig.canvas.get_renderer())
     fig.set_layout_engine("none")
     pad = matplotlib.rcParams["savefig.pad_inches"]
