@@ -122,13 +122,8 @@ class Wall:
         delta = (p0 - w0) * n0 + (p1 - w1) * n1 + (p2 - w2) * n2
         if delta <= 0.0:
             return ZERO3, 0.0, False, False, np.array([t0, t1, t2]), 0.0, 0.0, 0.0
-        ks, k_spring, travel_force, stop = self._spring
-        # elastic_force(delta), inline: the same operations in the same order
-        over = ks * delta / k_spring - self.travel_m
-        elastic = self.preload_N + ks * delta
-        if over > 0.0:
-            elastic = elastic + stop * over
-        bottomed = ks * delta > travel_force
+        elastic = self.elastic_force(delta)
+        bottomed = self.series_stiffness_N_per_m * delta > self.stiffness_N_per_m * self.travel_m
         F = max(elastic + self.damping_N_s_per_m * vn, 0.0)
         a0, a1, a2 = anchor.tolist()
         e0, e1, e2 = p0 - a0, p1 - a1, p2 - a2
@@ -188,11 +183,3 @@ class Wall:
     @cached_property
     def _p(self) -> list:
         return self.point_m.tolist()
-
-    @cached_property
-    def _spring(self) -> tuple[float, float, float, float]:
-        """(k_s, k, k · travel, the end stop's STOP_STIFFNESS_FACTOR · k): what
-        :meth:`force` reads of the spring four times per step, computed once."""
-        k = self.stiffness_N_per_m
-        return (self.series_stiffness_N_per_m, k, k * self.travel_m,
-                STOP_STIFFNESS_FACTOR * k)

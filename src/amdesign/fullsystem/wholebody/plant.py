@@ -214,16 +214,14 @@ class Plant3D:
                 return False
         return True
 
-    def stored_energy(self, y, q=None, v=None) -> dict:
+    def stored_energy(self, y) -> dict:
         """The energies a state holds, J: kinetic, potential (gravity, from z = 0), the
         tool's spring and pad (:meth:`.contact.Wall.stored_energy_J`), the joints' end
         stops (½ K over²) and the collisions' springs (½ k δ²). Sets :attr:`clearance_m`,
         the smallest distance of any collision body to the wall there (m; inf: none),
-        found in the same pass. ``q``, ``v``: :meth:`split` of ``y`` when the caller has
-        it (not split again)."""
+        found in the same pass."""
         wb = self.wb
-        if q is None or v is None:
-            q, v, _ = self.split(y)
+        q, v, _ = self.split(y)
         pin.forwardKinematics(wb.model, wb.data, q, v)
         out = {"kinetic_J": float(pin.computeKineticEnergy(wb.model, wb.data, q, v)),
                "potential_J": float(pin.computePotentialEnergy(wb.model, wb.data, q))}

@@ -248,7 +248,7 @@ def _loop(robot, sc, wb, plant, ctrl, y, wall, F_d, q_c, rotors, plat,
         if step % every == 0:
             T_cmd, e_att = run.control(t, Tc, q, v, last)
             plant.T_cmd = T_cmd
-            run.record(t, q, T, T_cmd, last, e_att, y, v)
+            run.record(t, q, T, T_cmd, last, e_att, y)
             if stop_at_first_cause and any(run.flags.values()):
                 run.stopped = True  # what broke first is known; the end is not judged
                 break

@@ -192,10 +192,9 @@ class _Run:
         elif "value" in detail and abs(detail["value"]) > abs(d.get("value", 0.0)):
             d.update({k: v for k, v in detail.items() if k != "time_s"})
 
-    def record(self, t: float, q, T, T_cmd, last, e_att: float, y, v=None) -> None:
+    def record(self, t: float, q, T, T_cmd, last, e_att: float, y) -> None:
         """One control instant: the series (applied and demanded thrusts and servo
-        torques, the energy budget), and the thrust and servo causes of the demand. ``q``,
-        ``v``: the plant's split of ``y`` (``v`` None: split again for the energies)."""
+        torques, the energy budget), and the thrust and servo causes of the demand."""
         R = last["R"]
         rpy = pin.rpy.matrixToRpy(R)
         F_n = last["normal_force"]
@@ -208,7 +207,7 @@ class _Run:
                   float(last["slipping"]), float(np.linalg.norm(err)),
                   e_att, float(np.sum(induced_power_W(T, self.radius))))
         com = q[:3] + R @ self.ctrl.c
-        stored = self.plant.stored_energy(y, q, v)
+        stored = self.plant.stored_energy(y)
         flows = self.plant.energy_flows(y)
         self.rows.append((*values, com[0], com[2], *stored.values(), *flows.values()))
         if self.plant.collisions is not None:  # found by stored_energy, at y
