@@ -15,12 +15,10 @@ import numpy as np
 
 from amdesign.workspace.summary import WorkspaceSummary
 
-if TYPE_CHECKING:
-    import trimesh
+if TYPE_CHECKING:  # for the hints only
+    import trimesh  # imported when the mesh is first asked for (figures, report), not before
 
-    from amdesign.robot import (
-        Robot,  # imported when the mesh is first asked for (figures, report), not before
-    )
+    from amdesign.robot import Robot
 
 
 TYPICAL_POSE_KEYS = ("typical_contact_config_rad", "typical_contact_point_m")

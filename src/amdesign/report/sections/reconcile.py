@@ -23,6 +23,7 @@ from amdesign.report.document import Section, Table, angle, angles, cell
 
 __all__ = ["Row", "reconcile_part", "reconcile_rows"]
 
+
 @dataclass(frozen=True)
 class Row:
     """One model's numbers for the same quantities: ``pitch_rad`` (rad, None: the model has
@@ -45,9 +46,10 @@ class Row:
                 "source": self.source, "why": self.why}
 
 
-def _planar_rows(a: Assessment, flies: bool) -> list[Row]:
+def _planar_rows(a: Assessment, runs: bool) -> list[Row]:
     """The sizing, the peak check's comparison and the planar models' rows (the
-    touch-down reference only when the vehicle ``flies``: the report runs it then)."""
+    touch-down reference only when the report ``runs`` its in-flight sections: the vehicle
+    hovers at the contact pose and the tool can touch the wall, :attr:`ReportContext.runs`)."""
     q = [float(v) for v in a.contact.config_rad]
     sz = a.sizing
     tau = [float(j.torque_total_Nm) for j in sz.contact_joints]
@@ -69,7 +71,7 @@ def _planar_rows(a: Assessment, flies: bool) -> list[Row]:
             f"tan θ = F / (M g + μ F): friction μ = {mu:.3g} downward adds to the weight; "
             "the planar model has a rigid arm (no servo torques)"),
     ]
-    if flies:
+    if runs:
         sim = a.simulation(CASE_A, "paper", "paper")
         rows.append(Row(
             "planar_reference", "planar touch-down controller's pitch reference θ_d",
@@ -113,17 +115,17 @@ def _fullsystem_rows(fullsystem: dict | None) -> list[Row]:
     return rows
 
 
-def reconcile_rows(a: Assessment, fullsystem: dict | None, flies: bool = True) -> list[Row]:
+def reconcile_rows(a: Assessment, fullsystem: dict | None, runs: bool = True) -> list[Row]:
     """Every model's pitch and torques at the contact pose and the task's force, the
-    sizing first; ``fullsystem``: the full-system section's data (or None); ``flies``:
+    sizing first; ``fullsystem``: the full-system section's data (or None); ``runs``:
     whether the report ran the in-flight sections."""
-    return _planar_rows(a, flies) + _fullsystem_rows(fullsystem)
+    return _planar_rows(a, runs) + _fullsystem_rows(fullsystem)
 
 
-def reconcile_part(a: Assessment, fullsystem: dict | None, flies: bool = True) -> Part:
+def reconcile_part(a: Assessment, fullsystem: dict | None, runs: bool = True) -> Part:
     """The reconciliation section: one table, the models' pitch and servo torques at the
     contact pose and the task's force, and why they differ."""
-    rows = reconcile_rows(a, fullsystem, flies)
+    rows = reconcile_rows(a, fullsystem, runs)
     names = list(a.vehicle.joint_names)
     header = ["model", "pitch", *[f"{n} [N·m]" for n in names], "arm configuration",
               "why it differs from the sizing row"]
@@ -138,7 +140,7 @@ def reconcile_part(a: Assessment, fullsystem: dict | None, flies: bool = True) -
             "is what the servo checks use.")
     if not any(r.key.startswith("3d") for r in rows):
         text += (" The 3-D models did not run for this report (see the full-system section)."
-                 if flies else " The 3-D models did not run for this report (see the "
+                 if runs else " The 3-D models did not run for this report (see the "
                  "contact dynamics section: why they do not apply).")
     section = Section(id="reconcile", title="One contact pose, several models",
                       paragraphs=[text],
