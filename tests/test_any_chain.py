@@ -103,11 +103,47 @@ def test_narrow_joint_limits_on_the_default_design(tmp_path, default_toml):
 
 def test_massless_urdf_is_one_line(tmp_path):
     from chains import BODY
-    path = _write(tmp_path, "massless",
-                  chain_urdf(SIX_DOF, inertial=False).replace(BODY, '<link name="body"/>'))
+    path = _write(tmp_path, "massless", chain_urdf(SIX_DOF, inertial=False).replace(
+        BODY, '<link name="body"><collision><geometry><box size="0.3 0.3 0.08"/></geometry>'
+              '</collision></link>'))
     res = runner.invoke(app, ["workspace", "--urdf", str(path), "--ee-frame", "tip",
                               "--samples", "300"])
     _one_line_error(res, "no mass")
+
+
+def test_a_body_without_collision_geometry_is_one_line(tmp_path):
+    """No collision geometry on the body: the propeller clearance cannot be checked (a
+    reach of 0 would have passed every pose), so the application space is refused by name;
+    the kinematics alone still answer."""
+    from chains import BODY
+    bare = BODY.replace('<collision><geometry><box size="0.3 0.3 0.08"/></geometry>'
+                        '</collision>', "")
+    assert bare != BODY
+    path = _write(tmp_path, "nocollision", chain_urdf(SIX_DOF).replace(BODY, bare))
+    res = runner.invoke(app, ["workspace", "--urdf", str(path), "--ee-frame", "tip",
+                              "--samples", "300"])
+    _one_line_error(res, "no collision geometry")
+    assert _ok_json("dh", "--urdf", path, "--ee-frame", "tip", "--json")
+
+
+def test_a_massless_root_is_an_arm_for_the_workspace_and_refused_by_the_vehicle(tmp_path):
+    """A root link without mass is not a multirotor body: the workspace analyses the arm on
+    a massless body and says so; the commands that analyse the vehicle refuse it by name
+    (before: the report ran with a 0 kg platform and the lender's payload limit)."""
+    from chains import BODY
+    body = ('<link name="body"><collision><geometry><box size="0.3 0.3 0.08"/></geometry>'
+            '</collision></link>')
+    path = _write(tmp_path, "fixedbase", chain_urdf(SIX_DOF).replace(BODY, body))
+    res = runner.invoke(app, ["workspace", "--urdf", str(path), "--ee-frame", "tip",
+                              "--samples", "300"])
+    assert res.exit_code == 0, res.output
+    assert "root link 'body' has no mass" in res.stderr.replace("\n", " ")
+    for command in ("size", "statics", "simulate", "report"):
+        out = tmp_path / command
+        res = runner.invoke(app, [command, "--urdf", str(path), "--ee-frame", "tip", "-o",
+                                  str(out)])
+        _one_line_error(res, "not a multirotor body")
+        assert not out.exists(), command
 
 
 def test_zero_axis_is_one_line(tmp_path):

@@ -89,6 +89,9 @@ class Robot:
         source_note: one line saying which platform limits and task a bare URDF borrowed
             and from where (empty when the URDF comes with its own design).
         pinocchio_xml: the rewritten URDF text Pinocchio read, or None (see the field).
+        fitted_servos: catalogue servos fitted to a bare URDF's joints (root to tip; what
+            :func:`amdesign.sizing.selection.with_servos` makes: their ratings, not the
+            URDF's effort limits, rate the joints), or None.
     """
 
     name: str
@@ -113,6 +116,7 @@ class Robot:
     pinocchio_xml: str | None = field(default=None, repr=False)
     """The URDF text Pinocchio was given when the file needed rewriting (continuous joints,
     a joint named like a link); None when the file is read as it is."""
+    fitted_servos: tuple[str, ...] | None = None
 
     @property
     def urdf_path(self) -> Path:

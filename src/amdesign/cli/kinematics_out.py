@@ -35,7 +35,7 @@ def dh_output(design: Path | None, lengths: str | None, urdf: Path | None,
     document)."""
     from amdesign.kinematics.dh import dh_table  # lazy: start-up, `fk` does not need it
 
-    robot = build_robot(design, lengths, urdf, ee_frame)
+    robot = build_robot(design, lengths, urdf, ee_frame, vehicle=False)
     table_ = dh_table(robot)
     if json_output:
         print_json(table_.to_dict())
@@ -58,7 +58,7 @@ def dh_output(design: Path | None, lengths: str | None, urdf: Path | None,
 def fk_output(config: str, degrees: bool, design: Path | None, lengths: str | None,
               urdf: Path | None, ee_frame: str | None, json_output: bool) -> None:
     """Print the end-effector pose in the body frame and its Jacobian at ``config``."""
-    robot = build_robot(design, lengths, urdf, ee_frame)
+    robot = build_robot(design, lengths, urdf, ee_frame, vehicle=False)
     q = parse_config(config, robot, degrees)
     M = fk(robot, q)
     J = np.asarray(jacobian(robot, q)).reshape(6, -1)  # (6,) from Pinocchio when nv = 1
@@ -100,7 +100,7 @@ def ik_output(target: str, method: str, seed: int, design: Path | None, lengths:
               urdf: Path | None, ee_frame: str | None, json_output: bool) -> None:
     """Print every joint configuration that puts the tool tip on ``target``; an
     unreachable target is a one-line error (``--json``: the error with the result)."""
-    robot = build_robot(design, lengths, urdf, ee_frame)
+    robot = build_robot(design, lengths, urdf, ee_frame, vehicle=False)
     xyz = parse_xyz(target, "--target", "metres, e.g. 0.4,0,0.2")
     from amdesign.kinematics.ik import solve_ik  # lazy: start-up, `fk` does not need it
 

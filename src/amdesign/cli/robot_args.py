@@ -21,6 +21,7 @@ from amdesign.errors import (
     ConfigurationFormError,
     DesignError,
     LengthsFormError,
+    UrdfError,
 )
 from amdesign.formatting import number
 from amdesign.numbers import parse_number
@@ -46,11 +47,15 @@ def build_robot(
     urdf: Path | None = None,
     ee_frame: str | None = None,
     servos: Path | None = None,
+    vehicle: bool = True,
 ) -> Robot:
     """Build the Robot the user asked for: from a URDF (+ frame) or from a design (which
     may itself point at a URDF with ``[robot]``; ``--ee-frame`` then overrides its frame).
     A bare URDF borrows the design's platform, end-effector and task but its body's mass,
-    the URDF root link's (so the payload limit is the borrowed take-off mass less it)."""
+    the URDF root link's (so the payload limit is the borrowed take-off mass less it).
+    ``vehicle``: the command analyses the vehicle (its mass, attitude, thrusts), so a bare
+    URDF whose root link has no mass (a fixed-base arm: not a multirotor body) is refused;
+    without, it is analysed as an arm on a massless body, and its note says so."""
     if urdf is not None:
         if ee_frame is None:
             raise AmdesignError("--urdf needs --ee-frame NAME, the end-effector frame in that URDF")
@@ -63,10 +68,20 @@ def build_robot(
                 f"{d.platform.thrust_limit_N:g} N per side) and task borrowed from {where} "
                 f"'{d.name}'; a design file with [robot] sets them")
         robot = load_robot(urdf, ee_frame, design=d, from_design=False, source_note=note)
-        if robot.platform_mass_kg > 0.0:  # the body is the URDF's: its mass, not the lender's
-            robot = dataclasses.replace(robot, design=d.model_copy(update={
-                "platform": d.platform.model_copy(update={"mass_kg": robot.platform_mass_kg})}))
-        return robot
+        if not robot.platform_mass_kg > 0.0 and not vehicle:  # the arm's kinematics only
+            return dataclasses.replace(robot, source_note=(
+                f"{note}; its root link '{robot.root_link}' has no mass, so every figure is "
+                "the arm's on a massless body (the application space's attitude and the CoG "
+                "shift too)"))
+        if not robot.platform_mass_kg > 0.0:  # a world or mount link, not a vehicle
+            raise UrdfError(
+                f"URDF '{urdf}': its root link '{robot.root_link}' has no mass, so it is not "
+                "a multirotor body (the root link is the vehicle: its mass, CoM and "
+                "inertia); give the body a mass, or a design file with [robot] urdf and "
+                "platform.mass_kg")
+        # the body is the URDF's: its mass, not the lender's
+        return dataclasses.replace(robot, design=d.model_copy(update={
+            "platform": d.platform.model_copy(update={"mass_kg": robot.platform_mass_kg})}))
     d = resolve_design(design, lengths, servos)
     if ee_frame is not None:
         if d.robot is None:
@@ -83,11 +98,12 @@ def build_vehicle_and_task(
     ee_frame: str | None = None,
     task: TaskArgs | None = None,
     servos: Path | None = None,
+    vehicle: bool = True,
 ) -> tuple[Robot, Task]:
     """The Robot (:func:`build_robot`) and the task: the design's ``[task]`` with the command
     line's overrides. A bare URDF says on stderr, in one line, which platform limits and
     task it borrowed."""
-    robot = build_robot(design, lengths, urdf, ee_frame, servos)
+    robot = build_robot(design, lengths, urdf, ee_frame, servos, vehicle=vehicle)
     t = robot.design.task if task is None else task.apply(robot.design.task)
     if urdf is not None:
         note_on_success(f"{robot.source_note} (force {number(t.force_N)} N, friction "

@@ -117,7 +117,8 @@ def workspace_command(
     if sampler not in SAMPLERS:
         raise UsageError(f"--sampler '{sampler}': allowed are {', '.join(SAMPLERS)}")
     robot, task = build_vehicle_and_task(design, lengths, urdf, ee_frame, TaskArgs(
-        force, mu, wall_normal, tool_axis, orientation_tolerance, clearance, degrees=degrees))
+        force, mu, wall_normal, tool_axis, orientation_tolerance, clearance, degrees=degrees),
+        vehicle=False)  # a fixed-base arm's reach and volume are answers too
     with progress(json_output, "workspace", len(STEPS)) as bar:
         a = assess(robot, task, AssessOptions(
             samples=samples, seed=seed, sampler=sampler,

@@ -61,14 +61,15 @@ class Rating:
 
 
 def ratings(robot: Robot) -> Rating:
-    """The design's servos (peak and continuous ratings from its catalogue), or the URDF
-    effort limits as the peak ratings with the continuous rule of the design's task."""
+    """The design's servos (peak and continuous ratings from its catalogue; for a bare URDF
+    with servos fitted, :attr:`.Robot.fitted_servos`, those), or the URDF effort limits as
+    the peak ratings with the continuous rule of the design's task."""
     d = robot.design
     sf = float(d.arm.safety_factor)
     rule, rule_source = d.continuous_rule
     short = rule_source.split(" (")[0]
-    if robot.from_design:
-        names = tuple(d.arm.servos)
+    if robot.from_design or robot.fitted_servos is not None:
+        names = tuple(d.arm.servos if robot.fitted_servos is None else robot.fitted_servos)
         servos = [d.servo_named(s) for s in names]
         return Rating(servo=names, peak_Nm=np.array([s.peak_torque_Nm for s in servos]),
                       continuous_Nm=np.array([s.continuous_torque_Nm for s in servos]),

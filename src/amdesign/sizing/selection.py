@@ -40,6 +40,7 @@ robot with the chosen servos and recomputing the torques.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -274,8 +275,6 @@ URDF_REMASS_NOTE = ("URDF link masses kept as they are; each selected servo's ca
 def with_added_servo_masses(robot: Robot, masses_kg) -> Robot:
     """A copy of ``robot`` whose link before each arm joint carries that joint's servo
     mass (kg) as a point mass at the joint's origin (the selection's model, for a URDF)."""
-    import dataclasses
-
     import pinocchio as pin
 
     model = robot.model.copy()
@@ -289,10 +288,14 @@ def with_added_servo_masses(robot: Robot, masses_kg) -> Robot:
 
 def with_servos(robot: Robot, servos: list[str]) -> Robot:
     """The same design with ``arm.servos`` replaced, rebuilt into a Robot (for a URDF: the
-    servo masses added by :func:`with_added_servo_masses`)."""
+    servo masses added by :func:`with_added_servo_masses`, and the servos' ratings in place
+    of the URDF's effort limits, :attr:`.Robot.fitted_servos`)."""
     if not robot.from_design:
-        return with_added_servo_masses(robot, [robot.design.servo_named(s).mass_kg
-                                               for s in servos])
+        fitted = [robot.design.servo_named(s) for s in servos]
+        built = with_added_servo_masses(robot, [s.mass_kg for s in fitted])
+        return dataclasses.replace(
+            built, fitted_servos=tuple(servos),
+            effort_limit_Nm=np.array([s.peak_torque_Nm for s in fitted], dtype=float))
     design = robot.design
     if {s.name for s in design.catalogue}.issuperset(servos) \
             and len(servos) == len(design.arm.servos):

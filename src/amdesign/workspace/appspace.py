@@ -82,7 +82,8 @@ def propeller_reach(robot: Robot, direction_body) -> float:
     radius the propeller's): max_k c_k·u + r ‖u_xy‖ — also for a design file around a URDF
     that gives ``platform.wheelbase_m`` and ``platform.propeller_radius_m`` itself; for any
     other URDF, the corners of the root link's collision geometry (axis-aligned bounding
-    boxes; links fixed to the root, rotor links say, are part of it).
+    boxes; links fixed to the root, rotor links say, are part of it): AmdesignError when
+    it has none (the README's requirement; a reach of 0 would pass every pose).
     """
     u = np.asarray(direction_body, dtype=float)
     src = robot.design.robot
@@ -94,7 +95,13 @@ def propeller_reach(robot: Robot, direction_body) -> float:
                    for a in pf.rotor_angles_rad]
         return max(centres) + pf.propeller_radius_m * math.hypot(u[0], u[1])
     xs = [float((c @ u).max()) for _, c in root_collision_corners(robot)]
-    return max(xs) if xs else 0.0
+    if not xs:  # nothing to keep the tool clear of: the check would pass everything
+        raise AmdesignError(
+            f"robot '{robot.name}': its root link '{robot.root_link}' has no collision "
+            "geometry, so the propeller clearance cannot be checked; give the body "
+            "<collision> geometry covering its rotors, or a design file with [robot] and "
+            "platform.wheelbase_m and platform.propeller_radius_m")
+    return max(xs)
 
 
 def propeller_tip_x(robot: Robot) -> float:
