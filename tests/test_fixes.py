@@ -7,7 +7,9 @@ import helpers
 import numpy as np
 import pytest
 
-from amdesign.sizing.fixes import BISECTIONS, BreakEven, JointFix
+from amdesign.assumptions import _break_even
+from amdesign.robot import load_robot
+from amdesign.sizing.fixes import BISECTIONS, CONTACT_PEAK, BreakEven, Fixes, JointFix
 from amdesign.sizing.loads import make_load_case, torques
 from amdesign.sizing.rating import ratings, rms_torque
 from amdesign.sizing.selection import with_servos
@@ -145,3 +147,65 @@ def test_a_joint_with_no_load_prints_what_it_needs():
     (tiny,) = servo_findings([{**joint, "torque_total_Nm": 2e-5, "margin": 1.5e6}],
                              "servo_margin", "over the set", 1.5, FAIL)
     assert tiny.message.endswith("no load (required 2e-05 N·m)")
+
+
+def _contact_peak_ok(a, joint: int, **changes) -> bool:
+    task = a.task.replace(**changes)
+    r = ratings(a.vehicle)
+    req = torques(a.vehicle, a.contact_config[None],
+                  make_load_case(a.vehicle, task)).total[0, joint]
+    return bool(r.peak_Nm[joint] >= r.safety_factor * req)
+
+
+def test_a_contact_pose_fail_gets_the_contact_pose_fix(a):
+    """A FAIL at the contact pose is fixed at the contact pose: its break-even safety
+    factor is that pose's margin and its μ and F bound that pose's check (before: the
+    application space's fix, 1.09 against the pose's 1.19 for joint1)."""
+    contact = [jf for jf in a.fixes.joints if jf.check == CONTACT_PEAK]
+    failing = [j for j in a.sizing.contact_joints if j.ok is False]
+    assert {jf.joint for jf in contact} == {j.name for j in failing} and failing
+    step = a.task.friction_coefficient * 2.0 ** -BISECTIONS * 4
+    for jf in contact:
+        i = a.vehicle.joint_names.index(jf.joint)
+        be = {b.assumption: b for b in jf.break_even}
+        pose = next(j for j in a.sizing.contact_joints if j.name == jf.joint)
+        assert be["safety_factor"].value == pytest.approx(pose.margin)
+        mu, F = be["friction_coefficient"].value, be["force_N"].value
+        assert mu is not None and F is not None
+        assert _contact_peak_ok(a, i, friction_coefficient=mu)
+        assert not _contact_peak_ok(a, i, friction_coefficient=mu + 1e-6 + step)
+        assert _contact_peak_ok(a, i, force_N=F)
+        assert not _contact_peak_ok(a, i, force_N=F * (1 + 1e-6) + 1e-9)
+    v = a.verdict(("contact", "servos", "statics"))
+    for f in (f for b in v.blocking for f in b.findings if f.code == "servo_margin_contact"):
+        pose = next(j for j in a.sizing.contact_joints if j.name == f.subject)
+        assert f"safety factor ≤ {pose.margin:.3g} " in f.fix, f.fix
+
+
+def test_servos_fitted_to_a_urdf_are_rated_by_their_catalogue(tmp_path, default_robot):
+    """A bare URDF's servo fix is re-checked with the chosen servos' ratings, not the
+    URDF's effort limits (before: the fix 'passed' in its table and failed its re-check)."""
+    path = default_robot.urdf_file()
+    urdf = load_robot(path, "ee", from_design=False)
+    a = helpers.assessment(urdf, default_robot.design.task, samples=3000)
+    sf = a.servo_fix
+    assert sf.servos and sf.passes, sf.remaining_fails
+    built = with_servos(urdf, sf.servos)
+    r = ratings(built)
+    catalogue = [default_robot.design.servo_named(s) for s in sf.servos]
+    np.testing.assert_array_equal(r.peak_Nm, [s.peak_torque_Nm for s in catalogue])
+    np.testing.assert_array_equal(r.continuous_Nm, [s.continuous_torque_Nm for s in catalogue])
+    assert r.servo == tuple(sf.servos)
+    np.testing.assert_array_equal(ratings(urdf).peak_Nm, urdf.effort_limit_Nm)
+
+
+def test_no_press_length_reads_the_same_in_the_assumptions():
+    """A heat break-even of 0 s (resting alone overheats) is 'none in range' in the
+    assumptions, as the finding says 'no press length passes' (before: 'passes at 0 s')."""
+    fx = Fixes([JointFix("joint3", "heat", [BreakEven("press_s", 5.0, 0.0, "s")])],
+               None, None, None, None)
+    line = _break_even(fx, "press_s", " s")
+    assert line == "joint3 heat passes at none in range", line
+    fx = Fixes([JointFix("joint3", "heat", [BreakEven("press_s", 5.0, 1.5, "s")])],
+               None, None, None, None)
+    assert _break_even(fx, "press_s", " s") == "joint3 heat passes at 1.5 s"

@@ -69,7 +69,8 @@ SCOPES = ("workspace", "contact", "servos", "sizing", "statics", "simulations")
 """What a view can ask the verdict about (a command its own analyses, the report all);
 "servos" is the servo check at the contact pose alone, for the views that do not size."""
 
-SCOPE_WORDS = {"workspace": "the workspace", "sizing": "the servo sizing",
+SCOPE_WORDS = {"workspace": "the workspace",
+               "sizing": "the servos over the application space (nor their heat)",
                "statics": "the statics", "simulations": "the simulations"}
 """The scopes a verdict without them names as not checked (the contact pose and the
 servos there are parts of the others)."""

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
-from amdesign.sizing.fixes import Fixes
+from amdesign.sizing.fixes import CONTACT_PEAK, Fixes
 from amdesign.sizing.rating import ratings
 from amdesign.task import Task
 
@@ -49,10 +49,15 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str) -> str | None:
     if fixes is None:
         return None
     parts = []
+    peak = {jf.joint for jf in fixes.joints if jf.check == "peak"}
     for jf in fixes.joints:
+        if jf.check == CONTACT_PEAK and jf.joint in peak:
+            continue  # the contact pose is in the set: the set's values bind first
         for b in jf.break_even:
             if b.assumption == assumption:
-                v = "none in range" if b.value is None else f"{b.value:.3g}{unit}"
+                # a press of 0 s or less: resting between presses alone is too much
+                none = b.value is None or (assumption == "press_s" and b.value <= 0.0)
+                v = "none in range" if none else f"{b.value:.3g}{unit}"
                 parts.append(f"{jf.joint} {jf.check} passes at {v}")
     return "; ".join(parts) or None
 

@@ -35,6 +35,10 @@ from amdesign.sizing.loads import (
 from amdesign.sizing.rating import ratings, rms_torque
 from amdesign.task import Task
 
+CONTACT_PEAK = "contact peak"
+"""The check name of the peak check at the contact pose alone (its margin and break-even
+values are the pose's, not the application space's)."""
+
 BISECTIONS = 40
 """Bisection steps (2^-40 of the range: far below what any figure prints)."""
 
@@ -62,7 +66,9 @@ class BreakEven:
 
 @dataclass(frozen=True)
 class JointFix:
-    """What would make one joint's failing check pass (``check`` "peak" or "heat")."""
+    """What would make one joint's failing check pass (``check``: "peak" over the
+    configurations the sizing searched, :data:`CONTACT_PEAK` at the contact pose alone, or
+    "heat")."""
 
     joint: str
     check: str
@@ -169,11 +175,24 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
                 BreakEven("force_N", F0, _largest_passing(
                     lambda f: passes(i, force_N=f), F0), "N")]
 
+    def contact_peak_passes(i: int, **ch) -> bool:
+        req = _torques_for(robot, task, attitude, at_contact, engine, **ch)[0, i]
+        return bool(r.peak_Nm[i] >= sf * req)
+
+    # the peak check over the set it searched, and at the contact pose on its own (a
+    # sizing at the contact pose searched that pose alone: its check is the contact one)
+    at_pose = sizing.mode == "contact"
     for j in sizing.joints:
         if j.ok is False:
             i = robot.joint_names.index(j.name)
-            out.append(JointFix(j.name, "peak", task_break_evens(peak_passes, i) + [
-                BreakEven("safety_factor", sf, j.margin, "")]))
+            out.append(JointFix(j.name, CONTACT_PEAK if at_pose else "peak",
+                                task_break_evens(peak_passes, i)
+                                + [BreakEven("safety_factor", sf, j.margin, "")]))
+    for j in (sizing.contact_joints if not at_pose else []):
+        if j.ok is False:
+            i = robot.joint_names.index(j.name)
+            out.append(JointFix(j.name, CONTACT_PEAK, task_break_evens(contact_peak_passes, i)
+                                + [BreakEven("safety_factor", sf, j.margin, "")]))
     for h in sizing.heat:
         if h.ok is False:
             i = robot.joint_names.index(h.name)

@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from amdesign.formatting import number
+from amdesign.sizing.fixes import CONTACT_PEAK
 from amdesign.verdict.finding import FAIL, LEVELS, OK, WARN, Finding
 
 
@@ -93,7 +94,7 @@ def attach_fixes(items: list[Finding], fixes=None) -> list[Finding]:
             out.append(f)
             continue
         parts = []
-        check = {"servo_margin": "peak", "servo_margin_contact": "peak",
+        check = {"servo_margin": "peak", "servo_margin_contact": CONTACT_PEAK,
                  "servo_heat": "heat"}.get(f.code)
         if check is not None and fixes is not None:
             jf = fixes.for_joint(f.subject, check)
