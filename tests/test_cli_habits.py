@@ -353,3 +353,31 @@ def test_a_wrapped_verdict_line_stays_under_its_item():
     stop = next(i for i in range(end + 1, len(lines)) if lines[i].startswith("Findings"))
     assumptions = lines[end + 1:stop]
     assert len(assumptions) >= 5 and all(line.startswith("  ") for line in assumptions)
+
+
+def test_simulate_help_states_the_3d_sweep_and_its_grid():
+    """The 3-D envelope sweeps three variables on its own default grid: the help says so
+    (it said 'two of ...', default 50, for every model)."""
+    from amdesign.fullsystem.wholebody.envelope import DEFAULT_GRID, ENVELOPE_VARIABLES
+
+    res = run("simulate", "--help")
+    text = " ".join(res.stdout.split())
+    *head, last = (str(n) for n in DEFAULT_GRID)
+    assert f"--model 3d: {', '.join(head)} and {last})" in text
+    assert f"all three of {','.join(ENVELOPE_VARIABLES)}" in text
+
+
+@pytest.mark.parametrize("args", [
+    ["ik", "--target", "0.4,0,0", "--method", "magic"],
+    ["simulate", "--model", "3d", "--start", "sideways"],
+    ["simulate", "--sweep", "theta0,foo"],
+    ["simulate", "--model", "3d", "--sweep", "a,b"],
+    ["optimize", "--objective", "speed"],
+])
+def test_a_value_not_among_the_choices_is_a_usage_error(args):
+    """README: 2 for a value that is not one of the choices, as --model 4d."""
+    res = run(*args)
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), lines
+    assert "allowed" in lines[0] or "choose" in lines[0] or "sweeps" in lines[0], lines

@@ -76,7 +76,6 @@ def test_objective_names_the_others_as_constraints():
     (["--l1", "0.05"], "--l1"),
     (["--mount-x", "0.1,0.1,0.2"], "--mount-x"),
     (["--tool", "0,0.1"], "--tool"),
-    (["--objective", "speed"], "--objective"),
     (["--grid", "1"], "--grid"),
     (["--samples", "0"], "--samples"),
     (["--workers", "0"], "--workers"),
@@ -88,8 +87,17 @@ def test_objective_names_the_others_as_constraints():
     (["--population", "0"], "--population"),
 ])
 def test_bad_input_is_one_line_exit_1(args, needle):
+    _one_line(args, needle, 1)
+
+
+def test_an_objective_not_among_the_choices_is_exit_2():
+    """Not one of the choices: a usage error (README), one line and one JSON document."""
+    _one_line(["--objective", "speed"], "--objective", 2)
+
+
+def _one_line(args, needle: str, code: int) -> None:
     res = runner.invoke(app, ["optimize", "--grid", "2", "--samples", "100", *args, "--json"])
-    assert res.exit_code == 1
+    assert res.exit_code == code
     assert json.loads(res.stdout) == {"error": res.stderr.strip().removeprefix("error: ")}
     err = res.stderr.strip()
     assert needle in err and len(err.splitlines()) == 1 and "Traceback" not in err

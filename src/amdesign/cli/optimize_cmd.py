@@ -29,7 +29,7 @@ from amdesign.cli.options import (
 from amdesign.cli.progress import progress
 from amdesign.cli.strict import FloatOption, IntOption
 from amdesign.cli.tables import bullets, table
-from amdesign.errors import AmdesignError
+from amdesign.errors import AmdesignError, UsageError
 from amdesign.formatting import number
 from amdesign.io import check_output_folder, write_file_set
 from amdesign.numbers import parse_number
@@ -213,7 +213,7 @@ def optimize_command(
                     clearance, press_time, cycle_time, degrees=degrees).apply(base.task)
     d = base.model_copy(update={"task": task})  # the recommended design file carries it
     if objective not in OBJECTIVE_KEYS:
-        raise AmdesignError(f"--objective {objective}: allowed are "
+        raise UsageError(f"--objective {objective}: allowed are "
                             f"{', '.join(OBJECTIVE_KEYS)}")
     space = design_space(d, grid, _ranges(d, {"mount_x_m": mount_x, "mount_z_m": mount_z,
                                               "l1_m": l1, "l2_m": l2, "l3_m": l3,

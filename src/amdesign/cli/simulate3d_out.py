@@ -17,7 +17,7 @@ from amdesign.cli.progress import progress
 from amdesign.cli.sweep_args import parse_ranges
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_findings
-from amdesign.errors import AmdesignError
+from amdesign.errors import AmdesignError, UsageError
 from amdesign.formatting import number
 from amdesign.fullsystem.cases import InitialState
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause
@@ -153,7 +153,7 @@ def parse_envelope(sweep: str, ranges: str | None) -> tuple[dict | None, tuple[s
     one ``lo:hi`` per variable in that order; (ranges by variable or None, the order)."""
     names = tuple(v.strip() for v in sweep.split(","))
     if sorted(names) != sorted(ENVELOPE_VARIABLES):
-        raise AmdesignError(f"--sweep '{sweep}': the 3-D envelope sweeps "
+        raise UsageError(f"--sweep '{sweep}': the 3-D envelope sweeps "
                             f"{','.join(ENVELOPE_VARIABLES)} (all three, any order)")
     if ranges is None:
         return None, names

@@ -37,7 +37,7 @@ from amdesign.cli.simulate3d_out import envelope_3d, simulate_3d, table_of, verd
 from amdesign.cli.strict import FloatOption, IntOption
 from amdesign.cli.sweep_args import parse_ranges, parse_variables
 from amdesign.cli.verdict_out import finish, print_verdict
-from amdesign.errors import AmdesignError
+from amdesign.errors import AmdesignError, UsageError
 from amdesign.formatting import number
 from amdesign.fullsystem.cases import CASE_A, InitialState, check_run, check_state
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause
@@ -95,12 +95,15 @@ def simulate_command(
     seed: Annotated[int | None, IntOption(
         "--seed", help="Seed of the sensor noise (default 0).")] = None,
     sweep: Annotated[
-        str | None, typer.Option("--sweep", help="Two of x0,xdot0,theta0,thetadot0.")
+        str | None, typer.Option("--sweep", help="Two of x0,xdot0,theta0,thetadot0; with "
+                                 "--model 3d all three of xdot0,theta0,thetadot0.")
     ] = None,
     grid: Annotated[int | None, IntOption(
-        "--grid", help="Sweep grid points per axis (default 50).")] = None,
+        "--grid", help="Sweep grid points per axis (default 50; --model 3d: 5, 5 and "
+        "4).")] = None,
     ranges: Annotated[
-        str | None, typer.Option("--ranges", help="Sweep ranges lo:hi,lo:hi (SI).")
+        str | None, typer.Option("--ranges", help="Sweep ranges lo:hi,lo:hi, one per swept "
+                                 "variable (m, m/s, rad, rad/s).")
     ] = None,
     model: Annotated[
         str, typer.Option("--model", help="xz (vertical balance, default), paper (x-θ) or 3d.")
@@ -256,7 +259,7 @@ def _check_applies(model: str, start: str | None, given: set[str]) -> str:
         refuse(ENVELOPE_OPTIONS, "only with --model 3d --sweep (the 3-D envelope)")
         return "touchdown"
     if start is not None and start not in STARTS:
-        raise AmdesignError(f"--start '{start}': unknown; choose scenario or touchdown")
+        raise UsageError(f"--start '{start}': unknown; choose scenario or touchdown")
     refuse(PLANAR_OPTIONS, "only with the planar models (--model xz or paper)")
     if "--sweep" in given:  # the envelope: touch-downs from its grid of states
         refuse(("--start", *SCENARIO_OPTIONS, "--x0", "--xdot0", "--theta0", "--thetadot0"),

@@ -4,7 +4,7 @@ parsers, beside the commands."""
 
 from __future__ import annotations
 
-from amdesign.errors import AmdesignError
+from amdesign.errors import AmdesignError, UsageError
 from amdesign.fullsystem.planar.sweep import SWEEP_VARIABLES
 from amdesign.numbers import parse_number
 
@@ -13,12 +13,12 @@ def parse_variables(text: str) -> tuple[str, str]:
     """Parse ``a,b`` (two distinct names of SWEEP_VARIABLES)."""
     names = tuple(v.strip() for v in text.split(","))
     if len(names) != 2 or names[0] == names[1]:
-        raise AmdesignError(
+        raise UsageError(
             f"--sweep '{text}': give two different variables, e.g. theta0,thetadot0"
         )
     for v in names:
         if v not in SWEEP_VARIABLES:
-            raise AmdesignError(
+            raise UsageError(
                 f"--sweep: unknown variable '{v}'; choose two of {', '.join(SWEEP_VARIABLES)}"
             )
     return names  # type: ignore[return-value]

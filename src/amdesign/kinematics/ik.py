@@ -42,6 +42,9 @@ SINGULAR_TOL = 1e-9
 SOLUTION_TOL = 1e-9
 """FK residual (m) below which a numeric solution counts as converged."""
 
+IK_METHODS = ("auto", "analytic", "numeric")
+"""The IK solvers :func:`solve_ik` takes (``method``)."""
+
 
 @dataclass(frozen=True)
 class IkSolution:
@@ -402,8 +405,8 @@ def solve_ik(robot: Robot, target, seed: int = 0, method: str = "auto") -> IkRes
     ``method``: "auto" (analytic for a yaw-pitch-pitch RRR chain, numeric otherwise),
     "analytic" or "numeric". ``seed`` seeds the numeric restarts.
     """
-    if method not in ("auto", "analytic", "numeric"):
-        raise AmdesignError(f"IK method '{method}': allowed are auto, analytic, numeric")
+    if method not in IK_METHODS:
+        raise AmdesignError(f"IK method '{method}': allowed are {', '.join(IK_METHODS)}")
     if method == "analytic" or (method == "auto" and rrr_geometry(robot) is not None):
         return analytic_ik(robot, target)
     return numeric_ik(robot, target, seed=seed)
