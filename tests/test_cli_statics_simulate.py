@@ -247,3 +247,40 @@ def test_simulate_3d_findings_are_sentences():
     assert "A rotor was asked for more thrust than it can give" in text
     assert "thrust_above_limit" not in text and "servo_torque" not in text
     assert "energy balance residual [J]" in text and "servo torque applied RMS" in text
+
+
+def test_a_3d_verdict_says_where_each_cause_was_found():
+    """The 3-D table's verdict keeps the run's causes apart from the statics' (before: one
+    list, so a run whose thrusts stayed inside the limit read 'thrust demand above the
+    limit'); the report's cell is the same text."""
+    from amdesign.cli.simulate3d_out import rows_3d
+    from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, run_verdict_text
+
+    thrust, spring = str(Cause.THRUST_ABOVE_LIMIT), str(Cause.SPRING_BOTTOMED)
+    text = run_verdict_text(False, [spring, thrust], [spring], [thrust])
+    assert text == (f"infeasible: in the run: {DESCRIPTIONS[Cause.SPRING_BOTTOMED]}; in the "
+                    f"statics at rest: {DESCRIPTIONS[Cause.THRUST_ABOVE_LIMIT]}")
+    assert run_verdict_text(True, [], [], []) == "feasible"
+    assert run_verdict_text(False, [thrust], [thrust], [thrust]) == \
+        f"infeasible: in the run: {DESCRIPTIONS[Cause.THRUST_ABOVE_LIMIT]}"
+
+    class Run:  # the fields rows_3d reads
+        feasible, causes, run_causes, static_causes = False, [spring, thrust], [spring], [thrust]
+
+    res = Run()
+    for name, value in {"static_equilibrium": None, "static_holdable_force_N": None,
+                        "energy_balance": {"supplied_by_rotors_J": 1.0,
+                                           "supplied_by_servos_J": 1.0, "residual_J": 0.0,
+                                           "scale_J": 1.0}}.items():
+        setattr(res, name, value)
+    for name in ("rotor_thrust_demand_max_N", "rotor_thrust_demand_min_N",
+                 "rotor_thrust_applied_max_N", "rotor_thrust_applied_min_N",
+                 "rotor_thrust_limit_N", "final_normal_force_N", "desired_force_N",
+                 "slip_distance_m", "slip_tolerance_m", "touch_slip_distance_m",
+                 "height_error_min_m", "height_error_max_m", "altitude_tolerance_m",
+                 "rotor_induced_energy_J"):
+        setattr(res, name, 0.0)
+    for name in ("servo_torque_peak_Nm", "servo_torque_rms_Nm", "servo_torque_demand_peak_Nm",
+                 "servo_peak_rating_Nm", "collisions"):
+        setattr(res, name, [])
+    assert rows_3d(res)["verdict"] == text

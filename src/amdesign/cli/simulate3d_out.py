@@ -20,7 +20,7 @@ from amdesign.cli.verdict_out import finish, print_findings
 from amdesign.errors import AmdesignError, UsageError
 from amdesign.formatting import number
 from amdesign.fullsystem.cases import InitialState
-from amdesign.fullsystem.causes import DESCRIPTIONS, Cause
+from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, causes_in_words, run_verdict_text
 from amdesign.fullsystem.planar.control import check_controller
 from amdesign.fullsystem.plotting import series_csv
 from amdesign.fullsystem.wholebody.contact import check_wall_normal
@@ -51,8 +51,7 @@ def table_of(title: str, rows: dict):
 
 def verdict_text(feasible: bool, causes: list) -> str:
     """"feasible", or "infeasible: " and the causes in words (the JSON keeps the codes)."""
-    return "feasible" if feasible else "infeasible: " + ", ".join(
-        DESCRIPTIONS[Cause(c)] for c in causes)
+    return "feasible" if feasible else "infeasible: " + causes_in_words(causes)
 
 
 def simulate_3d(a: Assessment, start: str, controller: str | None, state: InitialState,
@@ -117,7 +116,8 @@ def rows_3d(res) -> dict:
             f"{static.get('step_rad', float('nan')):.2g} rad)")
     eb = res.energy_balance
     return {
-        "verdict": verdict_text(res.feasible, res.causes),
+        "verdict": run_verdict_text(res.feasible, res.causes, res.run_causes,
+                                    res.static_causes),
         "ruled out by the statics": (", ".join(DESCRIPTIONS[Cause(c)] for c in
                                                res.static_causes) or "nothing") + (
             f" (holds {res.static_holdable_force_N:.2f} N)"

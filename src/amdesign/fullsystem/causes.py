@@ -119,6 +119,25 @@ def cause_list(flags: dict[Cause, bool]) -> list[str]:
     return [str(c) for c in ORDER if flags.get(c, False)]
 
 
+def causes_in_words(causes: list) -> str:
+    """Cause codes in words, comma-separated (:data:`DESCRIPTIONS`)."""
+    return ", ".join(DESCRIPTIONS[Cause(c)] for c in causes)
+
+
+def run_verdict_text(feasible: bool, causes: list, run_causes: list,
+                     static_causes: list) -> str:
+    """A 3-D run's verdict in words, its causes split by where they were found: in the run,
+    or only in the statics at rest (which take the task's full friction downward; a run's
+    hold carries only the friction it needs, so its peak demand can be inside the limit)."""
+    if feasible:
+        return "feasible"
+    parts = ["in the run: " + causes_in_words(run_causes)] if run_causes else []
+    static = [c for c in static_causes if c not in run_causes]
+    if static:
+        parts.append("in the statics at rest: " + causes_in_words(static))
+    return "infeasible: " + ("; ".join(parts) or causes_in_words(causes))
+
+
 def _num(v: float) -> str:
     return f"{v:.3g}" if math.isfinite(v) else str(v)
 

@@ -18,7 +18,13 @@ from amdesign.assessment import Assessment
 from amdesign.errors import InvalidValue
 from amdesign.formatting import torque
 from amdesign.fullsystem.cases import CASE_A, CASE_B
-from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, sentence
+from amdesign.fullsystem.causes import (
+    DESCRIPTIONS,
+    Cause,
+    causes_in_words,
+    run_verdict_text,
+    sentence,
+)
 from amdesign.fullsystem.wholebody.contact import check_wall_normal
 from amdesign.fullsystem.wholebody.figures import envelope_figure, scenario_figure
 from amdesign.fullsystem.wholebody.keyframes import animation_gif, keyframes_figure
@@ -38,25 +44,13 @@ REPORT_GIF_FRAMES = (8, 24)
 another."""
 
 
-def _words(causes: list) -> str:
-    return ", ".join(DESCRIPTIONS[Cause(c)] for c in causes)
-
-
 def _verdict(feasible: bool, causes: list) -> str:
-    return "feasible" if feasible else "infeasible: " + _words(causes)
+    return "feasible" if feasible else "infeasible: " + causes_in_words(causes)
 
 
 def _verdict_3d(r) -> str:
-    """A 3-D run's verdict cell, its causes split by where they were found: in the run, or
-    only in the statics at rest (which take the task's full friction downward; a run's
-    hold carries only the friction it needs, so its peak demand can be inside the limit)."""
-    if r.feasible:
-        return "feasible"
-    parts = ["in the run: " + _words(r.run_causes)] if r.run_causes else []
-    static = [c for c in r.static_causes if c not in r.run_causes]
-    if static:
-        parts.append("in the statics at rest: " + _words(static))
-    return "infeasible: " + ("; ".join(parts) or _words(r.causes))
+    """A 3-D run's verdict cell (:func:`.causes.run_verdict_text`)."""
+    return run_verdict_text(r.feasible, r.causes, r.run_causes, r.static_causes)
 
 
 def _joints(values) -> str:
@@ -178,13 +172,13 @@ def _explanation(study, static_causes: list) -> str:
         f"{cell(w['rotor_thrust_demand_max_N'])} / {cell(w['rotor_thrust_demand_min_N'])} N "
         f"(limit 0–{cell(w['rotor_thrust_limit_N'])} N), slip "
         f"{cell(w['slip_distance_m'])} m, "
-        + (_words(w["run_causes"]) or "nothing from the run") + "; with μ = 0: "
+        + (causes_in_words(w["run_causes"]) or "nothing from the run") + "; with μ = 0: "
         f"{cell(wo['rotor_thrust_demand_max_N'])} / {cell(wo['rotor_thrust_demand_min_N'])} N, "
         + ("within the rotor limits" if study.within_rotor_limits_without_friction
            else "beyond the rotor limits") + ", "
-        + (_words(wo["run_causes"]) or "nothing from the run") + "."
+        + (causes_in_words(wo["run_causes"]) or "nothing from the run") + "."
         + (f" At rest, with μ F downward (the planar equilibrium's statement), the statics "
-           f"already rule out: {_words(static_causes)}." if static_causes else ""))
+           f"already rule out: {causes_in_words(static_causes)}." if static_causes else ""))
 
 
 def _approach_table(ap, env) -> Table:
@@ -225,11 +219,11 @@ def _envelope_part(a: Assessment, sweep_grid: int, pool) -> dict:
         f"cause), {env.wall_time_s:.1f} s on {env.executor} ({env.workers} worker(s)): "
         f"{100 * env.feasible_fraction:.0f} % survived" + (f"; causes: {counts}" if counts
                                                           else "") + ". "
-        + (f"The statics at rest rule out {_words(env.static_causes)} for every point "
+        + (f"The statics at rest rule out {causes_in_words(env.static_causes)} for every point "
            "(beside the map, not in it). " if env.static_causes else "")
         + f"Recommended approach: ẋ0 {ap.xdot0:.3f} m/s, θ0 {ap.theta0:.3f} rad, θ̇0 "
         f"{ap.thetadot0:.3f} rad/s, trigger {ap.trigger_force_N:.2f} N, margin "
-        f"{ap.margin:.3f} ({'survived' if ap.feasible else _words(ap.causes)}).")
+        f"{ap.margin:.3f} ({'survived' if ap.feasible else causes_in_words(ap.causes)}).")
     figures = [("fig-envelope3d", "envelope3d.png", "3-D touch-down envelope: the first "
                 "cause of each touch-down (green: survived), its margin in the cell, the "
                 "recommended approach starred."),
