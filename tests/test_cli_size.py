@@ -152,3 +152,23 @@ def test_json_stdout_is_clean_at_fd_level():
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
     assert doc["selection"]["feasible"]
+
+
+def test_the_torque_columns_add_up():
+    """contact + gravity ± = total in every row of the joint tables, and the JSON keeps the
+    signed g(q) with the exact worst case (before: an unsigned-looking gravity column that
+    the total subtracted, 4.28 + 0.29 against 4.00)."""
+    import re
+
+    res = runner.invoke(app, ["size", "--samples", "3000"])
+    assert res.exit_code == 0, res.output
+    rows = re.findall(r"^ (joint\d)\s+.*?\s(-?\d+\.\d\d)\s+(-?\d+\.\d\d)\s+(-?\d+\.\d\d)\s+"
+                      r"\d+\.\d\d\s+(?:yes|NO)\s*$", res.stdout, re.M)
+    assert len(rows) >= 6, res.stdout  # the application space's and the workspace's
+    for _, contact, share, total in rows:
+        assert float(contact) + float(share) == pytest.approx(float(total), abs=0.011)
+    assert "gravity ± = total − contact" in " ".join(res.stdout.split())
+    doc = json.loads(runner.invoke(app, ["size", "--samples", "3000", "--json"]).stdout)
+    for j in doc["joints"]:
+        assert j["torque_total_Nm"] <= j["torque_contact_Nm"] + abs(j["torque_gravity_Nm"]) \
+            + 1e-12

@@ -42,6 +42,7 @@ from amdesign.io import check_output_folder, write_file_set
 from amdesign.servos import KGCM_TO_NM
 from amdesign.sizing.analysis import SizingReport, torque_map_data
 from amdesign.sizing.figures import write_torque_maps
+from amdesign.sizing.rating import GRAVITY_SHARE
 from amdesign.verdict import Verdict
 from amdesign.workspace.analysis import DEFAULT_SAMPLES
 
@@ -49,8 +50,9 @@ from amdesign.workspace.analysis import DEFAULT_SAMPLES
 def _joint_table(title: str, joints, show_config: bool, sf: float):
     """Per joint: servo and peak rating, contact/gravity/total torque, the peak check; the
     worst configuration under the joint's name (degrees)."""
-    t = table(title + f" — torques [N·m]; peak check: rating >= {sf:g} × total",
-              ("joint", "servo, peak", "contact", "gravity", "total", "margin", "ok"),
+    t = table(title + f" — torques [N·m]; peak check: rating >= {sf:g} × total; "
+              + GRAVITY_SHARE,
+              ("joint", "servo, peak", "contact", "gravity ±", "total", "margin", "ok"),
               left=("servo, peak", "ok"))
     for j in joints:
         rated = ("" if j.peak_rating_Nm is None else
@@ -60,7 +62,7 @@ def _joint_table(title: str, joints, show_config: bool, sf: float):
         name = escape(j.name) + (f"\n[dim]at {angles(j.config_rad)}[/]" if show_config
                                  else "")
         t.add_row(name, escape(j.servo or "effort limit") + rated, fixed(j.torque_contact_Nm),
-                  fixed(j.torque_gravity_Nm), fixed(j.torque_total_Nm),
+                  fixed(j.torque_total_Nm - j.torque_contact_Nm), fixed(j.torque_total_Nm),
                   margin(j.margin, j.torque_total_Nm), ok)
     return t
 

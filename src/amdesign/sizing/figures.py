@@ -2,9 +2,10 @@
 
 Each map places every configuration at its tool-tip position in the arm's vertical plane
 (horizontal distance from the first joint's axis, m; height above the body frame, m) and
-colours it by the total torque (contact + |gravity|, N·m) of one joint, the servo's limit
-the boundary between cool and warm colours; the worst configuration is marked. Rendered
-with matplotlib's Agg canvas (no display, no pyplot state) and written atomically;
+colours it by the total torque (|g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖, N·m) of one joint, the
+servo's limit the boundary between cool and warm colours; the worst configuration is
+marked. Rendered with matplotlib's Agg canvas (no display, no pyplot state) and written
+atomically;
 :func:`torque_map_figure` returns the Figure before it is saved.
 """
 
@@ -77,7 +78,7 @@ def torque_map_figure(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.
     ax.plot(radial_m[k], height_m[k], marker="x", color="k", markersize=10, ls="none",
             label=f"worst: {torque_Nm[k]:.2f} N·m")
     cb = fig.colorbar(sc, ax=ax)
-    cb.set_label("total torque, contact + |gravity| [N·m]")
+    cb.set_label("total torque |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖ [N·m]")
     if limit is not None:
         over = float(np.mean(torque_Nm > limit)) * 100
         cb.ax.axhline(limit, color="k", linewidth=1.5)

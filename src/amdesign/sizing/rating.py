@@ -86,9 +86,17 @@ def ratings(robot: Robot) -> Rating:
                   f"({short})")
 
 
+GRAVITY_SHARE = ("gravity ± = total − contact, what gravity adds to (−: takes from) the "
+                 "contact's torque; total = |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖")
+"""How the tables split a joint's required torque (a signed g(q) beside a contact magnitude
+would not add up: gravity relieves the contact on some joints)."""
+
+
 @dataclass(frozen=True)
 class JointSizing:
-    """One joint's torques and its peak check (N·m; margin = peak rating / required)."""
+    """One joint's torques and its peak check (N·m; margin = peak rating / required):
+    ``torque_contact_Nm`` |F_n Jᵀn| + F_f‖(I − nnᵀ)J‖, ``torque_gravity_Nm`` g(q) signed,
+    ``torque_total_Nm`` the exact worst case |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖."""
 
     name: str
     torque_contact_Nm: float

@@ -7,20 +7,22 @@ from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
 from amdesign.sizing.analysis import torque_map_data
 from amdesign.sizing.figures import write_torque_maps
+from amdesign.sizing.rating import GRAVITY_SHARE
 
 
 def _tables(sz: dict, load) -> list[Table]:
     sf = sz["safety_factor"]
     joint_rows = [[j["name"], j.get("servo") or "—", cell(j["peak_rating_Nm"]),
-                   torque(j["torque_contact_Nm"]), torque(j["torque_gravity_Nm"]),
+                   torque(j["torque_contact_Nm"]),
+                   torque(j["torque_total_Nm"] - j["torque_contact_Nm"]),
                    torque(j["torque_total_Nm"]), margin(j["margin"], j["torque_total_Nm"]),
                    cell(j["ok"])]
                   for j in sz["joints"]]
     over = "at the contact pose" if sz.get("mode") == "config" else "over the application space"
     tables = [Table(f"Peak check {over} (F_n = {cell(load.force_N)} N, F_f = "
                     f"{cell(load.friction_force_N)} N): pass when peak rating >= {sf:g} × "
-                    "total",
-                    ["joint", "servo", "peak rating [N·m]", "contact [N·m]", "gravity [N·m]",
+                    f"total; {GRAVITY_SHARE}",
+                    ["joint", "servo", "peak rating [N·m]", "contact [N·m]", "gravity ± [N·m]",
                      "total [N·m]", "margin", "ok"], joint_rows)]
     d = sz["duty"]
     tables.append(Table(
@@ -68,7 +70,8 @@ def sizing_section(ctx: ReportContext) -> Part:
             files.append(rel)
             torque_figs.append(Figure(
                 f"fig-{p.stem}", rel,
-                f"{name}: the torque it must deliver (contact + |gravity|) at each tool-tip "
+                f"{name}: the torque it must deliver (|g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖: "
+                "gravity adds to the contact's torque or relieves it) at each tool-tip "
                 "position of the application space; red: above its servo's limit (peak "
                 "rating / safety factor)."))
     cap = sz["capacity"]
