@@ -153,6 +153,19 @@ def test_reconciliation_numbers_are_the_stages(built, default_robot):
             assert cells[1] == f"{row['pitch_rad']:.{ANGLE_DECIMALS}f} rad"
         if row["config_rad"] is not None:
             assert cells[2 + n] == angles(row["config_rad"])
+    # the thrust and held-force columns: the planar statics' T1 and largest force, the 3-D
+    # statics' largest rotor thrust and holdable force (one side's rotors against one rotor)
+    eq, st, run = a.equilibrium, a.statics, fs["scenario3d"]
+    assert rows["planar_statics"]["thrust"].startswith(f"T1 {eq.T1_N:.2f} N of ")
+    assert rows["planar_statics"]["holds"].startswith(f"{cell(st.max_static_force_N)} N (")
+    assert rows["3d_statics_friction"]["thrust"] == (
+        f"{max(static['rotor_thrusts_N']):.2f} N of {cell(run['rotor_thrust_limit_N'])} N "
+        "per rotor")
+    if run["static_holdable_force_N"] is not None:
+        assert rows["3d_statics_friction"]["holds"].startswith(
+            f"{cell(run['static_holdable_force_N'])} N (")
+    for cells, row in zip(table.rows, rows.values(), strict=True):
+        assert cells[3 + n] == (row["thrust"] or "—") and cells[4 + n] == (row["holds"] or "—")
     # the sizing row's torques are the heat check's press torques the sizing table prints
     heat = {h["name"]: h for h in data["sizing"]["heat"]}
     for name, t in zip(a.vehicle.joint_names, tau, strict=True):

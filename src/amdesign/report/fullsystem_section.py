@@ -125,25 +125,39 @@ def _models_table(a: Assessment, res3d):
 
 
 def _steady_table(a: Assessment, res3d) -> tuple[Table, dict]:
-    """The scenario's own hold (the figure's run, its last second) against the static
-    equilibrium at rest (the arm where its servos hold it, the pad unloaded)."""
+    """The scenario's own hold (the figure's run, its last second) against the two static
+    equilibria at rest: the pad unloaded (μ = 0: the state the scenario's hold starts
+    from) and the task's full friction downward (the statics the verdict judges)."""
     eq = a.rest_3d(res3d.desired_force_N)
-    rows = [["pitch rad", cell(eq.pitch_rad, 4), cell(res3d.steady_pitch_rad, 4)]]
-    for i, (a, b) in enumerate(zip(eq.rotor_thrusts_N, res3d.steady_rotor_thrusts_N or
-                                   [None] * len(eq.rotor_thrusts_N), strict=True)):
-        rows.append([f"rotor {i + 1} thrust N", cell(a, 4), cell(b, 4)])
-    for j, (a, b) in enumerate(zip(eq.servo_torques_Nm, res3d.steady_servo_torques_Nm or
-                                   [None] * len(eq.servo_torques_Nm), strict=True)):
-        rows.append([f"servo {j + 1} torque N·m", torque(a, 4), torque(b, 4)])
+    full = res3d.static_equilibrium or {}
+    n_r, n_j = len(eq.rotor_thrusts_N), len(eq.servo_torques_Nm)
+    thrusts = full.get("rotor_thrusts_N") or [None] * n_r
+    servos = full.get("servo_torques_Nm") or [None] * n_j
+    rows = [["pitch rad", cell(eq.pitch_rad, 4), cell(full.get("pitch_rad"), 4),
+             cell(res3d.steady_pitch_rad, 4)]]
+    for i, (u, f, b) in enumerate(zip(eq.rotor_thrusts_N, thrusts,
+                                      res3d.steady_rotor_thrusts_N or [None] * n_r,
+                                      strict=True)):
+        rows.append([f"rotor {i + 1} thrust N", cell(u, 4), cell(f, 4), cell(b, 4)])
+    for j, (u, f, b) in enumerate(zip(eq.servo_torques_Nm, servos,
+                                      res3d.steady_servo_torques_Nm or [None] * n_j,
+                                      strict=True)):
+        rows.append([f"servo {j + 1} torque N·m", torque(u, 4),
+                     "—" if f is None else torque(f, 4), torque(b, 4)])
     data = {"equilibrium": eq.to_dict(), "steady_pitch_rad": res3d.steady_pitch_rad,
             "steady_rotor_thrusts_N": res3d.steady_rotor_thrusts_N,
             "steady_servo_torques_Nm": res3d.steady_servo_torques_Nm}
     conv = (f"converged in {eq.iterations} steps to {eq.tolerance_rad:.0e} rad"
             if eq.converged else f"NOT converged after {eq.iterations} steps")
+    mu = full.get("friction_coefficient")
+    friction = (f"the task's μ = {cell(mu, 3)}: μ F downward, what the verdict's statics "
+                "judge" if mu is not None else "not computed")
     return Table(f"3-D steady contact at {res3d.desired_force_N:g} N: the statics at rest "
-                 f"(RNEA, servo deflection {conv}) against the scenario's last second of "
-                 "hold (the figure's run)", ["quantity", "statics", "3-D scenario, hold"],
-                 rows), data
+                 f"(RNEA, servo deflection {conv}) with the pad unloaded (μ = 0, where the "
+                 f"hold starts) and with friction ({friction}), against the scenario's last "
+                 "second of hold (the figure's run: it carries only the friction it needs)",
+                 ["quantity", "statics, μ = 0", "statics, friction down",
+                  "3-D scenario, hold"], rows), data
 
 
 def _energy_table(res) -> Table:

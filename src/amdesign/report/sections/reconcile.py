@@ -1,4 +1,5 @@
-"""One quantity, several models: the pitch and the servo torques at the contact pose.
+"""One quantity, several models: the pitch, the servo torques, the largest thrust and the
+force held at the contact pose.
 
 The report's stages answer the same task with different models, so one quantity can have
 several numbers: the pitch of the planar contact equilibrium (friction μ F downward) is not
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 from amdesign.assessment import Assessment
 from amdesign.formatting import torque
 from amdesign.fullsystem.cases import CASE_A
+from amdesign.fullsystem.causes import causes_in_words
 from amdesign.report.context import Part
 from amdesign.report.document import Section, Table, angle, angles, cell
 
@@ -39,11 +41,18 @@ class Row:
     config_rad: list[float] | None
     source: str
     why: str
+    thrust: str | None = None
+    """The largest rotor thrust against its limit there, in words with units (None: the
+    model has no rotors)."""
+    holds: str | None = None
+    """The largest force that model holds at rest, in words with units and what limits it
+    (None: it does not say)."""
 
     def to_dict(self) -> dict:
         return {"key": self.key, "model": self.model, "pitch_rad": self.pitch_rad,
                 "torques_Nm": self.torques_Nm, "config_rad": self.config_rad,
-                "source": self.source, "why": self.why}
+                "source": self.source, "why": self.why, "thrust": self.thrust,
+                "holds": self.holds}
 
 
 def _planar_rows(a: Assessment, runs: bool) -> list[Row]:
@@ -69,7 +78,10 @@ def _planar_rows(a: Assessment, runs: bool) -> list[Row]:
         Row("planar_statics", "planar contact equilibrium (statics)", float(eq.pitch_rad),
             None, q, "statics; the application space's attitude",
             f"tan θ = F / (M g + μ F): friction μ = {mu:.3g} downward adds to the weight; "
-            "the planar model has a rigid arm (no servo torques)"),
+            "the planar model has a rigid arm (no servo torques) and one front and one rear "
+            "thrust (each side's rotors together)",
+            thrust=f"T1 {eq.T1_N:.2f} N of {cell(eq.thrust_limit_N)} N per side",
+            holds=_planar_holds(a)),
     ]
     if runs:
         sim = a.simulation(CASE_A, "paper", "paper")
@@ -82,20 +94,45 @@ def _planar_rows(a: Assessment, runs: bool) -> list[Row]:
     return rows
 
 
+def _planar_holds(a: Assessment) -> str:
+    """The planar statics' largest force held, in words."""
+    st = a.statics
+    if st.max_static_force_N is None:
+        return "none (not even F = 0)"
+    return f"{cell(st.max_static_force_N)} N ({st.limiting})"
+
+
+def _rotor_words(thrusts, limit) -> str | None:
+    """The largest of ``thrusts`` (N) against the per-rotor ``limit`` (N), in words."""
+    if not thrusts or limit is None:
+        return None
+    return f"{max(thrusts):.2f} N of {cell(limit)} N per rotor"
+
+
 def _fullsystem_rows(fullsystem: dict | None) -> list[Row]:
     """The 3-D rows from the full-system section's run (None or not run: none)."""
     if not fullsystem or "scenario3d" not in fullsystem:
         return []
     rows = []
-    static = fullsystem["scenario3d"].get("static_equilibrium")
+    run = fullsystem["scenario3d"]
+    limit = run.get("rotor_thrust_limit_N")
+    static = run.get("static_equilibrium")
     if static:
+        held = run.get("static_holdable_force_N")
+        causes = run.get("static_causes") or []
+        holds = ("the task's force and more (no cause at rest)" if held is None and not causes
+                 else None if held is None else
+                 f"{cell(held)} N ({causes_in_words(causes) or 'at rest'}: the servos give "
+                 "way and the arm's levers move with them)")
         rows.append(Row(
             "3d_statics_friction", "3-D static equilibrium, friction μ F downward",
             static["pitch_rad"], static["servo_torques_Nm"], static["config_rad"],
             "full-system: the 3-D scenario's check at rest (its servo finding)",
             "the planar equilibrium's friction on the whole body (RNEA), not the worst "
             "direction; the arm deflected where its servos' stiffness holds it under that "
-            "load (the configuration column), so the levers and torques move with it"))
+            "load (the configuration column), so the levers and torques move with it; each "
+            "rotor on its own (the planar row sums a side)",
+            thrust=_rotor_words(static.get("rotor_thrusts_N"), limit), holds=holds))
     steady = fullsystem.get("steady_contact")
     if steady:
         eq = steady["equilibrium"]
@@ -104,14 +141,16 @@ def _fullsystem_rows(fullsystem: dict | None) -> list[Row]:
             eq["pitch_rad"], eq["servo_torques_Nm"], eq["config_rad"],
             "full-system: '3-D steady contact', statics column",
             "no friction load at rest (the state the 3-D hold starts from): the pitch of "
-            "the paper's Eq. 2, the arm deflected by its servos' stiffness"))
+            "the paper's Eq. 2, the arm deflected by its servos' stiffness",
+            thrust=_rotor_words(eq.get("rotor_thrusts_N"), limit)))
         if steady.get("steady_pitch_rad") is not None:
             rows.append(Row(
                 "3d_hold", "3-D scenario, hold (its last second)", steady["steady_pitch_rad"],
                 steady["steady_servo_torques_Nm"], None,
                 "full-system: '3-D steady contact', 3-D scenario column",
                 "dynamic: the pad's sticking friction is whatever the pressing needs (near "
-                "zero), the controllers still settling, servos saturating at their peaks"))
+                "zero), the controllers still settling, servos saturating at their peaks",
+                thrust=_rotor_words(steady.get("steady_rotor_thrusts_N"), limit)))
     return rows
 
 
@@ -128,11 +167,11 @@ def reconcile_part(a: Assessment, fullsystem: dict | None, runs: bool = True) ->
     rows = reconcile_rows(a, fullsystem, runs)
     names = list(a.vehicle.joint_names)
     header = ["model", "pitch", *[f"{n} [N·m]" for n in names], "arm configuration",
-              "why it differs from the sizing row"]
+              "largest thrust", "holds at rest", "why it differs from the sizing row"]
     cells = [[r.model, angle(r.pitch_rad),
               *([torque(t) for t in r.torques_Nm] if r.torques_Nm is not None
                 else ["— (rigid arm)"] * len(names)),
-              angles(r.config_rad), r.why] for r in rows]
+              angles(r.config_rad), r.thrust or "—", r.holds or "—", r.why] for r in rows]
     text = (f"The contact pose is {angles(a.contact.config_rad)} everywhere in this report "
             f"({a.contact.description}); the task presses {cell(a.task.force_N)} N. Angles "
             "are in rad throughout. The models below answer the same question with "
@@ -144,8 +183,9 @@ def reconcile_part(a: Assessment, fullsystem: dict | None, runs: bool = True) ->
                  "contact dynamics section: why they do not apply).")
     section = Section(id="reconcile", title="One contact pose, several models",
                       paragraphs=[text],
-                      tables=[Table(f"Pitch and servo torques at the contact pose and "
-                                    f"{cell(a.task.force_N)} N, by model", header, cells)])
+                      tables=[Table(f"Pitch, servo torques, thrusts and the force held at "
+                                    f"the contact pose and {cell(a.task.force_N)} N, by model",
+                                    header, cells)])
     return Part([section], [], {"reconciliation": {
         "contact_config_rad": [float(v) for v in a.contact.config_rad],
         "force_N": a.task.force_N, "rows": [r.to_dict() for r in rows]}}, [])
