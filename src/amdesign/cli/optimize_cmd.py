@@ -34,7 +34,7 @@ from amdesign.formatting import number
 from amdesign.io import check_output_folder, write_file_set
 from amdesign.numbers import parse_number
 from amdesign.optimize.breaks import BREAK_RULE
-from amdesign.optimize.evaluation import Evaluation
+from amdesign.optimize.evaluation import MARGIN_WORDS, Evaluation
 from amdesign.optimize.execution import expected_total, run_optimize
 from amdesign.optimize.result import OptimizeResult
 from amdesign.optimize.rule import feasible
@@ -85,7 +85,7 @@ def _table(title: str, rows: list[tuple[str, Evaluation, bool]], names: list[str
         t.add_row(*_row(label, e, ok, names))
     servos = bullets([f"{label}: {' / '.join(e.servos)}" for label, e, _ in rows if e.servos],
                      bullet="servos", style="dim")
-    return Group(t, servos)
+    return Group(t, bullets([MARGIN_WORDS], bullet="*", style="dim"), servos)
 
 
 def _checks(r: OptimizeResult) -> list[str]:

@@ -115,6 +115,12 @@ def covers(runs: list[list[float]], band: tuple[float, float],
     return any(r[0] <= lo + 1e-9 and r[1] >= hi - 1e-9 for r in runs)
 
 
+MARGIN_WORDS = ("margin: the smallest over the joints of peak rating / (safety factor × "
+                "required) and continuous rating / RMS, 1 passes (the findings' and compare's "
+                "servo margin is peak rating / required, passing at the safety factor)")
+"""What the optimiser's ``margin`` is, in words (its tables print it under them)."""
+
+
 def margins(a) -> tuple[float, float]:
     """(peak, heat) margin of an assessment's sizing: the smallest peak rating / (safety
     factor × required torque) over the joints' worst application-space and contact-pose

@@ -71,7 +71,8 @@ def requirements(opts: OptimizeOptions, reference: Evaluation | None,
             band = (round(run[0] + BAND_TOLERANCE_M, 4), round(run[1] - BAND_TOLERANCE_M, 4))
             basis.update(band_tolerance_m=BAND_TOLERANCE_M, reference_run_m=list(run))
             src["height_band_m"] = (f"the default design's covered heights {run[0]:g}..{run[1]:g}"
-                                    f" m, {BAND_TOLERANCE_M * 100:g} cm in at each end")
+                                    f" m with its servos chosen, {BAND_TOLERANCE_M * 100:g} cm "
+                                    "in at each end")
         else:
             src["height_band_m"] = "none (the default design covers no band)"
     else:
@@ -80,8 +81,9 @@ def requirements(opts: OptimizeOptions, reference: Evaluation | None,
     if area is None:
         own = reference.application_area_m2 if reference is not None else None
         area = (1.0 - AREA_TOLERANCE) * own if own else 0.0
-        src["min_application_area_m2"] = (f"the default design's {own * 1e4:.1f} cm² less "
-                                          f"{AREA_TOLERANCE * 100:g} %" if own else "none")
+        src["min_application_area_m2"] = (f"the default design's {own * 1e4:.1f} cm² with "
+                                          f"its servos chosen, less {AREA_TOLERANCE * 100:g} %"
+                                          if own else "none")
         if own:
             basis.update(area_tolerance=AREA_TOLERANCE, reference_area_m2=float(own))
     else:

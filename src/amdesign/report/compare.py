@@ -53,7 +53,7 @@ KEY_NUMBERS: tuple[tuple[str, Callable[[dict], object]], ...] = (
      lambda d: _get(d, "workspace", "application_space", "area_m2", scale=1e4)),
     ("CoG shift max [mm]", lambda d: _get(d, "workspace", "cog_shift_max_m", scale=1000)),
     ("peak joint torque [N·m]", _peak_torque),
-    ("smallest servo margin", _min_margin),
+    ("smallest servo margin (rating / required; passes ≥ the safety factor)", _min_margin),
     ("force capacity [N]", lambda d: _get(d, "sizing", "capacity", "max_normal_force_N")),
     ("max static force [N]", lambda d: _get(d, "statics", "max_static_force_N")),
     ("case A feasible", lambda d: _get(d, "simulation", "case_a_paper", "feasible")),
