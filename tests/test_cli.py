@@ -244,6 +244,19 @@ def test_design_file_errors(tmp_path, default_toml):
     _one_line_error(run("size", "--design", typo), "unknown field",
                     "end_effector.stifness_N_per_m", "did you mean",
                     "end_effector.stiffness_N_per_m")
+    # the hint is the closest field name, not the section's first missing one: a minimal
+    # file misses many fields, a full file none (before: 'mas_kg' -> 'platform.name', and
+    # 'safty_factor' no hint at all)
+    minimal = tmp_path / "minimal.toml"
+    minimal.write_text('name = "x"\n[platform]\nmas_kg = 2.4\n')
+    _one_line_error(run("dh", "--design", minimal), "'platform.mas_kg'",
+                    "did you mean 'platform.mass_kg'?")
+    full = tmp_path / "full.toml"
+    full.write_text(default_toml.replace("safety_factor", "safty_factor", 1))
+    _one_line_error(run("dh", "--design", full), "did you mean 'arm.safety_factor'?")
+    far = tmp_path / "far.toml"
+    far.write_text(default_toml.replace("[task]\n", "[task]\nzzz = 1\n", 1))
+    _one_line_error(run("dh", "--design", far), "'task.zzz'", "allowed: ", "force_N")
     binary = tmp_path / "bin.toml"
     binary.write_bytes(bytes(range(128, 256)))
     _one_line_error(run("size", "--design", binary), "not a UTF-8 text file")

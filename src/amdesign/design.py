@@ -9,6 +9,7 @@ fields and bad values raise :class:`~amdesign.errors.DesignError` naming the fie
 from __future__ import annotations
 
 import ast
+import difflib
 import tomllib
 from pathlib import Path
 from typing import Annotated, get_args
@@ -194,6 +195,20 @@ class Design(_Strict):
         return design_from_dict(data, source="link lengths")
 
 
+def _field_names(loc: tuple) -> list[str]:
+    """The field names of the design section at ``loc`` (() the top level; [] when the
+    path does not lead to a section, a list's entries say)."""
+    model: type[BaseModel] | None = Design
+    for part in loc:
+        field = model.model_fields.get(str(part)) if model is not None else None
+        if field is None:
+            return []
+        candidates = [field.annotation, *get_args(field.annotation)]
+        model = next((c for c in candidates if isinstance(c, type)
+                      and issubclass(c, BaseModel)), None)
+    return list(model.model_fields) if model is not None else []
+
+
 def _format_validation_error(err: ValidationError, source: str) -> str:
     errors = err.errors()
     # an unknown key usually is a misspelt one: name it (with the missing key it replaces)
@@ -201,9 +216,19 @@ def _format_validation_error(err: ValidationError, source: str) -> str:
     missing = [e for e in errors if e["type"] == "missing"]
     if extra:
         loc = ".".join(str(p) for p in extra[0]["loc"])
-        parent = extra[0]["loc"][:-1]
-        near = [".".join(str(p) for p in m["loc"]) for m in missing if m["loc"][:-1] == parent]
-        hint = f" (did you mean '{near[0]}'?)" if near else "; remove it or check its spelling"
+        parent, key = extra[0]["loc"][:-1], str(extra[0]["loc"][-1])
+        known = _field_names(parent)
+        # the section's missing keys first (a misspelt key leaves its own one missing)
+        gone = [str(m["loc"][-1]) for m in missing if m["loc"][:-1] == parent]
+        near = (difflib.get_close_matches(key, gone, n=1, cutoff=0.6)
+                or difflib.get_close_matches(key, known, n=1, cutoff=0.6))
+        prefix = ".".join(str(p) for p in parent)
+        if near:
+            hint = f" (did you mean '{prefix + '.' if prefix else ''}{near[0]}'?)"
+        elif known:
+            hint = f"; remove it or check its spelling (allowed: {', '.join(known)})"
+        else:
+            hint = "; remove it or check its spelling"
         return f"{source}: unknown field '{loc}'{hint}"
     first = errors[0]
     loc = ".".join(str(p) for p in first["loc"])
