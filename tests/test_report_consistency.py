@@ -190,3 +190,14 @@ def test_the_workspace_figures_draw_the_contact_pose(built):
     assert f"body pitch {a.equilibrium.pitch_rad:.3f} rad" in ax.get_title()
     assert "°" not in ax.get_title()
     plt.close(fig)
+
+
+def test_every_link_in_the_markdown_has_its_anchor(built):
+    """report.md's '(see [fig-…](#fig-…))' links land in report.md itself: each figure has
+    an anchor, each section its heading id (before: the figure anchors were index.html's)."""
+    _, _, md, _ = built
+    targets = set(re.findall(r"\]\(#([\w-]+)\)", md))
+    assert any(t.startswith("fig-") for t in targets), "the findings link their figures"
+    anchors = set(re.findall(r'<a id="([\w-]+)"></a>', md)) | set(
+        re.findall(r"\{#([\w-]+)\}", md))
+    assert targets <= anchors, sorted(targets - anchors)

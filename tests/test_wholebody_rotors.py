@@ -72,7 +72,7 @@ def test_bare_urdf_takes_its_rotor_links(urdf):
 def test_design_file_rotors_take_precedence(urdf, tmp_path):
     """A design file around the URDF that writes its rotor layout wins over the links; one
     that writes none borrows nothing rotor-wise and gets the links."""
-    for extra, count, source in (("rotor_count = 6\nwheelbase_m = 0.5\n", 6, "design"),
+    for extra, count, source in (("rotor_count = 6\nwheelbase_m = 0.5\n", 6, "platform"),
                                  ("", 4, "URDF rotor links")):
         toml = tmp_path / f"quad{count}.toml"
         toml.write_text(f'name = "quad"\n[robot]\nurdf = "{urdf}"\nee_frame = "tool"\n'

@@ -94,8 +94,8 @@ def rotors_from_platform(platform: Platform) -> RotorSet:
     if n % 2:
         spins[-1] = 0.0  # odd count: the last rotor's drag is not balanced by a partner
     return _make(platform, pos, np.tile([0.0, 0.0, 1.0], (n, 1)), spins,
-                 f"design '{platform.name}': {n} rotors, {platform.rotor_layout} layout, "
-                 f"wheelbase {platform.wheelbase_m:g} m")
+                 f"platform '{platform.name}' (the design's [platform]): {n} rotors, "
+                 f"{platform.rotor_layout} layout, wheelbase {platform.wheelbase_m:g} m")
 
 
 def _make(platform: Platform, pos, axes, spins, source: str) -> RotorSet:

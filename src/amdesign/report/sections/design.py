@@ -64,7 +64,10 @@ def design_section(ctx: ReportContext) -> Part:
     dh_rows = [[r.joint, cell(r.r, 4), cell(r.d, 4), cell(r.alpha, 4), cell(r.theta_offset, 4)]
                for r in dh.rows]
     around = design.robot is not None  # a design file around a URDF
+    arm_urdf = design.robot.arm_urdf if around else None
     source = ("generated from the design file" if robot.from_design
+              else f"arm URDF {Path(arm_urdf).name} on the design's platform, frame "
+                   f"'{robot.ee_frame}'" if arm_urdf
               else f"URDF {robot.urdf_path.name}, frame '{robot.ee_frame}'")
     # a bare URDF borrows the default design's platform and task, never its description
     what = design.description if (robot.from_design or around) else "third-party URDF"

@@ -77,9 +77,10 @@ def workspace_section(ctx: ReportContext) -> Part:
                         "X-Z workspace, application space, the vehicle and the contact pose "
                         f"{angles(ctx.a.contact.config_rad)}, to scale."),
                  Figure("fig-workspace-3d", "figures/workspace_3d.png",
-                        f"The 3-D workspace, {cell(s.volume_m3)} m³ (the mesh is "
-                        "workspace.stl), with the tool tip at the contact pose and the "
-                        "platform's CoM.")],
+                        f"The 3-D workspace, {cell(s.volume_m3)} m³"
+                        + ("" if s.volume_m3 else ": the tool tip moves on a surface")
+                        + " (the mesh is workspace.stl), with the tool tip at the contact "
+                        "pose and the platform's CoM.")],
     )
     if a.empty_reason:
         section.paragraphs.append(f"No application space: {a.empty_reason}.")
@@ -105,7 +106,8 @@ def cog_section(ctx: ReportContext) -> Part:
             f"the platform's own CoM: {cell(cog_max * 1000)} mm at q = "
             f"{angles(_list(s.cog_shift_config_rad), free=free)} (the paper: at most 20 mm)."
             f"{independent} Over the application space: "
-            f"{cell(cog_app * 1000) if math.isfinite(cog_app) else '— (empty)'} mm.",
+            + (f"{cell(cog_app * 1000)} mm." if math.isfinite(cog_app)
+               else "none (the application space is empty)."),
         ],
         tables=[Table("CoM bounds (body frame)", ["axis", "min [mm]", "max [mm]"], [
             [k, cell(v[0] * 1000), cell(v[1] * 1000)] for k, v in s.cog_bounds_m.items()
