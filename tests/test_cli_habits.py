@@ -381,3 +381,21 @@ def test_a_value_not_among_the_choices_is_a_usage_error(args):
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: "), lines
     assert "allowed" in lines[0] or "choose" in lines[0] or "sweeps" in lines[0], lines
+
+
+def test_the_estimate_leaves_the_start_up_out(monkeypatch):
+    """The time left is extrapolated from the first progress report on: a start-up of 5 s
+    before the first of 8 points (a worker pool) is not spread over the other 7 (it said
+    'about 38 s' for a sweep that took 6 s)."""
+    from amdesign.cli import progress as bar
+
+    clock = [100.0]
+    monkeypatch.setattr(bar.time, "perf_counter", lambda: clock[0])
+    est = bar._Estimate()
+    clock[0] += 5.0  # start-up, then the first point
+    assert est.left(1 / 8) is None  # the first report: no rate yet
+    clock[0] += 0.5
+    assert est.left(2 / 8) is None  # under a second since it
+    clock[0] += 0.5  # two more points in 1 s after the first: 0.5 s a point
+    assert est.left(3 / 8) == pytest.approx(5 * 0.5)
+    assert est.left(3 / 8 - 1e-12) is not None and est.left(1 / 8) is None

@@ -57,18 +57,30 @@ def duration(seconds: float) -> str:
 
 
 class _Estimate:
-    """The expected total time of a task from its first second of work: stated once."""
+    """The expected total time of a task from its first second of work: stated once.
+
+    The rate is measured from the first report of progress on, not from the start: what
+    comes before it (a worker pool starting, the first point's set-up) is paid once, and
+    extrapolating it over the task said 38 s for a 3-D sweep that took 6 s."""
 
     def __init__(self) -> None:
         self.started = time.perf_counter()
         self.stated = False
+        self._first: tuple[float, float] | None = None  # (time, fraction) of that report
 
     def left(self, fraction: float) -> float | None:
-        """Seconds left at ``fraction`` done (None before a second of work)."""
-        elapsed = time.perf_counter() - self.started
-        if fraction <= 0.0 or elapsed < 1.0:
+        """Seconds left at ``fraction`` done (None before a second of work past the first
+        report)."""
+        now = time.perf_counter()
+        if fraction <= 0.0:
             return None
-        return elapsed * (1.0 - fraction) / fraction
+        if self._first is None:
+            self._first = (now, fraction)
+            return None
+        t0, f0 = self._first
+        if fraction <= f0 or now - t0 < 1.0:
+            return None
+        return (now - t0) * (1.0 - fraction) / (fraction - f0)
 
     def statement(self, fraction: float) -> str | None:
         """``expected about …`` once, when the projected total is long; else None."""

@@ -212,12 +212,16 @@ def envelope_3d(a: Assessment, sweep: str, grid: int | None, ranges: str | None,
     finish(items, strict)
 
 
+ENVELOPE_UNITS = {"xdot0": "m/s", "theta0": "rad", "thetadot0": "rad/s"}
+"""The unit of each envelope variable (SI, as --ranges takes them)."""
+
+
 def _envelope_rows(env, ap) -> dict:
     best = env.best
     rows = {
         "grid (ẋ0 × θ0 × θ̇0)": " × ".join(str(v.size) for v in env.values),
-        "ranges": "; ".join(f"{n} {v[0]:g}..{v[-1]:g}" for n, v in
-                            zip(env.variables, env.values, strict=True)),
+        "ranges": "; ".join(f"{n} {v[0]:g}..{v[-1]:g} {ENVELOPE_UNITS.get(n, '')}".rstrip()
+                            for n, v in zip(env.variables, env.values, strict=True)),
         "survived": f"{int(env.feasible.sum())} of {env.feasible.size} "
                     f"({100 * env.feasible_fraction:.0f} %)",
         "causes (points)": ", ".join(f"{DESCRIPTIONS[Cause(c)]} {k}" for c, k in
@@ -228,7 +232,7 @@ def _envelope_rows(env, ap) -> dict:
             f"{best.xdot0:.3g} m/s, {best.theta0:.3g} rad, {best.thetadot0:.3g} rad/s: "
             f"{best.margin:.3f}",
         "run time": f"{env.wall_time_s:.1f} s on {env.executor} ({env.workers} worker(s)), "
-                    f"{env.duration_s:g} s per touch-down",
+                    f"{env.duration_s:g} s simulated per touch-down",
     }
     if ap is not None:
         rows.update({
