@@ -52,7 +52,10 @@ def workspace_section(ctx: ReportContext) -> Part:
             f"tool tip at least {cell(a.clearance_m)} m ahead of the propeller tips along "
             f"the wall normal): {area_text(a)} in X-Z (level body: "
             f"{cell((a.other_area_m2 if a.attitude == 'contact' else a.area_m2) * 1e4)} cm²), "
-            f"x in {numbers(a.x_range_m)} m, z in {numbers(a.z_range_m)} m; the "
+            f"x in {numbers(a.x_range_m)} m, z in {numbers(a.z_range_m)} m (body frame; "
+            f"along the wall normal at that attitude the propeller tips reach "
+            f"{cell(a.propeller_tip_x_m)} m and the tool tip must reach "
+            f"{cell(a.tool_tip_x_min_m)} m); the "
             f"figures draw the contact pose {angles(ctx.a.contact.config_rad)}. Area: "
             f"{a.section_method}.",
             f"Of {d.samples} samples, {d.orientation_failed} had the tool outside the cone, "
