@@ -103,11 +103,11 @@ def test_item8_a_counted_task_states_it_too(monkeypatch, capsys):
     now = _clock(monkeypatch)
     log = StageLog("designs", 1000, counts=True)
     now[0] = 3.0
-    log.done(10)  # 1 % in 3 s: 5 min in all
+    log.done(10)  # the first report: the rate is measured from here (start-up left out)
     now[0] = 30.0
-    log.done(100)
+    log.done(100)  # 90 more in 27 s: 270 s left, 5 min in all
     assert capsys.readouterr().err.splitlines() == [
-        "amdesign: designs expected to take about 5 min (5 min left)",
+        "amdesign: designs expected to take about 5 min (4 min left)",
         "amdesign: designs 100/1000, about 4 min left"]
 
 
