@@ -223,3 +223,19 @@ def test_item4_11_cli_rerun_after_a_sigkill(tmp_path, quick_report):
     assert (out / "index.html").is_file()
     assert f"{out}/index.html" in stdout.replace("\n", ""), \
         f"item 6: the printed path is not the folder as given: {stdout!r}"
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+@pytest.mark.parametrize(("command", "needle"), [
+    (["workspace", "--samples", "300"], "nothing can be written in '/proc'"),
+    (["size", "--samples", "300"], "nothing can be written in '/proc'"),
+    (["report"], "cannot write the report into"),
+])
+def test_an_output_nothing_can_be_written_to_is_refused_before_the_work(command, needle):
+    """/proc takes no new files: the command says so in one line before it analyses
+    anything (no progress line; before: workspace and size did the whole analysis, then
+    failed)."""
+    code, out, err = helpers.invoke_main([*command, "-o", "/proc/amdesign-test-out"])
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 1 and len(lines) == 1, err
+    assert lines[0].startswith("error: ") and needle in lines[0], lines

@@ -293,9 +293,22 @@ def _remove_if_abandoned(folder: Path, fcntl) -> None:
 
 def check_output_folder(folder: str | Path | None) -> None:
     """Refuse, before any work, an output folder that :func:`write_file_set` would refuse
-    at the end (an existing file, a link loop): AmdesignError; None (no ``-o``) passes."""
-    if folder is not None:
-        _check_folder_target(Path(folder))
+    at the end (an existing file, a link loop, a place nothing can be written: probed with
+    a temporary file in the nearest folder that exists, removed at once): AmdesignError;
+    None (no ``-o``) passes."""
+    if folder is None:
+        return
+    real = _check_folder_target(Path(folder))
+    here = real if real.is_dir() else next((p for p in real.parents if p.is_dir()), None)
+    if here is None:
+        return
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".amdesign-probe-", dir=here)
+    except OSError as err:
+        raise AmdesignError(f"output '{folder}': nothing can be written in '{here}' "
+                            f"({err.strerror}); choose a folder you can write to") from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 def _check_folder_target(folder: Path) -> Path:
