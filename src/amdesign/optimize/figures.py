@@ -159,6 +159,7 @@ def write_all(result: OptimizeResult, design: Design, folder) -> list[Path]:
             f"Recommended by amdesign optimize ({result.options.samples} samples, seed "
             f"{result.options.seed}; re-assessed with {result.options.verify_samples}): "
             + ", ".join(f"{LABELS[k]} {v:g} m" for k, v in best.values.items())
-            + f", servos {best.servos}.\nIts report: amdesign report --design this_file"))
+            + f", servos {' / '.join(best.servos or []) or 'as given'}.\nIts report: "
+            "amdesign report --design this_file"))
         out.append(atomic_write_text(folder / "best_design.toml", text))
     return out
