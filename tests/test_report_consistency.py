@@ -201,3 +201,18 @@ def test_every_link_in_the_markdown_has_its_anchor(built):
     anchors = set(re.findall(r'<a id="([\w-]+)"></a>', md)) | set(
         re.findall(r"\{#([\w-]+)\}", md))
     assert targets <= anchors, sorted(targets - anchors)
+
+
+def test_the_verdict_says_what_already_passes(built):
+    """Beside what blocks the task, the verdict lists the OK findings (short ones), each
+    as the findings list words it (a reader sees what the design does well)."""
+    from amdesign.report.sections.verdict import LONG_OK_CODES
+    from amdesign.verdict import OK
+
+    _, doc, _, _ = built
+    sec = next(s for s in doc.sections if s.id == "verdict")
+    table = next(t for t in sec.tables if t.caption.startswith("What already passes"))
+    want = [[f.subject, f.message] for f in doc.findings  # the report's findings list
+            if f.level == OK and f.code not in LONG_OK_CODES]
+    assert want and table.rows == want
+    assert any("CoG shift" in m for _, m in table.rows)

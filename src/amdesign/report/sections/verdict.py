@@ -5,11 +5,17 @@ from __future__ import annotations
 
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Section, Table
+from amdesign.verdict import OK
+
+LONG_OK_CODES = frozenset({"contact_pose", "servo_peak_dynamic"})
+"""OK findings left out of the verdict's 'what already passes' (the contact pose's rule
+and the per-joint dynamic peaks: long, and in the findings list)."""
 
 
 def verdict_section(ctx: ReportContext) -> Part:
-    """The headline, the blocking findings per subject with their fixes, the lightest
-    passing servos (re-checked) and the assumptions, from the assessment's verdict."""
+    """The headline, the blocking findings per subject with their fixes, what already
+    passes, the lightest passing servos (re-checked) and the assumptions, from the
+    assessment's verdict."""
     v = ctx.verdict
     rows = [[b.subject, f.message, f.fix or "—"] for b in v.blocking for f in b.findings]
     paragraphs = [v.headline]
@@ -20,6 +26,11 @@ def verdict_section(ctx: ReportContext) -> Part:
         tables.append(Table("What blocks the task, and what would make it pass",
                             ["subject", "finding", "what would make it pass (computed)"],
                             rows))
+    passes = [[f.subject, f.message] for f in v.findings
+              if f.level == OK and f.code not in LONG_OK_CODES]
+    if passes and not v.does_task:  # what the design does well, beside what blocks it
+        tables.append(Table("What already passes (every finding is in 'All findings')",
+                            ["subject", "finding"], passes))
     tables.append(Table(
         "The assumptions the verdict rests on (estimates marked; where a check fails, the "
         "value at which the answer changes)",
