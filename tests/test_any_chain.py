@@ -294,3 +294,15 @@ def test_projected_configurations_pass_an_independent_check(tmp_path):
         assert not cons.checker.collides(q)
     s = analyse_workspace(robot, task, samples=1000, attitude="level").summary
     assert s.application_space.projected_configs > 0 and s.application_space.area_m2 > 0.0
+
+
+def test_a_fixed_base_arm_with_a_bare_world_link_has_a_workspace(tmp_path):
+    """A fixed-base arm's root is often an empty 'world' link (no mass, no geometry): the
+    workspace analyses the arm (clearance from the root's origin) instead of asking for
+    rotors it does not have."""
+    from chains import BODY
+    path = _write(tmp_path, "world", chain_urdf(SIX_DOF).replace(BODY, '<link name="body"/>'))
+    doc = _ok_json("workspace", "--urdf", path, "--ee-frame", "tip", "--samples", 300,
+                   "--json")
+    assert doc["volume_m3"] > 0.0
+    assert doc["application_space"]["propeller_tip_x_m"] == 0.0

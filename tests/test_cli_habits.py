@@ -373,6 +373,8 @@ def test_simulate_help_states_the_3d_sweep_and_its_grid():
     ["simulate", "--sweep", "theta0,foo"],
     ["simulate", "--model", "3d", "--sweep", "a,b"],
     ["optimize", "--objective", "speed"],
+    ["simulate", "--model", "3d", "--controller", "foo"],
+    ["simulate", "--sweep", "theta0,thetadot0", "--ranges", "foo"],
 ])
 def test_a_value_not_among_the_choices_is_a_usage_error(args):
     """README: 2 for a value that is not one of the choices, as --model 4d."""
@@ -380,7 +382,7 @@ def test_a_value_not_among_the_choices_is_a_usage_error(args):
     assert res.exit_code == 2, res.output
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: "), lines
-    assert "allowed" in lines[0] or "choose" in lines[0] or "sweeps" in lines[0], lines
+    assert any(w in lines[0] for w in ("allowed", "choose", "sweeps", "expected")), lines
 
 
 def test_the_estimate_leaves_the_start_up_out(monkeypatch):

@@ -169,6 +169,8 @@ def test_the_torque_columns_add_up():
         assert float(contact) + float(share) == pytest.approx(float(total), abs=0.011)
     assert "gravity ± = total − contact" in " ".join(res.stdout.split())
     doc = json.loads(runner.invoke(app, ["size", "--samples", "3000", "--json"]).stdout)
-    for j in doc["joints"]:
-        assert j["torque_total_Nm"] <= j["torque_contact_Nm"] + abs(j["torque_gravity_Nm"]) \
-            + 1e-12
+    printed = {name: float(share) for name, _, share, _ in rows[:len(doc["joints"])]}
+    for j in doc["joints"]:  # the JSON's share is the printed column, to its digits
+        assert j["torque_gravity_share_Nm"] == pytest.approx(
+            j["torque_total_Nm"] - j["torque_contact_Nm"], abs=1e-12)
+        assert round(j["torque_gravity_share_Nm"], 2) + 0.0 == printed[j["name"]]

@@ -205,7 +205,31 @@ def test_no_press_length_reads_the_same_in_the_assumptions():
     fx = Fixes([JointFix("joint3", "heat", [BreakEven("press_s", 5.0, 0.0, "s")])],
                None, None, None, None)
     line = _break_even(fx, "press_s", " s")
-    assert line == "joint3 heat passes at none in range", line
+    assert line == "joint3 heat: no value in range passes", line
     fx = Fixes([JointFix("joint3", "heat", [BreakEven("press_s", 5.0, 1.5, "s")])],
                None, None, None, None)
     assert _break_even(fx, "press_s", " s") == "joint3 heat passes at 1.5 s"
+
+
+def test_the_assumptions_give_the_break_evens_of_the_checks_made(a):
+    """A verdict of the servos at the contact pose alone (statics, simulate) gives that
+    pose's break-even values, not the application space's or the heat check's, which it
+    does not make; the report's gives the set's and the heat's."""
+    pose = a.verdict(("contact", "servos", "statics"))
+    whole = a.verdict(("workspace", "contact", "sizing", "statics"))
+
+    def line(v, name):
+        return next(x.break_even for x in v.assumptions if x.name == name)
+
+    by = {(jf.joint, jf.check): {b.assumption: b.value for b in jf.break_even}
+          for jf in a.fixes.joints}
+    sf_pose = line(pose, "safety factor")
+    for (joint, check), be in by.items():
+        text = f"{joint} {check} passes at {be.get('safety_factor', 0):.3g}"
+        if check == CONTACT_PEAK:
+            assert text in sf_pose, sf_pose
+        elif check == "peak":
+            assert f"{joint} peak passes" not in sf_pose and text in line(whole,
+                                                                           "safety factor")
+    assert "heat" not in line(pose, "force") and "heat" in line(whole, "force")
+    assert CONTACT_PEAK not in line(whole, "safety factor")  # the set's values bind first

@@ -156,7 +156,9 @@ def test_reconciliation_numbers_are_the_stages(built, default_robot):
     # the thrust and held-force columns: the planar statics' T1 and largest force, the 3-D
     # statics' largest rotor thrust and holdable force (one side's rotors against one rotor)
     eq, st, run = a.equilibrium, a.statics, fs["scenario3d"]
-    assert rows["planar_statics"]["thrust"].startswith(f"T1 {eq.T1_N:.2f} N of ")
+    side = (f"T1 (front) {eq.T1_N:.2f} N of " if eq.T1_N >= eq.T2_N
+            else f"T2 (rear) {eq.T2_N:.2f} N of ")
+    assert rows["planar_statics"]["thrust"].startswith(side)
     assert rows["planar_statics"]["holds"].startswith(f"{cell(st.max_static_force_N)} N (")
     assert rows["3d_statics_friction"]["thrust"] == (
         f"{max(static['rotor_thrusts_N']):.2f} N of {cell(run['rotor_thrust_limit_N'])} N "
@@ -216,3 +218,18 @@ def test_the_verdict_says_what_already_passes(built):
             if f.level == OK and f.code not in LONG_OK_CODES]
     assert want and table.rows == want
     assert any("CoG shift" in m for _, m in table.rows)
+
+
+def test_the_held_force_says_what_limits_it():
+    """The 3-D statics' 'holds at rest' names the causes that limit a held force (thrust,
+    servos), adds the servos' giving way only when they are among them, and does not call
+    a force held when the precheck found it held only to under 1 %."""
+    from amdesign.report.sections.reconcile import _holds_3d
+
+    both = _holds_3d(4.71, ["thrust_above_limit", "servo_torque"])
+    assert both.startswith("4.71 N (at the task's force: ") and "servos give way" in both
+    thrust = _holds_3d(3.0, ["thrust_above_limit", "wall_unreachable"])
+    assert "servos" not in thrust and "wall" not in thrust.split("(", 1)[1].split(":")[0]
+    assert _holds_3d(None, []) == _holds_3d(None, ["wall_unreachable"]) \
+        == "at least the task's force (no limit at rest)"
+    assert _holds_3d(None, ["servo_torque"]).startswith("under 1 % of the task's force")

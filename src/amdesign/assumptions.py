@@ -44,21 +44,26 @@ class Assumption:
         return d
 
 
-def _break_even(fixes: Fixes | None, assumption: str, unit: str) -> str | None:
-    """'joint3 peak at 0.21; joint2 heat at 0.4' for one assumption, or None."""
+def _break_even(fixes: Fixes | None, assumption: str, unit: str,
+                checks: frozenset[str] = frozenset({"peak", CONTACT_PEAK, "heat"})
+                ) -> str | None:
+    """'joint3 peak passes at 0.21; joint2 heat passes at 0.4' for one assumption over the
+    ``checks`` the verdict made, or None. A joint's contact-pose value is left out where
+    the set's is shown (the contact pose is in the set: the set's values bind first)."""
     if fixes is None:
         return None
     parts = []
-    peak = {jf.joint for jf in fixes.joints if jf.check == "peak"}
+    peak = {jf.joint for jf in fixes.joints if jf.check == "peak" and "peak" in checks}
     for jf in fixes.joints:
-        if jf.check == CONTACT_PEAK and jf.joint in peak:
-            continue  # the contact pose is in the set: the set's values bind first
+        if jf.check not in checks or (jf.check == CONTACT_PEAK and jf.joint in peak):
+            continue
         for b in jf.break_even:
             if b.assumption == assumption:
                 # a press of 0 s or less: resting between presses alone is too much
-                none = b.value is None or (assumption == "press_s" and b.value <= 0.0)
-                v = "none in range" if none else f"{b.value:.3g}{unit}"
-                parts.append(f"{jf.joint} {jf.check} passes at {v}")
+                if b.value is None or (assumption == "press_s" and b.value <= 0.0):
+                    parts.append(f"{jf.joint} {jf.check}: no value in range passes")
+                else:
+                    parts.append(f"{jf.joint} {jf.check} passes at {b.value:.3g}{unit}")
     return "; ".join(parts) or None
 
 
@@ -80,17 +85,22 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
                 if flag in changed else f"{where}: {field}")
 
     r = ratings(robot)
+    # the checks this verdict made: the sizing's (the set, the contact pose, the heat) or
+    # the servos at the contact pose alone
+    made = (frozenset({"peak", CONTACT_PEAK, "heat"}) if heat
+            else frozenset({CONTACT_PEAK}) if servos else frozenset())
+
     out = [
         Assumption("force", f"{task.force_N:g} N along the wall normal "
                    f"({', '.join(f'{v:.3g}' for v in task.wall_normal)})",
                    src("--force", "force_N, the force the tool holds in contact (the "
                        "controller's reference) and the sizing load"),
-                   break_even=_break_even(fixes, "force_N", " N")),
+                   break_even=_break_even(fixes, "force_N", " N", made)),
         Assumption("friction", f"μ = {task.friction_coefficient:.3g}: up to "
                    f"{task.friction_force_N:.3g} N in each joint's worst direction in the wall "
                    "plane (servos), downward (the vehicle's equilibrium)",
                    src("--mu", "friction_coefficient"),
-                   break_even=_break_even(fixes, "friction_coefficient", "")),
+                   break_even=_break_even(fixes, "friction_coefficient", "", made)),
     ]
     rating_rows = [
         Assumption("servo ratings", "peak = the stall torque; continuous = the maker's "
@@ -99,7 +109,7 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
         Assumption("safety factor", f"{r.safety_factor:g} on the peak check",
                    "the design's arm.safety_factor" if robot.from_design or d.robot
                    else "borrowed from the default design",
-                   break_even=_break_even(fixes, "safety_factor", "")),
+                   break_even=_break_even(fixes, "safety_factor", "", made)),
     ]
     out += rating_rows if servos or heat else []
     out += [] if not heat else [
@@ -108,7 +118,7 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
                    + ("the contact pose" if task.rest_config_rad is None else
                       "task.rest_config_rad") + " with the body level",
                    src("--press", "press_s, cycle_s (its file says why)"),
-                   break_even=_break_even(fixes, "press_s", " s")),
+                   break_even=_break_even(fixes, "press_s", " s", made)),
     ]
     if robot.from_design:
         seen: set[str] = set()

@@ -299,16 +299,18 @@ def check_output_folder(folder: str | Path | None) -> None:
     if folder is None:
         return
     real = _check_folder_target(Path(folder))
-    here = real if real.is_dir() else next((p for p in real.parents if p.is_dir()), None)
-    if here is None:
-        return
-    try:
-        fd, probe = tempfile.mkstemp(prefix=".amdesign-probe-", dir=here)
-    except OSError as err:
-        raise AmdesignError(f"output '{folder}': nothing can be written in '{here}' "
-                            f"({err.strerror}); choose a folder you can write to") from None
-    os.close(fd)
-    os.unlink(probe)
+    # the files are staged beside the folder (in its parent, or the nearest folder above
+    # that exists) and moved into it when it exists: both must take a new file
+    above = next((p for p in real.parents if p.is_dir()), None)
+    for here in ([above] if above is not None else []) + ([real] if real.is_dir() else []):
+        try:
+            fd, probe = tempfile.mkstemp(prefix=".amdesign-probe-", dir=here)
+        except OSError as err:
+            raise AmdesignError(f"output '{folder}': nothing can be written in '{here}' "
+                                f"({err.strerror}); choose a folder you can write to"
+                                ) from None
+        os.close(fd)
+        os.unlink(probe)
 
 
 def _check_folder_target(folder: Path) -> Path:

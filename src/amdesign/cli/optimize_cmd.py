@@ -109,7 +109,7 @@ def _checks(r: OptimizeResult) -> list[str]:
     if r.robustness is not None:
         rb = r.robustness
         out.append(f"robustness (±{rb.band * 100:g} % force, friction, servo torque): worst "
-                   f"margin {rb.worst_margin:.3f} at {rb.worst_case}; "
+                   f"margin {rb.worst_margin:.3f} (1 passes) at {rb.worst_case}; "
                    + ("FRAGILE: a check fails inside the band" if rb.fragile else
                       "every check passes inside the band"))
     out.append(r.verify_text())

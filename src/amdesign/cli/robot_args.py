@@ -72,7 +72,8 @@ def build_robot(
             return dataclasses.replace(robot, source_note=(
                 f"{note}; its root link '{robot.root_link}' has no mass, so every figure is "
                 "the arm's on a massless body (the application space's attitude and the CoG "
-                "shift too)"))
+                "shift too; without collision geometry there, the clearance counts from the "
+                "root's origin)"))
         if not robot.platform_mass_kg > 0.0:  # a world or mount link, not a vehicle
             raise UrdfError(
                 f"URDF '{urdf}': its root link '{robot.root_link}' has no mass, so it is not "

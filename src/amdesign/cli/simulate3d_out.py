@@ -13,6 +13,7 @@ from rich.markup import escape
 
 from amdesign.assessment import Assessment
 from amdesign.cli.app import console, print_json
+from amdesign.cli.edge import usage_check
 from amdesign.cli.progress import progress
 from amdesign.cli.sweep_args import parse_ranges
 from amdesign.cli.tables import table
@@ -65,7 +66,7 @@ def simulate_3d(a: Assessment, start: str, controller: str | None, state: Initia
     # the 3-D default is the library's (Scenario.controller): the force loop, since the
     # paper's law settles too slowly in 3-D to reach the force in the hold
     law = Scenario.controller if controller is None else controller
-    check_controller(law)
+    usage_check(check_controller, law)  # not one of the choices: exit 2, as the planar path
     robot = a.vehicle
     if start == "touchdown":
         dur = 3.0 if duration is None else duration

@@ -62,7 +62,7 @@ def _joint_table(title: str, joints, show_config: bool, sf: float):
         name = escape(j.name) + (f"\n[dim]at {angles(j.config_rad)}[/]" if show_config
                                  else "")
         t.add_row(name, escape(j.servo or "effort limit") + rated, fixed(j.torque_contact_Nm),
-                  fixed(j.torque_total_Nm - j.torque_contact_Nm), fixed(j.torque_total_Nm),
+                  fixed(j.torque_gravity_share_Nm), fixed(j.torque_total_Nm),
                   margin(j.margin, j.torque_total_Nm), ok)
     return t
 

@@ -4,7 +4,7 @@ parsers, beside the commands."""
 
 from __future__ import annotations
 
-from amdesign.errors import AmdesignError, UsageError
+from amdesign.errors import UsageError
 from amdesign.fullsystem.planar.sweep import SWEEP_VARIABLES
 from amdesign.numbers import parse_number
 
@@ -29,13 +29,13 @@ def parse_ranges(text: str, variables: tuple[str, ...]) -> dict[str, tuple[float
     numbers, as every number option)."""
     parts = text.split(",")
     if len(parts) != len(variables):
-        raise AmdesignError(f"--ranges '{text}': expected {','.join(['lo:hi'] * len(variables))}"
+        raise UsageError(f"--ranges '{text}': expected {','.join(['lo:hi'] * len(variables))}"
                             f" for {','.join(variables)}")
     out = {}
     for name, part in zip(variables, parts, strict=True):
         try:
             lo, hi = (parse_number(v) for v in part.split(":"))
         except ValueError:
-            raise AmdesignError(f"--ranges: '{part}' for {name} is not lo:hi") from None
+            raise UsageError(f"--ranges: '{part}' for {name} is not lo:hi") from None
         out[name] = (lo, hi)
     return out

@@ -188,7 +188,8 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
             out.append(JointFix(j.name, CONTACT_PEAK if at_pose else "peak",
                                 task_break_evens(peak_passes, i)
                                 + [BreakEven("safety_factor", sf, j.margin, "")]))
-    for j in (sizing.contact_joints if not at_pose else []):
+    # the contact pose on its own beside a set (a given configuration is its own pose)
+    for j in (sizing.contact_joints if sizing.mode == "worst_case" else []):
         if j.ok is False:
             i = robot.joint_names.index(j.name)
             out.append(JointFix(j.name, CONTACT_PEAK, task_break_evens(contact_peak_passes, i)

@@ -87,7 +87,8 @@ def ratings(robot: Robot) -> Rating:
 
 
 GRAVITY_SHARE = ("gravity ± = total − contact, what gravity adds to (−: takes from) the "
-                 "contact's torque; total = |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖")
+                 "contact's torque (JSON torque_gravity_share_Nm; torque_gravity_Nm is g(q) "
+                 "itself); total = |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖")
 """How the tables split a joint's required torque (a signed g(q) beside a contact magnitude
 would not add up: gravity relieves the contact on some joints)."""
 
@@ -96,7 +97,8 @@ would not add up: gravity relieves the contact on some joints)."""
 class JointSizing:
     """One joint's torques and its peak check (N·m; margin = peak rating / required):
     ``torque_contact_Nm`` |F_n Jᵀn| + F_f‖(I − nnᵀ)J‖, ``torque_gravity_Nm`` g(q) signed,
-    ``torque_total_Nm`` the exact worst case |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖."""
+    ``torque_total_Nm`` the exact worst case |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖; the JSON
+    also carries ``torque_gravity_share_Nm``, the tables' 'gravity ±'."""
 
     name: str
     torque_contact_Nm: float
@@ -108,8 +110,14 @@ class JointSizing:
     ok: bool | None
     config_rad: list[float]
 
+    @property
+    def torque_gravity_share_Nm(self) -> float:
+        """What gravity adds to the contact's torque (negative: it relieves it), N·m: total
+        − contact, the tables' 'gravity ±' (:data:`GRAVITY_SHARE`)."""
+        return self.torque_total_Nm - self.torque_contact_Nm
+
     def to_dict(self) -> dict:
-        return dataclass_dict(self)
+        return {**dataclass_dict(self), "torque_gravity_share_Nm": self.torque_gravity_share_Nm}
 
 
 def check_joints(robot: Robot, rating: Rating, q_rows: np.ndarray, contact: np.ndarray,

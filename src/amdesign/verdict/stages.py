@@ -48,7 +48,7 @@ def _heat(heat, duty) -> list[Finding]:
         ok = margin >= 1.0
         cont, rms = _get(h, "continuous_rating_Nm"), _get(h, "rms_torque_Nm")
         src = ("the maker's" if _get(h, "continuous_source") == "maker"
-               else "the rule × stall")
+               else "the rule × stall" if _get(h, "servo") else "the rule × effort limit")
         press = _get(h, "longest_press_s")
         allows = (f"it allows presses of up to {press:.1f} s per cycle" if press > 0.0 else
                   "no press length passes: the hold between touches alone is above its "

@@ -83,7 +83,8 @@ def propeller_reach(robot: Robot, direction_body) -> float:
     that gives ``platform.wheelbase_m`` and ``platform.propeller_radius_m`` itself; for any
     other URDF, the corners of the root link's collision geometry (axis-aligned bounding
     boxes; links fixed to the root, rotor links say, are part of it): AmdesignError when
-    it has none (the README's requirement; a reach of 0 would pass every pose).
+    a vehicle's has none (the README's requirement; a reach of 0 would pass every pose),
+    0 (the root's origin) for a fixed-base arm without any (a massless root: no rotors).
     """
     u = np.asarray(direction_body, dtype=float)
     src = robot.design.robot
@@ -95,7 +96,9 @@ def propeller_reach(robot: Robot, direction_body) -> float:
                    for a in pf.rotor_angles_rad]
         return max(centres) + pf.propeller_radius_m * math.hypot(u[0], u[1])
     xs = [float((c @ u).max()) for _, c in root_collision_corners(robot)]
-    if not xs:  # nothing to keep the tool clear of: the check would pass everything
+    if not xs and not robot.platform_mass_kg > 0.0:
+        return 0.0  # a fixed-base arm (no body, no rotors): clear of the root's origin
+    if not xs:  # a vehicle with nothing to keep the tool clear of would pass everything
         raise AmdesignError(
             f"robot '{robot.name}': its root link '{robot.root_link}' has no collision "
             "geometry, so the propeller clearance cannot be checked; give the body "

@@ -94,7 +94,7 @@ def rotors_from_platform(platform: Platform) -> RotorSet:
     if n % 2:
         spins[-1] = 0.0  # odd count: the last rotor's drag is not balanced by a partner
     return _make(platform, pos, np.tile([0.0, 0.0, 1.0], (n, 1)), spins,
-                 f"platform '{platform.name}' (the design's [platform]): {n} rotors, "
+                 f"platform '{platform.name}' ([platform]): {n} rotors, "
                  f"{platform.rotor_layout} layout, wheelbase {platform.wheelbase_m:g} m")
 
 

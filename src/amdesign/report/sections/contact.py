@@ -112,9 +112,10 @@ def transition_section(ctx: ReportContext) -> Part:
         paragraphs=[f"Approach under a position controller, contact detected by a Schmitt "
                     f"trigger on a noisy force signal (on {trd['on_N']:g} N, off {trd['off_N']:g}"
                     f" N, noise {trd['noise_N']:g} N, seed {trd['seed']}): "
-                    f"{trd['mode_switches']} mode switch(es) at "
-                    f"{', '.join(f'{t:.3f}' for t in trd['switch_times_s']) or 'none'} s; the "
-                    f"raw signal crossed the threshold {trd['raw_threshold_crossings']} times. "
+                    + (f"{trd['mode_switches']} mode switch(es) at "
+                       f"{', '.join(f'{t:.3f}' for t in trd['switch_times_s'])} s; the "
+                       if trd["switch_times_s"] else "no mode switch; the ")
+                    + f"raw signal crossed the threshold {trd['raw_threshold_crossings']} times. "
                     f"Peak thrust demand {cell(trd['max_thrust_demand_N'])} N."],
         figures=[Figure("fig-transition", "figures/transition.png",
                         "Approach, trigger and hand-over to the contact controller.",

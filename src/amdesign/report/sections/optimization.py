@@ -11,6 +11,7 @@ from pathlib import Path
 
 from amdesign.design import Design
 from amdesign.optimize.breaks import BREAK_RULE
+from amdesign.optimize.evaluation import MARGIN_WORDS
 from amdesign.optimize.figures import write_all
 from amdesign.optimize.result import OptimizeResult
 from amdesign.optimize.rule import feasible
@@ -49,7 +50,8 @@ def optimization_section(result: OptimizeResult, design: Design, folder: Path) -
                       + f" ({len(result.local.neighbours)} neighbours one step away)")
     if result.robustness is not None:
         rb = result.robustness
-        checks.append(f"robustness ±{rb.band * 100:g} %: worst margin {rb.worst_margin:.3f} "
+        checks.append(f"robustness ±{rb.band * 100:g} %: worst margin {rb.worst_margin:.3f} (1 "
+                      "passes) "
                       f"at {rb.worst_case}" + ("; fragile" if rb.fragile else ""))
     checks.append(result.verify_text()[0].upper() + result.verify_text()[1:] + ".")
     space = result.space
@@ -74,7 +76,7 @@ def optimization_section(result: OptimizeResult, design: Design, folder: Path) -
             "The recommended design is written as figures/best_design.toml; "
             "`amdesign report --design figures/best_design.toml` reports on it.",
         ],
-        tables=[Table("Recommended design against this one", header, picks),
+        tables=[Table(f"Recommended design against this one ({MARGIN_WORDS})", header, picks),
                 Table(f"Pareto front (first {len(front_rows)} of {len(result.front)})",
                       header, front_rows)],
         figures=[Figure("fig-pareto", "figures/pareto.png", result.counts_text() + "."),

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from amdesign.assessment import Assessment
 from amdesign.formatting import torque
 from amdesign.fullsystem.cases import CASE_A
-from amdesign.fullsystem.causes import causes_in_words
+from amdesign.fullsystem.causes import Cause, causes_in_words
 from amdesign.report.context import Part
 from amdesign.report.document import Section, Table, angle, angles, cell
 
@@ -80,7 +80,8 @@ def _planar_rows(a: Assessment, runs: bool) -> list[Row]:
             f"tan θ = F / (M g + μ F): friction μ = {mu:.3g} downward adds to the weight; "
             "the planar model has a rigid arm (no servo torques) and one front and one rear "
             "thrust (each side's rotors together)",
-            thrust=f"T1 {eq.T1_N:.2f} N of {cell(eq.thrust_limit_N)} N per side",
+            thrust=(f"T1 (front) {eq.T1_N:.2f} N" if eq.T1_N >= eq.T2_N else
+                    f"T2 (rear) {eq.T2_N:.2f} N") + f" of {cell(eq.thrust_limit_N)} N per side",
             holds=_planar_holds(a)),
     ]
     if runs:
@@ -109,6 +110,27 @@ def _rotor_words(thrusts, limit) -> str | None:
     return f"{max(thrusts):.2f} N of {cell(limit)} N per rotor"
 
 
+LIMIT_CAUSES = (str(Cause.THRUST_BELOW_ZERO), str(Cause.THRUST_ABOVE_LIMIT),
+                str(Cause.SERVO_TORQUE))
+"""The statics-at-rest causes that limit the force held (the others, the wall out of reach
+and a force below the spring's preload, do not)."""
+
+
+def _holds_3d(held: float | None, causes: list) -> str:
+    """The 3-D statics' largest force held at rest, in words, with what limits it at the
+    task's force (``held``: the precheck's bisection, N; None: the task's force is held, or
+    not even 1 % of it)."""
+    limits = [c for c in causes if c in LIMIT_CAUSES]
+    if not limits:
+        return "at least the task's force (no limit at rest)"
+    why = causes_in_words(limits) + (
+        "; the servos give way and the arm's levers move with them"
+        if str(Cause.SERVO_TORQUE) in limits else "")
+    if held is None:
+        return f"under 1 % of the task's force (at the task's force: {why})"
+    return f"{cell(held)} N (at the task's force: {why})"
+
+
 def _fullsystem_rows(fullsystem: dict | None) -> list[Row]:
     """The 3-D rows from the full-system section's run (None or not run: none)."""
     if not fullsystem or "scenario3d" not in fullsystem:
@@ -118,12 +140,7 @@ def _fullsystem_rows(fullsystem: dict | None) -> list[Row]:
     limit = run.get("rotor_thrust_limit_N")
     static = run.get("static_equilibrium")
     if static:
-        held = run.get("static_holdable_force_N")
-        causes = run.get("static_causes") or []
-        holds = ("the task's force and more (no cause at rest)" if held is None and not causes
-                 else None if held is None else
-                 f"{cell(held)} N ({causes_in_words(causes) or 'at rest'}: the servos give "
-                 "way and the arm's levers move with them)")
+        holds = _holds_3d(run.get("static_holdable_force_N"), run.get("static_causes") or [])
         rows.append(Row(
             "3d_statics_friction", "3-D static equilibrium, friction μ F downward",
             static["pitch_rad"], static["servo_torques_Nm"], static["config_rad"],

@@ -14,7 +14,7 @@ def _tables(sz: dict, load) -> list[Table]:
     sf = sz["safety_factor"]
     joint_rows = [[j["name"], j.get("servo") or "—", cell(j["peak_rating_Nm"]),
                    torque(j["torque_contact_Nm"]),
-                   torque(j["torque_total_Nm"] - j["torque_contact_Nm"]),
+                   torque(j["torque_gravity_share_Nm"]),
                    torque(j["torque_total_Nm"]), margin(j["margin"], j["torque_total_Nm"]),
                    cell(j["ok"])]
                   for j in sz["joints"]]
