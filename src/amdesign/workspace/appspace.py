@@ -96,8 +96,8 @@ def propeller_reach(robot: Robot, direction_body) -> float:
                    for a in pf.rotor_angles_rad]
         return max(centres) + pf.propeller_radius_m * math.hypot(u[0], u[1])
     xs = [float((c @ u).max()) for _, c in root_collision_corners(robot)]
-    if not xs and not robot.platform_mass_kg > 0.0:
-        return 0.0  # a fixed-base arm (no body, no rotors): clear of the root's origin
+    if not xs and not robot.platform_mass_kg > 0.0 and src is None:
+        return 0.0  # a bare fixed-base arm (no body, no rotors): clear of the root's origin
     if not xs:  # a vehicle with nothing to keep the tool clear of would pass everything
         raise AmdesignError(
             f"robot '{robot.name}': its root link '{robot.root_link}' has no collision "
