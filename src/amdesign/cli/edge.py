@@ -106,6 +106,7 @@ FLAGS = {
     "normal_force_N": "--force",
     "force_N": "--force",
     "controller": "--controller",
+    "ik_method": "--method",
     "workers": "--workers",
     "model": "--model",
     "hover_s": "--hover",

@@ -13,10 +13,9 @@ from pathlib import Path
 import numpy as np
 from rich.markup import escape
 
-from amdesign.cli.edge import console, fail, print_json
+from amdesign.cli.edge import console, fail, print_json, usage_check
 from amdesign.cli.robot_args import build_robot, parse_config, parse_xyz
 from amdesign.cli.tables import table
-from amdesign.errors import UsageError
 from amdesign.formatting import fixed, number
 from amdesign.kinematics.fk import fk, jacobian
 from amdesign.results import jsonable
@@ -103,10 +102,9 @@ def ik_output(target: str, method: str, seed: int, design: Path | None, lengths:
     unreachable target is a one-line error (``--json``: the error with the result)."""
     robot = build_robot(design, lengths, urdf, ee_frame, vehicle=False)
     xyz = parse_xyz(target, "--target", "metres, e.g. 0.4,0,0.2")
-    from amdesign.kinematics.ik import IK_METHODS, solve_ik  # lazy: `fk` needs neither
+    from amdesign.kinematics.ik import check_ik_method, solve_ik  # lazy: `fk` needs neither
 
-    if method not in IK_METHODS:  # not one of the choices: a usage error (exit 2)
-        raise UsageError(f"--method '{method}': allowed are {', '.join(IK_METHODS)}")
+    usage_check(check_ik_method, method)  # not one of the choices: exit 2
     result = solve_ik(robot, xyz, seed=seed, method=method)
     doc = {**result.to_dict(), "joints": robot.joint_names}
     if not result.reachable:

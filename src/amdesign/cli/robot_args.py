@@ -68,18 +68,18 @@ def build_robot(
                 f"{d.platform.thrust_limit_N:g} N per side) and task borrowed from {where} "
                 f"'{d.name}'; a design file with [robot] sets them")
         robot = load_robot(urdf, ee_frame, design=d, from_design=False, source_note=note)
-        if not robot.platform_mass_kg > 0.0 and not vehicle:  # the arm's kinematics only
-            return dataclasses.replace(robot, source_note=(
+        if not robot.platform_mass_kg > 0.0:  # a world or mount link, not a vehicle
+            if vehicle:
+                raise UrdfError(
+                    f"URDF '{urdf}': its root link '{robot.root_link}' has no mass, so it is "
+                    "not a multirotor body (the root link is the vehicle: its mass, CoM and "
+                    "inertia); give the body a mass, or a design file with [robot] urdf and "
+                    "platform.mass_kg")
+            return dataclasses.replace(robot, source_note=(  # the arm's kinematics only
                 f"{note}; its root link '{robot.root_link}' has no mass, so every figure is "
                 "the arm's on a massless body (the application space's attitude and the CoG "
                 "shift too; without collision geometry there, the clearance counts from the "
                 "root's origin)"))
-        if not robot.platform_mass_kg > 0.0:  # a world or mount link, not a vehicle
-            raise UrdfError(
-                f"URDF '{urdf}': its root link '{robot.root_link}' has no mass, so it is not "
-                "a multirotor body (the root link is the vehicle: its mass, CoM and "
-                "inertia); give the body a mass, or a design file with [robot] urdf and "
-                "platform.mass_kg")
         # the body is the URDF's: its mass, not the lender's
         return dataclasses.replace(robot, design=d.model_copy(update={
             "platform": d.platform.model_copy(update={"mass_kg": robot.platform_mass_kg})}))

@@ -50,11 +50,6 @@ def table_of(title: str, rows: dict):
     return t
 
 
-def verdict_text(feasible: bool, causes: list) -> str:
-    """"feasible", or "infeasible: " and the causes in words (the JSON keeps the codes)."""
-    return "feasible" if feasible else "infeasible: " + causes_in_words(causes)
-
-
 def simulate_3d(a: Assessment, start: str, controller: str | None, state: InitialState,
                 duration: float | None, phases: tuple, json_output: bool, out,
                 strict: bool) -> None:
@@ -119,8 +114,7 @@ def rows_3d(res) -> dict:
     return {
         "verdict": run_verdict_text(res.feasible, res.causes, res.run_causes,
                                     res.static_causes),
-        "ruled out by the statics": (", ".join(DESCRIPTIONS[Cause(c)] for c in
-                                               res.static_causes) or "nothing") + (
+        "ruled out by the statics": (causes_in_words(res.static_causes) or "nothing") + (
             f" (holds {res.static_holdable_force_N:.2f} N)"
             if res.static_holdable_force_N is not None else "") + conv,
         "rotor thrust demand max / min [N]":
@@ -227,8 +221,7 @@ def _envelope_rows(env, ap) -> dict:
                     f"({100 * env.feasible_fraction:.0f} %)",
         "causes (points)": ", ".join(f"{DESCRIPTIONS[Cause(c)]} {k}" for c, k in
                                      env.cause_counts.items()) or "none",
-        "ruled out by the statics at rest": ", ".join(DESCRIPTIONS[Cause(c)] for c in
-                                                      env.static_causes) or "nothing",
+        "ruled out by the statics at rest": causes_in_words(env.static_causes) or "nothing",
         "largest margin at (ẋ0, θ0, θ̇0)":
             f"{best.xdot0:.3g} m/s, {best.theta0:.3g} rad, {best.thetadot0:.3g} rad/s: "
             f"{best.margin:.3f}",

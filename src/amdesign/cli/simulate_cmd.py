@@ -33,14 +33,14 @@ from amdesign.cli.options import (
     parse_config,
 )
 from amdesign.cli.progress import progress
-from amdesign.cli.simulate3d_out import envelope_3d, simulate_3d, table_of, verdict_text
+from amdesign.cli.simulate3d_out import envelope_3d, simulate_3d, table_of
 from amdesign.cli.strict import FloatOption, IntOption
 from amdesign.cli.sweep_args import parse_ranges, parse_variables
 from amdesign.cli.verdict_out import finish, print_verdict
 from amdesign.errors import AmdesignError, UsageError
 from amdesign.formatting import number
 from amdesign.fullsystem.cases import CASE_A, InitialState, check_run, check_state
-from amdesign.fullsystem.causes import DESCRIPTIONS, Cause
+from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, verdict_text
 from amdesign.fullsystem.planar.control import check_controller
 from amdesign.fullsystem.planar.figures import (
     simulation_figure,

@@ -124,18 +124,23 @@ def causes_in_words(causes: list) -> str:
     return ", ".join(DESCRIPTIONS[Cause(c)] for c in causes)
 
 
+def verdict_text(feasible: bool, causes: list) -> str:
+    """"feasible", or "infeasible: " and the causes in words (the JSON keeps the codes)."""
+    return "feasible" if feasible else "infeasible: " + causes_in_words(causes)
+
+
 def run_verdict_text(feasible: bool, causes: list, run_causes: list,
                      static_causes: list) -> str:
     """A 3-D run's verdict in words, its causes split by where they were found: in the run,
     or only in the statics at rest (which take the task's full friction downward; a run's
     hold carries only the friction it needs, so its peak demand can be inside the limit)."""
-    if feasible:
-        return "feasible"
     parts = ["in the run: " + causes_in_words(run_causes)] if run_causes else []
     static = [c for c in static_causes if c not in run_causes]
     if static:
         parts.append("in the statics at rest: " + causes_in_words(static))
-    return "infeasible: " + ("; ".join(parts) or causes_in_words(causes))
+    if feasible or not parts:
+        return verdict_text(feasible, causes)
+    return "infeasible: " + "; ".join(parts)
 
 
 def _num(v: float) -> str:

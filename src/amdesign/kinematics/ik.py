@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from amdesign.errors import AmdesignError, UrdfError
+from amdesign.errors import AmdesignError, InvalidValue, UrdfError
 from amdesign.kinematics.dh import joint_axes
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
@@ -44,6 +44,13 @@ SOLUTION_TOL = 1e-9
 
 IK_METHODS = ("auto", "analytic", "numeric")
 """The IK solvers :func:`solve_ik` takes (``method``)."""
+
+
+def check_ik_method(method: str) -> str:
+    """``method`` if it is one of :data:`IK_METHODS`, else InvalidValue naming them."""
+    if method not in IK_METHODS:
+        raise InvalidValue("ik_method", f"'{method}'", f"allowed are {', '.join(IK_METHODS)}")
+    return method
 
 
 @dataclass(frozen=True)
@@ -405,8 +412,7 @@ def solve_ik(robot: Robot, target, seed: int = 0, method: str = "auto") -> IkRes
     ``method``: "auto" (analytic for a yaw-pitch-pitch RRR chain, numeric otherwise),
     "analytic" or "numeric". ``seed`` seeds the numeric restarts.
     """
-    if method not in IK_METHODS:
-        raise AmdesignError(f"IK method '{method}': allowed are {', '.join(IK_METHODS)}")
+    check_ik_method(method)
     if method == "analytic" or (method == "auto" and rrr_geometry(robot) is not None):
         return analytic_ik(robot, target)
     return numeric_ik(robot, target, seed=seed)

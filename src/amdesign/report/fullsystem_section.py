@@ -24,6 +24,7 @@ from amdesign.fullsystem.causes import (
     causes_in_words,
     run_verdict_text,
     sentence,
+    verdict_text,
 )
 from amdesign.fullsystem.wholebody.contact import check_wall_normal
 from amdesign.fullsystem.wholebody.figures import envelope_figure, scenario_figure
@@ -42,10 +43,6 @@ SCENARIO = Scenario()
 REPORT_GIF_FRAMES = (8, 24)
 """Frames of the scenario's animation in a quick report (sweep grid below 12) and in
 another."""
-
-
-def _verdict(feasible: bool, causes: list) -> str:
-    return "feasible" if feasible else "infeasible: " + causes_in_words(causes)
 
 
 def _verdict_3d(r) -> str:
@@ -107,7 +104,7 @@ def _models_table(a: Assessment, res3d):
                       else cell(r.max_altitude_error_m))
             rows.append([f"case {case_name}", model, cell(r.max_thrust_demand_N),
                          cell(r.min_thrust_demand_N), f"{cell(r.thrust_limit_N)} per side",
-                         height, "— (arm rigid)", _verdict(r.feasible, r.causes)])
+                         height, "— (arm rigid)", verdict_text(r.feasible, r.causes)])
         runs[case_name], row, data[f"case_{case_name.lower()}_3d"] = _touchdown_row(
             a, case_name, case)
         rows.append(row)

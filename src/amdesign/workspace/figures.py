@@ -28,6 +28,10 @@ PAPER_COG_SHIFT_M = 0.02
 """The paper's stated maximum CoG shift, m (drawn for comparison)."""
 
 
+FLAT_WORKSPACE = "the tool tip moves on a surface"
+"""What a workspace of zero volume is, in words (the 3-D figure's title, its caption)."""
+
+
 def _new_figure(size):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -267,7 +271,7 @@ def volume_plot(result: WorkspaceResult, robot: Robot, max_faces: int = 60_000,
     ax.set_zlabel("z [m], up")
     ax.view_init(elev=22, azim=-60)
     ax.legend(loc="upper left", fontsize=7)
-    flat = "" if s.volume_m3 else " (the tool tip moves on a surface)"
+    flat = "" if s.volume_m3 else f" ({FLAT_WORKSPACE})"
     ax.set_title(f"{s.robot}: workspace volume {number(s.volume_m3)} m³{flat}",
                  fontsize=10)
     return fig

@@ -53,6 +53,11 @@ class StaticCheck:
         return dataclass_dict(self)
 
 
+HOLD_LIMITS = (Cause.THRUST_BELOW_ZERO, Cause.THRUST_ABOVE_LIMIT, Cause.SERVO_TORQUE)
+"""The causes at rest that limit the force held: the flags :func:`static_check` bisects on
+(its ``limits``); the wall out of reach and a force below the spring's preload do not."""
+
+
 def static_check(wb: WholeBody, rotors: RotorSet, q_contact, force_N: float,
                  friction_coefficient: float, servo_stiffness, servo_limit_Nm,
                  preload_N: float, in_application_space: bool, normal=WALL_NORMAL

@@ -20,6 +20,7 @@ from amdesign.assessment import Assessment
 from amdesign.formatting import torque
 from amdesign.fullsystem.cases import CASE_A
 from amdesign.fullsystem.causes import Cause, causes_in_words
+from amdesign.fullsystem.wholebody.precheck import HOLD_LIMITS
 from amdesign.report.context import Part
 from amdesign.report.document import Section, Table, angle, angles, cell
 
@@ -110,17 +111,11 @@ def _rotor_words(thrusts, limit) -> str | None:
     return f"{max(thrusts):.2f} N of {cell(limit)} N per rotor"
 
 
-LIMIT_CAUSES = (str(Cause.THRUST_BELOW_ZERO), str(Cause.THRUST_ABOVE_LIMIT),
-                str(Cause.SERVO_TORQUE))
-"""The statics-at-rest causes that limit the force held (the others, the wall out of reach
-and a force below the spring's preload, do not)."""
-
-
 def _holds_3d(held: float | None, causes: list) -> str:
     """The 3-D statics' largest force held at rest, in words, with what limits it at the
     task's force (``held``: the precheck's bisection, N; None: the task's force is held, or
     not even 1 % of it)."""
-    limits = [c for c in causes if c in LIMIT_CAUSES]
+    limits = [c for c in causes if Cause(c) in HOLD_LIMITS]
     if not limits:
         return "at least the task's force (no limit at rest)"
     why = causes_in_words(limits) + (

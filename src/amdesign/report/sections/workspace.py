@@ -8,6 +8,7 @@ from amdesign.formatting import label, numbers
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
 from amdesign.workspace.figures import (
+    FLAT_WORKSPACE,
     cog_figure,
     volume_figure,
     write_mesh,
@@ -81,7 +82,7 @@ def workspace_section(ctx: ReportContext) -> Part:
                         f"{angles(ctx.a.contact.config_rad)}, to scale."),
                  Figure("fig-workspace-3d", "figures/workspace_3d.png",
                         f"The 3-D workspace, {cell(s.volume_m3)} m³"
-                        + ("" if s.volume_m3 else ": the tool tip moves on a surface")
+                        + ("" if s.volume_m3 else f": {FLAT_WORKSPACE}")
                         + " (the mesh is workspace.stl), with the tool tip at the contact "
                         "pose and the platform's CoM.")],
     )
