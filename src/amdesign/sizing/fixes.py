@@ -160,9 +160,12 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
     mu0, F0 = float(task.friction_coefficient), float(task.force_N)
     out: list[JointFix] = []
 
-    def peak_passes(i: int, **ch) -> bool:
-        req = np.max(_torques_for(robot, task, attitude, at_set, engine, **ch)[:, i])
-        return bool(r.peak_Nm[i] >= sf * req)
+    def peak_check(kin: _Kinematics) -> Callable[..., bool]:
+        """The peak check of joint i over the configurations of ``kin``."""
+        def passes(i: int, **ch) -> bool:
+            req = np.max(_torques_for(robot, task, attitude, kin, engine, **ch)[:, i])
+            return bool(r.peak_Nm[i] >= sf * req)
+        return passes
 
     def heat_passes(i: int, **ch) -> bool:
         press = _torques_for(robot, task, attitude, at_contact, engine, **ch)[0, i]
@@ -175,24 +178,17 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
                 BreakEven("force_N", F0, _largest_passing(
                     lambda f: passes(i, force_N=f), F0), "N")]
 
-    def contact_peak_passes(i: int, **ch) -> bool:
-        req = _torques_for(robot, task, attitude, at_contact, engine, **ch)[0, i]
-        return bool(r.peak_Nm[i] >= sf * req)
-
-    # the peak check over the set it searched, and at the contact pose on its own (a
-    # sizing at the contact pose searched that pose alone: its check is the contact one)
-    at_pose = sizing.mode == "contact"
-    for j in sizing.joints:
+    # the peak check over the set it searched, and at the contact pose on its own beside a
+    # set (a sizing at the contact pose or at a given configuration searched that pose
+    # alone: its check is the pose's, named as the contact one at the contact pose)
+    peak_rows = [(j, CONTACT_PEAK if sizing.mode == "contact" else "peak", peak_check(at_set))
+                 for j in sizing.joints]
+    if sizing.mode == "worst_case":
+        peak_rows += [(j, CONTACT_PEAK, peak_check(at_contact)) for j in sizing.contact_joints]
+    for j, check, passes in peak_rows:
         if j.ok is False:
             i = robot.joint_names.index(j.name)
-            out.append(JointFix(j.name, CONTACT_PEAK if at_pose else "peak",
-                                task_break_evens(peak_passes, i)
-                                + [BreakEven("safety_factor", sf, j.margin, "")]))
-    # the contact pose on its own beside a set (a given configuration is its own pose)
-    for j in (sizing.contact_joints if sizing.mode == "worst_case" else []):
-        if j.ok is False:
-            i = robot.joint_names.index(j.name)
-            out.append(JointFix(j.name, CONTACT_PEAK, task_break_evens(contact_peak_passes, i)
+            out.append(JointFix(j.name, check, task_break_evens(passes, i)
                                 + [BreakEven("safety_factor", sf, j.margin, "")]))
     for h in sizing.heat:
         if h.ok is False:
