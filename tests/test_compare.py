@@ -113,3 +113,56 @@ def test_compare_bad_input_is_one_line_and_writes_nothing(designs, tmp_path):
 
 def test_slugs_are_file_safe_and_unique():
     assert _slugs(["a b", "a b", "x/../y", ""]) == ["a-b", "a-b-2", "x-..-y", "design"]
+
+
+def _assessed(tmp_path, edits: dict[str, tuple[str, str]]):
+    """The default design and variants of it (name: (text replaced, replacement)),
+    assessed (nothing is computed until asked: the differences read the task and the
+    assumptions only)."""
+    from amdesign.assessment import assess
+    from amdesign.cli.options import resolve_design
+    from amdesign.robot import robot_from_design
+
+    text = resources.files("amdesign.data").joinpath("default_design.toml").read_text()
+    out = []
+    for name, (old, new) in {"m100-rrr": ("", ""), **edits}.items():
+        path = tmp_path / f"{name}.toml"
+        assert old in text
+        path.write_text(text.replace('name = "m100-rrr"', f'name = "{name}"', 1)
+                        .replace(old, new, 1))
+        out.append(assess(robot_from_design(resolve_design(path, None))))
+    return out
+
+
+SERVOS = 'servos = ["MKS DS1220", "MKS HV777", "Hitec HS-77BB"]'
+
+
+def test_other_servos_are_a_design_choice_not_a_different_assumption(tmp_path):
+    """Designs that differ only in their servos answer one task on one set of
+    assumptions: no difference (before: every estimated figure of a servo only one design
+    uses was 'a different assumption', 11 on this pair); those figures are listed as each
+    design's own, '(servo not used)' for the other."""
+    from amdesign.cli.compare_cmd import NOT_USED, differences, servo_estimates
+
+    a = _assessed(tmp_path, {"m100-xm": (SERVOS, 'servos = ["Dynamixel XM540-W270", '
+                                         '"Dynamixel XM540-W270", "Dynamixel XM430-W350"]')})
+    assert differences(a) == []
+    rows = {r["what"]: r["values"] for r in servo_estimates(a)}
+    assert rows["assumption: MKS DS1220: stall torque"] == ["2.98 N·m at 8.4 V", NOT_USED]
+    assert rows["assumption: Dynamixel XM540-W270: continuous torque"][0] == NOT_USED
+    assert all(NOT_USED in v for v in rows.values())  # no servo is shared by this pair
+
+
+def test_a_shared_servo_and_a_different_task_are_listed_where_they_belong(tmp_path):
+    """The servos kept (their estimates are the same on both: listed as the designs' own,
+    not a difference) and another force: the task differs, and what it sets (the force
+    and the friction load μ F), nothing else."""
+    from amdesign.cli.compare_cmd import differences, servo_estimates
+
+    a = _assessed(tmp_path, {"m100-9n": ("force_N = 8.5", "force_N = 9.0")})
+    diffs = differences(a)
+    assert [d["what"] for d in diffs] == ["task.force_N", "assumption: force",
+                                          "assumption: friction"]
+    assert diffs[0]["values"] == ["8.5", "9.0"]
+    rows = {r["what"]: r["values"] for r in servo_estimates(a)}
+    assert rows["assumption: MKS HV777: mass"] == ["72 g", "72 g"]

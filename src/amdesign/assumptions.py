@@ -19,14 +19,16 @@ from amdesign.task import Task
 
 @dataclass(frozen=True)
 class Assumption:
-    """One assumption: what, its value, where it comes from, whether it is an estimate, and
-    the values at which failing checks would pass (or None)."""
+    """One assumption: what, its value, where it comes from, whether it is an estimate, the
+    values at which failing checks would pass (or None), and the servo whose figure it is
+    (None: the task's or the sizing's, shared by any design)."""
 
     name: str
     value: str
     source: str
     estimate: bool = False
     break_even: str | None = None
+    servo: str | None = None
 
     @property
     def short_source(self) -> str:
@@ -132,11 +134,12 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
             for fig in counted:
                 if s.estimated(fig):
                     out.append(Assumption(f"{name}: {fig.replace('_', ' ')}", _figure(s, fig),
-                                          s.source(fig), estimate=True))
+                                          s.source(fig), estimate=True, servo=name))
             if heat and s.continuous_source == "rule" and not s.estimated("continuous_torque"):
                 out.append(Assumption(f"{name}: continuous torque",
                                       _figure(s, "continuous_torque"),
-                                      s.source("continuous_torque"), estimate=True))
+                                      s.source("continuous_torque"), estimate=True,
+                                      servo=name))
     return out
 
 
