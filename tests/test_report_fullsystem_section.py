@@ -124,3 +124,20 @@ def test_the_envelope_is_asked_for_not_run_by_default(robot, monkeypatch):
     small_asked = fs._envelope_part(helpers.assessment(robot, sweep_grid=10, envelope=True),
                                     10, None)
     assert "not run at this report's sweep grid (10; from 12 up)" in small_asked["paragraph"]
+
+
+def test_steady_table_and_its_data_hold_both_statics(quick):
+    """The steady-contact table's two statics columns are in the data as well (before: the
+    friction-down one was in the table only), the title states each solve's convergence,
+    and the friction-down column is the data's, value for value."""
+    _, (sections, _, data, _) = quick
+    table = next(t for t in sections[0].tables if t.caption.startswith("3-D steady contact"))
+    steady = data["fullsystem"]["steady_contact"]
+    down = steady["equilibrium_friction_down"]
+    assert down["friction_coefficient"] > 0.0 and steady["equilibrium"][
+        "friction_coefficient"] == 0.0
+    assert "(μ = 0), converged in" in table.caption and "(friction down)" in table.caption
+    col = table.header.index("statics, friction down")
+    rotor = [r for r in table.rows if r[0].startswith("rotor ")]
+    # four significant digits in the table
+    assert [float(r[col]) for r in rotor] == pytest.approx(down["rotor_thrusts_N"], rel=5e-4)

@@ -121,6 +121,12 @@ def _models_table(a: Assessment, res3d):
                  "saturating at their peak ratings)", header, rows), data, runs
 
 
+def _converged(converged: bool, iterations: int, tolerance_rad: float) -> str:
+    """A servo-deflection fixed point's outcome in words."""
+    return (f"converged in {iterations} steps to {tolerance_rad:.0e} rad" if converged
+            else f"NOT converged after {iterations} steps")
+
+
 def _steady_table(a: Assessment, res3d) -> tuple[Table, dict]:
     """The scenario's own hold (the figure's run, its last second) against the two static
     equilibria at rest: the pad unloaded (μ = 0: the state the scenario's hold starts
@@ -141,11 +147,15 @@ def _steady_table(a: Assessment, res3d) -> tuple[Table, dict]:
                                       strict=True)):
         rows.append([f"servo {j + 1} torque N·m", torque(u, 4),
                      "—" if f is None else torque(f, 4), torque(b, 4)])
-    data = {"equilibrium": eq.to_dict(), "steady_pitch_rad": res3d.steady_pitch_rad,
+    data = {"equilibrium": eq.to_dict(), "equilibrium_friction_down": full or None,
+            "steady_pitch_rad": res3d.steady_pitch_rad,
             "steady_rotor_thrusts_N": res3d.steady_rotor_thrusts_N,
             "steady_servo_torques_Nm": res3d.steady_servo_torques_Nm}
-    conv = (f"converged in {eq.iterations} steps to {eq.tolerance_rad:.0e} rad"
-            if eq.converged else f"NOT converged after {eq.iterations} steps")
+    conv = _converged(eq.converged, eq.iterations, eq.tolerance_rad)
+    if full:
+        conv = (f"{conv} (μ = 0), "
+                + _converged(full["converged"], full["iterations"], full["tolerance_rad"])
+                + " (friction down)")
     mu = full.get("friction_coefficient")
     friction = (f"the task's μ = {cell(mu, 3)}: μ F downward, what the verdict's statics "
                 "judge" if mu is not None else "not computed")
