@@ -54,7 +54,10 @@ def test_every_shipped_servo_is_rated_and_sourced():
     ("", 0.0, "stall_torque_Nm = 0.0"),
     ("", -1.0, "must be a positive"),
     ("continuous_torque_Nm = 12.0", 9.0, "above its peak"),
-    ("colour = 'red'", 9.0, "unknown field 'colour'"),
+    ("colour = 'red'", 9.0, "unknown field 'colour'; allowed: continuous_torque_Nm, "),
+    # a misspelt field: the closest name, as a design file's errors give it
+    ("stall_torqe_Nm = 3.0", 9.0, r"unknown field 'stall_torqe_Nm' \(did you mean "
+                                  r"'stall_torque_Nm'\?\)"),
 ])
 def test_a_bad_catalogue_entry_is_one_line(tmp_path, extra, stall, needle):
     with pytest.raises(CatalogueError, match=needle):

@@ -19,6 +19,7 @@ the maker's unit (``_Nm`` or ``_kgcm``, exactly one) and converted once, here, t
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import tomllib
 from collections.abc import Iterable, Mapping
@@ -134,8 +135,11 @@ def servo_from_entry(entry: Mapping, rule: float, rule_source: str, catalogue: s
     where = f"{catalogue}: servo '{name}'"
     unknown = sorted(set(entry) - _KEYS)
     if unknown:
-        raise CatalogueError(f"{where}: unknown field '{unknown[0]}'; allowed: "
-                             + ", ".join(sorted(_KEYS)))
+        # a misspelt field: the closest name (as the design file's errors give it)
+        near = difflib.get_close_matches(unknown[0], sorted(_KEYS), n=1, cutoff=0.6)
+        hint = (f" (did you mean '{near[0]}'?)" if near else "; allowed: "
+                + ", ".join(sorted(_KEYS)))
+        raise CatalogueError(f"{where}: unknown field '{unknown[0]}'{hint}")
     peak = _torque(where, entry, "stall_torque", True)
     cont = _torque(where, entry, "continuous_torque", False)
     if cont is not None and cont > peak * (1 + 1e-12):
