@@ -276,3 +276,12 @@ def test_the_servo_fix_headline_says_what_it_did_not_recheck():
     blocked = verdict([servo, run], [], None, fix).headline
     assert "every check passes" not in blocked
     assert "the runs that block (3-D run) were not repeated with them" in blocked
+    # what the fix is called where it is shown: all only when nothing it leaves blocks
+    assert verdict([servo], [], None, fix).servo_fix_label == "fix for all"
+    assert verdict([servo, run], [], None, fix).servo_fix_label == "other servos"
+    none = ServoFix([], None, None, None, [], "no catalogue servo reaches 14.7 N·m")
+    assert verdict([servo], [], None, none).servo_fix_label == "other servos"
+    left = ServoFix(["A", "B", "C"], 0.5, 0.017, 0.004, ["the application space is empty"],
+                    "")
+    assert not left.passes
+    assert verdict([servo], [], None, left).servo_fix_label == "other servos"

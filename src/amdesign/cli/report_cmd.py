@@ -216,7 +216,8 @@ def report_command(
         v = doc.data.get("verdict", {})
         console.print(v.get("headline", ""), highlight=False)
         if v.get("servo_fix_text") and not v.get("does_task"):
-            console.print(f"fix for all: {v['servo_fix_text']}", highlight=False)
+            console.print(escape(f"{v['servo_fix_label']}: {v['servo_fix_text']}"),
+                          highlight=False)
         print_findings(doc.findings)
     finish(doc.findings, strict)
 

@@ -38,7 +38,7 @@ def print_verdict(v: Verdict) -> None:
             if f.fix:
                 _indented(f"[cyan]fix:[/] {escape(f.fix)}", 6)
     if v.servo_fix_text and not v.does_task:
-        _indented(f"[cyan]fix for all:[/] {escape(v.servo_fix_text)}", 2)
+        _indented(f"[cyan]{v.servo_fix_label}:[/] {escape(v.servo_fix_text)}", 2)
     if v.assumptions:
         console.print("[bold]Assumptions the verdict rests on:[/]")
         for a in v.assumptions:

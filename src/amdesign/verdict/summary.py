@@ -156,6 +156,17 @@ class Verdict:
         """The lightest passing servos in words, when the verdict computed them."""
         return None if self.servo_fix is None else _servo_fix_text(self.servo_fix)
 
+    @property
+    def servo_fix_label(self) -> str:
+        """What the servo fix is called where it is shown: 'fix for all' when its re-check
+        passes and no run blocks (the re-check does not repeat the runs), else 'other
+        servos' (none in the catalogue passes, FAILs remain that servos do not fix, such
+        as an empty application space, or a run blocks)."""
+        sf = self.servo_fix
+        runs = any(f.code in RUN_CODES for b in self.blocking for f in b.findings)
+        return ("fix for all" if sf is not None and sf.servos and sf.passes and not runs
+                else "other servos")
+
     def to_dict(self) -> dict:
         return {"does_task": self.does_task, "unchecked": list(self.unchecked),
                 "headline": self.headline,
@@ -164,7 +175,8 @@ class Verdict:
                 "assumptions": [a.to_dict() for a in self.assumptions],
                 "fixes": None if self.fixes is None else self.fixes.to_dict(),
                 "servo_fix": None if self.servo_fix is None else self.servo_fix.to_dict(),
-                "servo_fix_text": self.servo_fix_text}
+                "servo_fix_text": self.servo_fix_text,
+                "servo_fix_label": self.servo_fix_label}
 
 
 def _listed(names: tuple[str, ...]) -> str:

@@ -20,7 +20,7 @@ def verdict_section(ctx: ReportContext) -> Part:
     rows = [[b.subject, f.message, f.fix or "—"] for b in v.blocking for f in b.findings]
     paragraphs = [v.headline]
     if v.servo_fix_text and not v.does_task:
-        paragraphs.append(f"Fix for all: {v.servo_fix_text}.")
+        paragraphs.append(f"{v.servo_fix_label.capitalize()}: {v.servo_fix_text}.")
     tables = []
     if rows:
         tables.append(Table("What blocks the task, and what would make it pass",
