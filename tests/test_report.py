@@ -177,3 +177,23 @@ def test_report_optimize_needs_a_design(tmp_path, borinot_path):
                                    "--optimize"])
     assert res.exit_code != 0 and "--optimize" in res.output
     assert not (tmp_path / "x").exists()
+
+
+def test_a_header_is_aligned_as_its_column():
+    """Text columns are left-aligned under a left-aligned header, number columns under a
+    right-aligned one (before: every header but the first was right-aligned, over text
+    too); a missing '—' does not make a text column a number one."""
+    import re
+
+    from amdesign.report.document import ReportDocument, Section, Table
+    from amdesign.report.writer import render_html
+
+    t = Table("t", ["joint", "servo", "torque N·m", "note"],
+              [["joint1", "MKS HV777", "3.02", "—"], ["joint2", "Hitec HS-77BB", "—", "held"],
+               ["joint3", "Dynamixel XM430", "-0.5", "slides"]])
+    assert t.text_columns == [True, True, False, True]
+    doc = ReportDocument(title="t", design="d", sections=[Section("s", "S", tables=[t])],
+                         findings=[], data={}, files=[])
+    head = re.search(r"<thead><tr>(.*?)</tr></thead>", render_html(doc)).group(1)
+    assert re.findall(r"<th( class=\"text\")?>", head) == [' class="text"', ' class="text"',
+                                                            "", ' class="text"']

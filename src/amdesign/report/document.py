@@ -35,6 +35,26 @@ class Table:
     header: list[str]
     rows: list[list[str]]
 
+    @staticmethod
+    def is_text(cell: str) -> bool:
+        """Whether a cell reads as text (left-aligned), not a number (right-aligned): its
+        first character is none of :data:`NUMBER_START`."""
+        return cell[:1] not in NUMBER_START
+
+    @property
+    def text_columns(self) -> list[bool]:
+        """Per column: whether its cells are text (every cell but the missing '—' and ''),
+        so that its header is aligned as they are."""
+        out = []
+        for i in range(len(self.header)):
+            cells = [r[i] for r in self.rows if i < len(r) and r[i] not in ("", "—")]
+            out.append(bool(cells) and all(self.is_text(c) for c in cells))
+        return out
+
+
+NUMBER_START = "0123456789-−—.+∞"
+"""The first characters of a cell that reads as a number (or a missing one, '—')."""
+
 
 @dataclass(frozen=True)
 class Section:
