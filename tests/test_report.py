@@ -197,3 +197,23 @@ def test_a_header_is_aligned_as_its_column():
     head = re.search(r"<thead><tr>(.*?)</tr></thead>", render_html(doc)).group(1)
     assert re.findall(r"<th( class=\"text\")?>", head) == [' class="text"', ' class="text"',
                                                             "", ' class="text"']
+
+
+def test_the_contact_pose_rule_is_stated_in_full_twice_and_referred_to_elsewhere(
+        default_report):
+    """The searched contact pose's rule (three lines of text) in full where the reader meets
+    the pose first: the verdict's finding and the section that reconciles the models; the
+    side view and the sizing refer to it (before: in full four times in report.md, more
+    in the HTML's captions)."""
+    from amdesign.contact import RULE
+    from amdesign.report.context import POSE_SECTION
+
+    folder, doc = default_report
+    md = (folder / "report.md").read_text()
+    assert md.count(RULE) == 2
+    reconcile = next(s for s in doc.sections if s.id == "reconcile")
+    assert reconcile.title == POSE_SECTION and RULE in " ".join(reconcile.paragraphs)
+    refer = f"the rule in full under '{POSE_SECTION}'"
+    for sid in ("design", "sizing"):
+        text = " ".join(next(s for s in doc.sections if s.id == sid).paragraphs)
+        assert refer in text and RULE not in text, sid

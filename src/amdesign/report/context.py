@@ -20,6 +20,9 @@ from amdesign.robot import Robot
 from amdesign.verdict import Verdict
 from amdesign.workspace.summary import empty_reason
 
+POSE_SECTION = "One contact pose, several models"
+"""The title of the section that states the contact pose and its rule in full."""
+
 
 @dataclass
 class Part:
@@ -44,6 +47,17 @@ class ReportContext:
 
     def __post_init__(self) -> None:
         self.a.vehicle.urdf_file()  # the report ships the URDF: written once, here
+
+    @property
+    def pose_rule(self) -> str:
+        """The contact pose's rule where a section repeats it: a searched pose's long rule
+        in a few words and where it is in full (the verdict's finding and
+        :data:`POSE_SECTION` state it), a given or fallback pose's own words."""
+        c = self.a.contact
+        if c.rule == "largest minimum servo margin":
+            return (f"largest minimum servo margin in the application space; the rule in "
+                    f"full under '{POSE_SECTION}'")
+        return c.description
 
     @property
     def robot(self) -> Robot:

@@ -88,7 +88,7 @@ def design_section(ctx: ReportContext) -> Part:
                                                  f"from {prov.lender} (listed below)."
                                                  if prov.borrowed else ".")),
             f"Side view at the contact pose {angles(ctx.a.contact.config_rad)} "
-            f"({ctx.a.contact.description}), drawn from the URDF's visual geometry; "
+            f"({ctx.pose_rule}), drawn from the URDF's visual geometry; "
             "red arrows are joint-frame x axes, blue z axes.",
         ],
         tables=[

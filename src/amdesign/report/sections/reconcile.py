@@ -21,7 +21,7 @@ from amdesign.formatting import torque
 from amdesign.fullsystem.cases import CASE_A
 from amdesign.fullsystem.causes import Cause, causes_in_words
 from amdesign.fullsystem.wholebody.precheck import HOLD_LIMITS
-from amdesign.report.context import Part
+from amdesign.report.context import POSE_SECTION, Part
 from amdesign.report.document import Section, Table, angle, angles, cell
 
 __all__ = ["Row", "reconcile_part", "reconcile_rows"]
@@ -193,7 +193,7 @@ def reconcile_part(a: Assessment, fullsystem: dict | None, runs: bool = True) ->
         text += (" The 3-D models did not run for this report (see the full-system section)."
                  if runs else " The 3-D models did not run for this report (see the "
                  "contact dynamics section: why they do not apply).")
-    section = Section(id="reconcile", title="One contact pose, several models",
+    section = Section(id="reconcile", title=POSE_SECTION,
                       paragraphs=[text],
                       tables=[Table(f"Pitch, servo torques, thrusts and the force held at "
                                     f"the contact pose and {cell(a.task.force_N)} N, by model",

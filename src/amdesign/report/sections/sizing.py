@@ -86,7 +86,7 @@ def sizing_section(ctx: ReportContext) -> Part:
             f"safety factor {sz['safety_factor']:g}) and the heat check (margin = continuous "
             "rating / RMS torque over the duty cycle; pass when at least 1). "
             f"Ratings: {sz['rating_source']}.",
-            f"Contact pose {angles(sz['contact_config_rad'])} ({sz['contact_rule']}); force "
+            f"Contact pose {angles(sz['contact_config_rad'])} ({ctx.pose_rule}); force "
             f"capacity within the peak check there {cell(cap['max_normal_force_N'])} N "
             "(limited by "
             f"{cap.get('limiting_joint')}), at least {cell(cap['min_over_set_N'])} N over the "
