@@ -92,6 +92,23 @@ def test_compare_tables_every_finding_and_the_key_numbers(comparison):
     assert reach["m100-rrr"] == doc["designs"][0]["report"]["workspace"]["reach_max_m"]
 
 
+def test_the_page_opens_with_what_differs_in_task_and_assumptions(comparison):
+    """The comparison page, not only the terminal, says what differs before any number
+    (here: the lengths only, so one task and one set of assumptions) and lists the
+    estimated figures of the servos both designs use, once each, as the terminal does."""
+    from amdesign.report.differences import SAME
+
+    out, doc, stdout = comparison
+    assert doc["differences"] == []
+    estimates = {e["what"]: e["values"] for e in doc["servo_estimates"]}
+    assert estimates["assumption: MKS HV777: mass"] == ["72 g", "72 g"]
+    md = (out / "report.md").read_text()
+    overview = md[md.index("The designs side by side"):].split("\n## ")[0]
+    assert f"{SAME[0].upper()}{SAME[1:]}." in overview
+    assert overview.index("Servo figures that are estimates") < overview.index("Key numbers")
+    assert SAME in stdout and "Servo figures that are estimates" in stdout
+
+
 def test_compare_human_output_fits_80_columns(comparison):
     stdout = comparison[2]
     lines = [ln for ln in stdout.splitlines() if not ln.startswith("wrote ")]  # paths whole
@@ -142,7 +159,7 @@ def test_other_servos_are_a_design_choice_not_a_different_assumption(tmp_path):
     assumptions: no difference (before: every estimated figure of a servo only one design
     uses was 'a different assumption', 11 on this pair); those figures are listed as each
     design's own, '(servo not used)' for the other."""
-    from amdesign.cli.compare_cmd import NOT_USED, differences, servo_estimates
+    from amdesign.report.differences import NOT_USED, differences, servo_estimates
 
     a = _assessed(tmp_path, {"m100-xm": (SERVOS, 'servos = ["Dynamixel XM540-W270", '
                                          '"Dynamixel XM540-W270", "Dynamixel XM430-W350"]')})
@@ -157,7 +174,7 @@ def test_a_shared_servo_and_a_different_task_are_listed_where_they_belong(tmp_pa
     """The servos kept (their estimates are the same on both: listed as the designs' own,
     not a difference) and another force: the task differs, and what it sets (the force
     and the friction load μ F), nothing else."""
-    from amdesign.cli.compare_cmd import differences, servo_estimates
+    from amdesign.report.differences import differences, servo_estimates
 
     a = _assessed(tmp_path, {"m100-9n": ("force_N = 8.5", "force_N = 9.0")})
     diffs = differences(a)

@@ -10,7 +10,6 @@ import typer
 from rich.markup import escape
 
 from amdesign.assessment import assess
-from amdesign.assumptions import assumptions
 from amdesign.cli.app import app, console, handle_errors, print_json
 from amdesign.cli.options import JsonOpt, resolve_design
 from amdesign.cli.progress import progress
@@ -19,57 +18,14 @@ from amdesign.cli.strict import IntOption
 from amdesign.cli.tables import findings, table
 from amdesign.errors import AmdesignError, UsageError
 from amdesign.io import safe_file_name
+from amdesign.report.differences import (
+    SAME,
+    differences,
+    differences_title,
+    estimates_title,
+    servo_estimates,
+)
 from amdesign.robot import robot_from_design
-
-NOT_USED = "(servo not used)"
-"""A servo figure's cell for a design without that servo."""
-
-
-def _stated(assessments) -> tuple[dict[str, list[str]], set[str]]:
-    """Every task field and assumption per design, in the order the first design states
-    them: {what: one value per design, '(not stated)' or :data:`NOT_USED` where the design
-    has none}, and which of them are a servo's estimated figures."""
-    rows: dict[str, list[str]] = {}
-    servo_rows: set[str] = set()
-    for k, a in enumerate(assessments):
-        stated = {f"task.{f}": (repr(v), None) for f, v in a.task.to_dict().items()}
-        stated |= {f"assumption: {x.name}": (x.value, x.servo)
-                   for x in assumptions(a.vehicle, a.task, a.overrides)}
-        for what, (value, servo) in stated.items():
-            if servo is not None:
-                servo_rows.add(what)
-            rows.setdefault(what, [None] * len(assessments))[k] = value
-    for what, values in rows.items():
-        blank = NOT_USED if what in servo_rows else "(not stated)"
-        rows[what] = [blank if v is None else v for v in values]
-    return rows, servo_rows
-
-
-def differences(assessments) -> list[dict]:
-    """Every task field and every assumption whose value differs between the designs, in
-    the order the first design states them: {what, values (one per design, as stated)}.
-    Read before any number: designs asked different things are not comparable as-is. A
-    servo's estimated figure differs only where two designs use that servo with different
-    figures: a servo one design uses and another does not is a design choice, listed by
-    :func:`servo_estimates`."""
-    rows, servo_rows = _stated(assessments)
-    out = []
-    for what, values in rows.items():
-        used = [v for v in values if v != NOT_USED] if what in servo_rows else values
-        if len(set(used)) > 1:
-            out.append({"what": what, "values": values})
-    return out
-
-
-def servo_estimates(assessments) -> list[dict]:
-    """The estimated figures of each design's own servos that differences() leaves out
-    (used by one design and not another, or by all with one value): {what, values}, one
-    value per design (:data:`NOT_USED` where the design has no such servo). Each design's
-    numbers rest on its own."""
-    rows, servo_rows = _stated(assessments)
-    listed = {d["what"] for d in differences(assessments)}
-    return [{"what": w, "values": v} for w, v in rows.items()
-            if w in servo_rows and w not in listed]
 
 
 @app.command("compare")
@@ -121,18 +77,14 @@ def compare_command(
         return
     names = [r.name for r in robots]
     if diffs:
-        d = table(f"The designs answer different tasks or rest on different assumptions "
-                  f"({len(diffs)}): read the numbers below with these in mind",
-                  ("what", *names))
+        d = table(differences_title(len(diffs)), ("what", *names))
         for row in diffs:
             d.add_row(escape(row["what"]), *(escape(v) for v in row["values"]))
         console.print(d)
     else:
-        console.print("same task and assumptions for every design", highlight=False)
+        console.print(SAME, highlight=False)
     if estimates:
-        e = table(f"Servo figures that are estimates ({len(estimates)}: the catalogue's "
-                  "estimates or the continuous-torque rule), of the servos each design "
-                  "uses: each design's numbers rest on its own", ("what", *names))
+        e = table(estimates_title(len(estimates)), ("what", *names))
         for row in estimates:
             e.add_row(escape(row["what"].removeprefix("assumption: ")),
                       *(escape(v) for v in row["values"]))

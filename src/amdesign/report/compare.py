@@ -2,7 +2,8 @@
 
 Each design gets its full report in a sub-folder (the same sections, figures and files as
 ``amdesign report``); the comparison page puts their key numbers in one table, every
-finding of every design in another, and each figure of the designs side by side. The
+finding of every design in another, and each figure of the designs side by side; it opens
+with what differs in their tasks and assumptions (:mod:`amdesign.report.differences`). The
 whole folder is written at once by :func:`amdesign.report.writer.write_report_folder`.
 """
 
@@ -16,6 +17,13 @@ from pathlib import Path
 from amdesign.assessment import Assessment
 from amdesign.formatting import number
 from amdesign.report.build import build_report
+from amdesign.report.differences import (
+    SAME,
+    differences,
+    differences_title,
+    estimates_title,
+    servo_estimates,
+)
 from amdesign.report.document import Figure, ReportDocument, Section, Table
 from amdesign.report.writer import render_html, render_markdown
 from amdesign.verdict import FAIL, OK, WARN, design_summary
@@ -123,13 +131,19 @@ def build_comparison(assessments: list[Assessment], folder: Path,
                     for doc in docs for f in sorted(doc.findings, key=lambda f: _ORDER[f.level])]
     summary = [design_summary(doc.design, doc.findings, f"{slug}/index.html")
                for doc, slug in zip(docs, slugs, strict=True)]
+    diffs, estimates = differences(assessments), servo_estimates(assessments)
+    first = [Table(differences_title(len(diffs)), ["what", *names],
+                   [[d["what"], *d["values"]] for d in diffs])] if diffs else []
+    first += [Table(estimates_title(len(estimates)), ["what", *names],
+                    [[e["what"].removeprefix("assumption: "), *e["values"]]
+                     for e in estimates])] if estimates else []
     overview = Section(
         id="cmp-designs", title="The designs side by side",
         paragraphs=[f"{len(docs)} designs, each with the same analyses and options as "
                     "`amdesign report`; each design's full report is in its own folder: "
                     + ", ".join(f"{n} in {s}/" for n, s in zip(names, slugs, strict=True))
-                    + "."],
-        tables=[Table("Key numbers", ["quantity", *names], key_rows)],
+                    + "." + ("" if diffs else f" {SAME[0].upper()}{SAME[1:]}.")],
+        tables=[*first, Table("Key numbers", ["quantity", *names], key_rows)],
     )
     findings = Section(id="cmp-findings", title="Every finding of every design",
                        tables=[Table("Findings", ["design", "level", "finding"],
@@ -142,6 +156,7 @@ def build_comparison(assessments: list[Assessment], folder: Path,
         findings=sorted(summary, key=lambda f: _ORDER[f.level]),
         data={"designs": [{"name": n, "folder": s, "report": d}
                           for n, s, d in zip(names, slugs, datas, strict=True)],
+              "differences": diffs, "servo_estimates": estimates,
               "key_numbers": {label: {n: read(d) for n, d in zip(names, datas, strict=True)}
                               for label, read in KEY_NUMBERS}},
         files=sorted(files),

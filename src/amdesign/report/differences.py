@@ -1,0 +1,76 @@
+"""What differs between designs before any number is compared: the task and the
+assumptions each design's verdict rests on (:mod:`amdesign.assumptions`), and the estimated
+figures of each design's own servos. ``amdesign compare`` prints them first and the
+comparison page opens with them.
+"""
+
+from __future__ import annotations
+
+from amdesign.assumptions import assumptions
+
+SAME = "same task and assumptions for every design"
+"""What the comparison says when nothing differs."""
+
+
+def differences_title(n: int) -> str:
+    """The title of the table of :func:`differences` (``n`` rows)."""
+    return (f"The designs answer different tasks or rest on different assumptions ({n}): "
+            "read the numbers below with these in mind")
+
+
+def estimates_title(n: int) -> str:
+    """The title of the table of :func:`servo_estimates` (``n`` rows)."""
+    return (f"Servo figures that are estimates ({n}: the catalogue's estimates or the "
+            "continuous-torque rule), of the servos each design uses: each design's "
+            "numbers rest on its own")
+
+
+NOT_USED = "(servo not used)"
+"""A servo figure's cell for a design without that servo."""
+
+
+def _stated(assessments) -> tuple[dict[str, list[str]], set[str]]:
+    """Every task field and assumption per design, in the order the first design states
+    them: {what: one value per design, '(not stated)' or :data:`NOT_USED` where the design
+    has none}, and which of them are a servo's estimated figures."""
+    rows: dict[str, list[str]] = {}
+    servo_rows: set[str] = set()
+    for k, a in enumerate(assessments):
+        stated = {f"task.{f}": (repr(v), None) for f, v in a.task.to_dict().items()}
+        stated |= {f"assumption: {x.name}": (x.value, x.servo)
+                   for x in assumptions(a.vehicle, a.task, a.overrides)}
+        for what, (value, servo) in stated.items():
+            if servo is not None:
+                servo_rows.add(what)
+            rows.setdefault(what, [None] * len(assessments))[k] = value
+    for what, values in rows.items():
+        blank = NOT_USED if what in servo_rows else "(not stated)"
+        rows[what] = [blank if v is None else v for v in values]
+    return rows, servo_rows
+
+
+def differences(assessments) -> list[dict]:
+    """Every task field and every assumption whose value differs between the designs, in
+    the order the first design states them: {what, values (one per design, as stated)}.
+    Read before any number: designs asked different things are not comparable as-is. A
+    servo's estimated figure differs only where two designs use that servo with different
+    figures: a servo one design uses and another does not is a design choice, listed by
+    :func:`servo_estimates`."""
+    rows, servo_rows = _stated(assessments)
+    out = []
+    for what, values in rows.items():
+        used = [v for v in values if v != NOT_USED] if what in servo_rows else values
+        if len(set(used)) > 1:
+            out.append({"what": what, "values": values})
+    return out
+
+
+def servo_estimates(assessments) -> list[dict]:
+    """The estimated figures of each design's own servos that differences() leaves out
+    (used by one design and not another, or by all with one value): {what, values}, one
+    value per design (:data:`NOT_USED` where the design has no such servo). Each design's
+    numbers rest on its own."""
+    rows, servo_rows = _stated(assessments)
+    listed = {d["what"] for d in differences(assessments)}
+    return [{"what": w, "values": v} for w, v in rows.items()
+            if w in servo_rows and w not in listed]
