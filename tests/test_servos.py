@@ -3,6 +3,7 @@ catalogue entry, a user's own catalogue and a design's [[servo]] tables behave."
 
 from __future__ import annotations
 
+import json
 import tomllib
 from importlib import resources
 
@@ -128,3 +129,23 @@ def test_the_duty_cycle_moves_the_heat_check():
     for a, b in zip(short["heat"], long["heat"], strict=True):
         assert a["rms_torque_Nm"] < b["rms_torque_Nm"]
         assert a["longest_press_s"] == pytest.approx(b["longest_press_s"])  # the servo's own
+
+
+def test_a_design_names_a_servo_of_the_servos_file(tmp_path):
+    """The README: a design's servos come from the catalogue, its own [[servo]] tables or a
+    file given with --servos. Before: naming a --servos servo in arm.servos was refused
+    ('not in the servo catalogue'), although the selection proposed it."""
+    text = resources.files("amdesign.data").joinpath("default_design.toml").read_text()
+    old = 'servos = ["MKS DS1220", "MKS HV777", "Hitec HS-77BB"]'
+    design = tmp_path / "mine.toml"
+    design.write_text(text.replace(old, 'servos = ["MKS DS1220", "MKS HV777", "My servo"]'))
+    servos = _file(tmp_path, stall=2.4, mass=0.04)
+    code, out, err = helpers.invoke_main(["size", "--design", str(design), "--servos",
+                                          str(servos), "--samples", "1000", "--json"])
+    assert code == 0, err
+    doc = json.loads(out)
+    assert [j["servo"] for j in doc["joints"]] == ["MKS DS1220", "MKS HV777", "My servo"]
+    assert doc["joints"][2]["peak_rating_Nm"] == pytest.approx(2.4)
+    # without the file the name is unknown: one line naming it
+    helpers.one_line_error(helpers.invoke("size", "--design", str(design), "--samples",
+                                          "1000"), "'My servo' is not in the servo catalogue")

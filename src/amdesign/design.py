@@ -276,10 +276,15 @@ def _depth(value: object) -> int:
     return depth
 
 
-def load_design(path: str | Path | None = None) -> Design:
-    """Read and validate a design TOML file; ``None`` gives the embedded default."""
+def load_design(path: str | Path | None = None, servo_entries: list[dict] = (),
+                servo_source: str = "--servos") -> Design:
+    """Read and validate a design TOML file; ``None`` gives the embedded default.
+    ``servo_entries``: more ``[[servo]]`` tables (``--servos FILE``, from
+    :func:`read_servo_entries`), added before the design is checked, so that its
+    ``arm.servos`` may name them (``servo_source`` names them in errors)."""
     if path is None:
-        return default_design()
+        d = default_design()
+        return d.with_servo_entries(list(servo_entries), servo_source) if servo_entries else d
     p = Path(path)
     if p.is_dir():  # '' on the command line arrives as '.'
         raise DesignError(f"design file '{p}' is a folder; give a design TOML file")
@@ -311,6 +316,10 @@ def load_design(path: str | Path | None = None) -> Design:
     if "robot" in data:
         default = tomllib.loads(read_data("default_design.toml"))
         data = fill_from_default(data, default, Path(path).parent, source)
+    if servo_entries:
+        own = data.get("servo", [])
+        data["servo"] = [*(own if isinstance(own, list) else [own]), *servo_entries]
+        source = f"{source} with {servo_source}"
     return design_from_dict(data, source=source)
 
 

@@ -33,11 +33,11 @@ def resolve_design(design: Path | None, lengths: str | None,
                    servos: Path | None = None) -> Design:
     """The design from ``--design`` (or the default) with ``--lengths`` applied and the
     ``[[servo]]`` tables of ``--servos`` added to its own."""
-    d = load_design(design)
+    entries = read_servo_entries(servos) if servos is not None else []
+    # the entries join the design before it is checked: its arm.servos may name them
+    d = load_design(design, entries, f"--servos {servos}")
     if lengths is not None:
         d = d.with_lengths(parse_lengths(lengths))
-    if servos is not None:
-        d = d.with_servo_entries(read_servo_entries(servos), source=f"--servos {servos}")
     return d
 
 
