@@ -217,6 +217,12 @@ def test_a_command_s_verdict_says_what_it_does_not_check():
     fail = Finding(FAIL, "servo_margin", "joint3", 0.4, 1.5, "", None, "joint3 short")
     whole = verdict([ok], []).headline
     assert whole == "The design does its task: every check passes."
+    # warnings are said beside it (before: "every check passes" above 7 WARNs)
+    warn = Finding(WARN, "cog_shift", "arm", 21.0, 20.0, "", None, "CoG shift 21 mm")
+    assert verdict([ok, warn, warn], []).headline == (
+        "The design does its task: every check passes (no FAIL; 2 warnings below).")
+    assert verdict([warn], [], unchecked=("the statics",)).headline.startswith(
+        "Every check of this command passes (no FAIL; 1 warning below); it does not check")
     scoped = verdict([ok], [], unchecked=("the servo sizing", "the statics")).headline
     assert "does its task" not in scoped and "every check passes" not in scoped
     assert "does not check the servo sizing or the statics" in scoped

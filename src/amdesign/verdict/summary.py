@@ -210,9 +210,12 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
         group.append(f)
     ok = not blocks
     every = "every check passes" if not unchecked else "every check here passes"
+    warns = sum(1 for f in items if f.level == WARN)
+    # a warning is no FAIL, but "every check passes" beside warnings reads as none
+    warned = "" if not warns else f" (no FAIL; {warns} warning{'' if warns == 1 else 's'} below)"
     if ok:
-        headline = ("The design does its task: every check passes." if not unchecked else
-                    "Every check of this command passes; it does not check "
+        headline = (f"The design does its task: every check passes{warned}." if not unchecked
+                    else f"Every check of this command passes{warned}; it does not check "
                     + _listed(unchecked) + " (amdesign report checks them all).")
     else:
         n = sum(len(v) for v in blocks.values())
