@@ -9,7 +9,7 @@ import pytest
 
 from amdesign.assumptions import _break_even
 from amdesign.robot import load_robot
-from amdesign.sizing.fixes import BISECTIONS, CONTACT_PEAK, BreakEven, Fixes, JointFix
+from amdesign.sizing.fixes import BISECTIONS, CONTACT_PEAK, HELD, BreakEven, Fixes, JointFix
 from amdesign.sizing.loads import make_load_case, torques
 from amdesign.sizing.rating import ratings, rms_torque
 from amdesign.sizing.selection import with_servos
@@ -113,14 +113,19 @@ def test_a_fix_says_plainly_which_assumptions_no_value_makes_pass():
     none = JointFix("joint2", "heat", [BreakEven("friction_coefficient", 0.5833333, None, ""),
                                        BreakEven("force_N", 8.5, None, "N"),
                                        BreakEven("press_s", 5.0, 0.0, "s")])
+    # the F and μ values keep the task's configurations: said once, where they are shown
+    held = f"; F and μ values {HELD}"
     assert _break_even_text(none) == (
         "no μ in [0, 0.583] passes; no force in [0, 8.5 N] passes; no press length passes "
-        "(the hold between touches alone is too much)")
+        "(the hold between touches alone is too much)" + held)
     some = JointFix("joint1", "heat", [BreakEven("friction_coefficient", 0.5833333, 0.339, ""),
                                        BreakEven("press_s", 5.0, 1.69, "s"),
                                        BreakEven("force_N", 8.5, None, "N")])
     assert _break_even_text(some) == ("passes at μ ≤ 0.339 (now 0.583), or presses of at "
-                                      "most 1.69 s (now 5 s); no force in [0, 8.5 N] passes")
+                                      "most 1.69 s (now 5 s); no force in [0, 8.5 N] passes"
+                                      + held)
+    press = JointFix("joint1", "heat", [BreakEven("press_s", 5.0, 1.69, "s")])
+    assert _break_even_text(press) == "passes at presses of at most 1.69 s (now 5 s)"
 
 
 def test_a_heat_finding_whose_hold_alone_overheats_allows_no_press():
@@ -233,3 +238,17 @@ def test_the_assumptions_give_the_break_evens_of_the_checks_made(a):
                                                                            "safety factor")
     assert "heat" not in line(pose, "force") and "heat" in line(whole, "force")
     assert CONTACT_PEAK not in line(whole, "safety factor")  # the set's values bind first
+
+
+def test_force_and_friction_break_evens_say_what_they_keep(a):
+    """A lower force or μ lowers the body's pitch and thrusts, which moves the application
+    space and the contact pose; the break-even values keep the task's (a user who set
+    6.5 N found joint1 still failing at the new pose): the assumptions say so where those
+    values are shown, and only there (the safety factor's and the press's keep nothing)."""
+    from amdesign.assumptions import assumptions
+
+    rows = {x.name: x for x in assumptions(a.vehicle, a.task, fixes=a.fixes)}
+    assert rows["force"].break_even.endswith(HELD)
+    assert rows["friction"].break_even.endswith(HELD)
+    for name in ("safety factor", "duty cycle"):
+        assert HELD not in (rows[name].break_even or ""), name

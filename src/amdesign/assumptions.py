@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
-from amdesign.sizing.fixes import CONTACT_PEAK, Fixes
+from amdesign.sizing.fixes import CONTACT_PEAK, HELD, Fixes
 from amdesign.sizing.rating import ratings
 from amdesign.task import Task
 
@@ -66,6 +66,8 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
                     parts.append(f"{jf.joint} {jf.check}: no value in range passes")
                 else:
                     parts.append(f"{jf.joint} {jf.check} passes at {b.value:.3g}{unit}")
+    if parts and assumption in ("force_N", "friction_coefficient"):
+        parts.append(HELD)  # the values keep the configurations of the task's F and μ
     return "; ".join(parts) or None
 
 

@@ -35,6 +35,11 @@ from amdesign.sizing.loads import (
 from amdesign.sizing.rating import ratings, rms_torque
 from amdesign.task import Task
 
+HELD = ("with this application space and contact pose (both move with F and μ, through the "
+        "body's pitch and thrusts: re-check at the value)")
+"""What the force and friction break-even values and the force capacity assume, in words
+(where they are shown): the configurations stay those of the task's F and μ."""
+
 CONTACT_PEAK = "contact peak"
 """The check name of the peak check at the contact pose alone (its margin and break-even
 values are the pose's, not the application space's)."""

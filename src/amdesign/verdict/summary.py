@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from amdesign.formatting import number
-from amdesign.sizing.fixes import CONTACT_PEAK
+from amdesign.sizing.fixes import CONTACT_PEAK, HELD
 from amdesign.verdict.finding import FAIL, LEVELS, OK, WARN, Finding
 
 
@@ -66,7 +66,13 @@ def _break_even_text(fix) -> str:
             found.append(f"presses of at most {b.value:.2f} s (now {b.current:g} s)")
         else:
             found.append(f"{word} ≤ {b.value:.3g}{unit} (now {b.current:.3g}{unit})")
-    return "; ".join((["passes at " + ", or ".join(found)] if found else []) + none)
+    held = any(b.assumption in HELD_ASSUMPTIONS for b in fix.break_even)
+    return "; ".join((["passes at " + ", or ".join(found)] if found else []) + none
+                     + ([f"F and μ values {HELD}"] if held else []))
+
+
+HELD_ASSUMPTIONS = ("force_N", "friction_coefficient")
+"""The assumptions whose break-even values hold the configurations (:data:`.fixes.HELD`)."""
 
 
 def _servo_fix_text(sf) -> str:
@@ -102,7 +108,8 @@ def attach_fixes(items: list[Finding], fixes=None) -> list[Finding]:
                 parts.append(_break_even_text(jf))
         if f.code == "force_capacity" and fixes is not None and fixes.capacity_N is not None:
             parts.append(f"this build holds {fixes.capacity_N:.2f} N (peak check "
-                         f"{_n(fixes.capacity_peak_N)}, heat check {_n(fixes.capacity_heat_N)})")
+                         f"{_n(fixes.capacity_peak_N)}, heat check {_n(fixes.capacity_heat_N)}) "
+                         f"{HELD}")
         out.append(replace(f, fix="; ".join(parts)) if parts else f)
     return out
 
