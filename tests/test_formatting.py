@@ -73,3 +73,28 @@ def test_angles_in_rad_name_free_joints_and_missing_values():
     assert angles([-0.2391, 0.0, -1e-9]) == "(-0.239, 0.000, 0.000) rad"
     assert angles([0.5, 0.25], free=[0]) == "(any, 0.250) rad"
     assert angles(None) == MISSING and angles([None, 1.0]) == f"({MISSING}, 1.000) rad"
+
+
+def test_two_values_compared_print_apart():
+    """A comparison printed reads as it compares: 2.9816 > 2.9812 is '2.982 > 2.981', not
+    '2.98 > 2.98',
+    a margin of 1.49984 against a safety factor of 1.5 is not '1.50' (a FAIL that read
+    like a pass); equal values and values apart at 2 decimals keep 2."""
+    from amdesign.formatting import decimals_apart, digits_apart
+
+    assert decimals_apart(2.9816, 2.9812) == 3 and decimals_apart(2.98162, 2.98158) == 5
+    assert decimals_apart(1.49984, 1.5) == 4 and f"{1.49984:.4f}" == "1.4998"
+    assert decimals_apart(3.88, 2.98) == 2 and decimals_apart(1.5, 1.5) == 2
+    assert decimals_apart(1.0, 1.0 + 1e-12) == 6  # at most 6
+    assert digits_apart(6.6995, 6.7) == 4 and digits_apart(0.437, 0.583) == 3
+    assert decimals_apart(math.inf, 1.0) == 2
+
+
+def test_a_servo_finding_that_fails_by_a_hair_prints_as_a_fail():
+    from amdesign.verdict.stages import servo_findings
+
+    joint = {"name": "joint1", "margin": 2.9812 / 1.98773, "peak_rating_Nm": 2.9812,
+             "torque_total_Nm": 1.98773, "servo": "S"}
+    (f,) = servo_findings([joint], "servo_margin_contact", "at the contact pose", 1.5, "FAIL")
+    assert f.level == "FAIL"
+    assert "= 2.982 N·m > its peak rating 2.981 N·m (margin 1.4998)" in f.message

@@ -77,6 +77,28 @@ def margin(value, required_Nm=None, decimals: int = 2) -> str:
     return fixed(v, decimals)
 
 
+def decimals_apart(a: float, b: float, decimals: int = 2, most: int = 6) -> int:
+    """The fewest decimals (from ``decimals`` to ``most``) at which ``a`` and ``b`` print
+    differently, so that a comparison of two printed values reads as the values compare
+    (a FAIL at 2.9816 > 2.9812 is not '2.98 > 2.98'); ``decimals`` when they are equal."""
+    if a == b or not (math.isfinite(a) and math.isfinite(b)):
+        return decimals
+    d = decimals
+    while d < most and f"{a:.{d}f}" == f"{b:.{d}f}":
+        d += 1
+    return d
+
+
+def digits_apart(a: float, b: float, digits: int = 3, most: int = 8) -> int:
+    """:func:`decimals_apart` in significant digits (``:g`` formats)."""
+    if a == b or not (math.isfinite(a) and math.isfinite(b)):
+        return digits
+    d = digits
+    while d < most and f"{a:.{d}g}" == f"{b:.{d}g}":
+        d += 1
+    return d
+
+
 def numbers(values: Iterable | None, digits: int = 3, scale: float = 1.0) -> str:
     """A list of numbers ``[a, b, …]`` (each × ``scale``) to ``digits`` significant digits."""
     if values is None:

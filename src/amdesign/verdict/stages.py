@@ -4,7 +4,7 @@ the mass budget, the application space, the CoG shift and the vehicle's statics 
 
 from __future__ import annotations
 
-from amdesign.formatting import NO_LOAD, torque
+from amdesign.formatting import NO_LOAD, decimals_apart, torque
 from amdesign.formatting import margin as margin_text
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
 from amdesign.verdict.finding import get as _get
@@ -23,9 +23,12 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str) -> list[
         ok = margin >= sf
         peak, req = _get(j, "peak_rating_Nm"), _get(j, "torque_total_Nm")
         servo = _get(j, "servo") or "effort limit"
-        msg = (f"{name}: {servo} {where}: peak {req:.2f} N·m × safety factor {sf:g} = "
-               f"{sf * req:.2f} N·m {'≤' if ok else '>'} its peak rating {peak:.2f} N·m "
-               f"(margin {margin_text(margin, req)})")
+        # as many decimals as it takes for the printed values to compare as they do
+        d = decimals_apart(sf * req, peak)
+        m = decimals_apart(margin, sf)
+        msg = (f"{name}: {servo} {where}: peak {req:.{d}f} N·m × safety factor {sf:g} = "
+               f"{sf * req:.{d}f} N·m {'≤' if ok else '>'} its peak rating {peak:.{d}f} N·m "
+               f"(margin {margin_text(margin, req, m)})")
         if margin_text(margin, req) == NO_LOAD:
             msg = (f"{name}: {servo} {where}: peak rating {peak:.2f} N·m, no load (required "
                    f"{torque(req)} N·m)")  # 'no load' also past a margin of 1e6
@@ -53,9 +56,10 @@ def _heat(heat, duty) -> list[Finding]:
         allows = (f"it allows presses of up to {press:.1f} s per cycle" if press > 0.0 else
                   "no press length passes: the hold between touches alone is above its "
                   "continuous rating")
+        d = decimals_apart(rms, cont)
         msg = (f"{name}: {servo} heat over the duty cycle ({press_s:g} s pressing of every "
-               f"{cycle_s:g} s): RMS {rms:.2f} N·m {'≤' if ok else '>'} its continuous "
-               f"rating {cont:.2f} N·m ({src}); {allows}")
+               f"{cycle_s:g} s): RMS {rms:.{d}f} N·m {'≤' if ok else '>'} its continuous "
+               f"rating {cont:.{d}f} N·m ({src}); {allows}")
         out.append(Finding(OK if ok else FAIL, "servo_heat", str(name), float(margin), 1.0,
                            "", f"fig-torque_map_{name}", msg))
     return out

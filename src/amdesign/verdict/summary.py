@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from amdesign.formatting import number
+from amdesign.formatting import digits_apart, number
 from amdesign.sizing.fixes import CONTACT_PEAK, HELD
 from amdesign.verdict.finding import FAIL, LEVELS, OK, WARN, Finding
 
@@ -65,7 +65,8 @@ def _break_even_text(fix) -> str:
         elif b.assumption == "press_s":
             found.append(f"presses of at most {b.value:.2f} s (now {b.current:g} s)")
         else:
-            found.append(f"{word} ≤ {b.value:.3g}{unit} (now {b.current:.3g}{unit})")
+            d = digits_apart(b.value, b.current)  # 6.7 N against 6.7 N reads as no change
+            found.append(f"{word} ≤ {b.value:.{d}g}{unit} (now {b.current:.{d}g}{unit})")
     held = any(b.assumption in HELD_ASSUMPTIONS for b in fix.break_even)
     return "; ".join((["passes at " + ", or ".join(found)] if found else []) + none
                      + ([f"F and μ values {HELD}"] if held else []))
