@@ -183,3 +183,29 @@ def test_a_shared_servo_and_a_different_task_are_listed_where_they_belong(tmp_pa
     assert diffs[0]["values"] == ["8.5", "9.0"]
     rows = {r["what"]: r["values"] for r in servo_estimates(a)}
     assert rows["assumption: MKS HV777: mass"] == ["72 g", "72 g"]
+
+
+def test_designs_that_share_a_name_keep_their_own_columns():
+    """A copied design file keeps its name: two designs called the same had one column
+    heading and one key in key_numbers (the other's numbers were lost); each is now told
+    apart by its folder."""
+    from amdesign.report.compare import design_labels
+
+    assert design_labels(["a", "b"]) == ["a", "b"]
+    assert design_labels(["m100-rrr", "m100-rrr", "x"]) == [
+        "m100-rrr (m100-rrr/)", "m100-rrr (m100-rrr-2/)", "x"]
+    assert len(set(design_labels(["d", "d", "d"]))) == 3
+
+
+def test_the_force_held_is_the_verdict_s_and_the_pose_s(comparison):
+    """The key numbers' force held: the peak check's over the application space (what the
+    verdict's capacity finding judges) and at the contact pose, each named (before: one
+    'force capacity', the contact pose's, beside a verdict that judged the other)."""
+    _, doc, _ = comparison
+    keys = doc["key_numbers"]
+    for d in doc["designs"]:
+        cap = d["report"]["sizing"]["capacity"]
+        assert keys["force held, peak check over the application space (the verdict's) [N]"][
+            d["name"]] == cap["min_over_set_N"]
+        assert keys["force held, peak check at the contact pose [N]"][d["name"]] == \
+            cap["max_normal_force_N"]

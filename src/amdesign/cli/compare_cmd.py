@@ -50,7 +50,7 @@ def compare_command(
     finding, each figure side by side (index.html, report.md, report.json)."""
     # the report machinery pulls in matplotlib, jinja2 and trimesh: imported here
     from amdesign.report.build import STEPS  # lazy: matplotlib (heavy), after the checks
-    from amdesign.report.compare import build_comparison  # lazy: as above
+    from amdesign.report.compare import build_comparison, design_labels  # lazy: as above
     from amdesign.report.writer import write_report_folder  # lazy: as above
 
     if len(designs) < 2:
@@ -75,7 +75,7 @@ def compare_command(
                     "build_time_s": elapsed, "differences": diffs,
                     "servo_estimates": estimates, **doc.to_dict()})
         return
-    names = [r.name for r in robots]
+    names = design_labels([r.name for r in robots])
     if diffs:
         d = table(differences_title(len(diffs)), ("what", *names))
         for row in diffs:

@@ -62,12 +62,26 @@ KEY_NUMBERS: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("CoG shift max [mm]", lambda d: _get(d, "workspace", "cog_shift_max_m", scale=1000)),
     ("peak joint torque [N·m]", _peak_torque),
     ("smallest servo margin (rating / required; passes ≥ the safety factor)", _min_margin),
-    ("force capacity [N]", lambda d: _get(d, "sizing", "capacity", "max_normal_force_N")),
+    ("force held, peak check over the application space (the verdict's) [N]",
+     lambda d: _get(d, "sizing", "capacity", "min_over_set_N")),
+    ("force held, peak check at the contact pose [N]",
+     lambda d: _get(d, "sizing", "capacity", "max_normal_force_N")),
     ("max static force [N]", lambda d: _get(d, "statics", "max_static_force_N")),
-    ("case A feasible", lambda d: _get(d, "simulation", "case_a_paper", "feasible")),
-    ("case B feasible", lambda d: _get(d, "simulation", "case_b_paper", "feasible")),
+    ("case A feasible (paper's x–θ model)",
+     lambda d: _get(d, "simulation", "case_a_paper", "feasible")),
+    ("case B feasible (paper's x–θ model)",
+     lambda d: _get(d, "simulation", "case_b_paper", "feasible")),
 )
 """The rows of the key-numbers table: label and how to read it from ``report.json``."""
+
+
+def design_labels(names: list[str]) -> list[str]:
+    """Column headings and keys for the designs: their names, each made unique with its
+    folder where two designs share a name (a copied design file keeps the name)."""
+    if len(set(names)) == len(names):
+        return list(names)
+    return [n if names.count(n) == 1 else f"{n} ({s}/)"
+            for n, s in zip(names, _slugs(names), strict=True)]
 
 
 def _slugs(names: list[str]) -> list[str]:
@@ -124,11 +138,11 @@ def build_comparison(assessments: list[Assessment], folder: Path,
         doc = build_report(a, sub, progress=tick)
         _write_pages(sub, doc)
         docs.append(doc)
-    names = [d.design for d in docs]
+    names = design_labels([d.design for d in docs])
     datas = [d.to_dict() for d in docs]
     key_rows = [[label, *(number(read(d)) for d in datas)] for label, read in KEY_NUMBERS]
-    finding_rows = [[doc.design, f.level, f.message]
-                    for doc in docs for f in sorted(doc.findings, key=lambda f: _ORDER[f.level])]
+    finding_rows = [[name, f.level, f.message] for name, doc in zip(names, docs, strict=True)
+                    for f in sorted(doc.findings, key=lambda f: _ORDER[f.level])]
     summary = [design_summary(doc.design, doc.findings, f"{slug}/index.html")
                for doc, slug in zip(docs, slugs, strict=True)]
     diffs, estimates = differences(assessments), servo_estimates(assessments)
