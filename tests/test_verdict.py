@@ -291,3 +291,26 @@ def test_the_servo_fix_headline_says_what_it_did_not_recheck():
                     "")
     assert not left.passes
     assert verdict([servo], [], None, left).servo_fix_label == "other servos"
+
+
+def test_a_given_contact_pose_keeps_the_application_space_check_beside_it(default_robot):
+    """A given pose decides the servo verdict (the paper's τ = JᵀF at a stated θ), but the
+    worst case over the application space that the default pose's sizing judges is said
+    beside it as WARNs, not dropped (before: report --config lost joint3's FAIL and every
+    whole-workspace WARN without a word)."""
+    import math
+
+    a = helpers.assessment(default_robot, samples=3000)
+    given = helpers.assessment(default_robot, samples=3000,
+                               config_rad=(0.0, math.radians(35.0), math.radians(-15.0)))
+    assert given.sizing.mode == "config" and a.sizing.mode == "worst_case"
+    app = given.sizing.application_joints
+    assert [j.margin for j in app] == [j.margin for j in a.sizing.joints]
+    assert given.sizing.workspace_joints is not None
+    warned = {f.subject for f in given.findings(("sizing",))
+              if f.code == "servo_margin_application"}
+    failed = {f.subject for f in a.findings(("sizing",)) if f.code == "servo_margin"
+              and f.level == FAIL}
+    assert warned == failed and failed
+    assert all(f.level == WARN for f in given.findings(("sizing",))
+               if f.code == "servo_margin_application")

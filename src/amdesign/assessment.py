@@ -166,7 +166,7 @@ class Assessment(WholeBodyStages):
         """Servo torques, margins, force capacity, mass budget (and selection)."""
         o = self.options
         ws = uniform_configs(self.vehicle, o.samples, o.seed) if o.workspace_servo_check \
-            and self.contact.rule != "given" and self.application.size else None
+            and self.application.size else None
         return size_robot(self.vehicle, self.task, self.load, self.application, self.contact,
                           self.application_torques, ws, o.select, self.statics_engine,
                           cross_check=o.cross_check)

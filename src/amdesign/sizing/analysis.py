@@ -163,7 +163,10 @@ class SizingReport:
     joint at its worst application-space configuration (each entry carries its own
     ``config_rad``). ``contact_joints`` is the check at the contact pose
     (``contact_config_rad``, :mod:`amdesign.contact`), where the capacity is evaluated too.
-    ``workspace_joints`` is the same over the whole sampled workspace. Margins are peak
+    ``workspace_joints`` is the same over the whole sampled workspace.
+    ``application_joints`` (mode "config": a given contact pose) is the worst case over the
+    application space that the default pose's sizing checks, shown beside the given pose's
+    check (None otherwise: in mode "worst_case" it is ``joints``). Margins are peak
     rating / required (no safety factor); a joint passes the peak check when its margin >=
     ``safety_factor``. ``heat`` is each joint's heat check over ``duty`` (RMS torque within
     the continuous rating).
@@ -187,6 +190,7 @@ class SizingReport:
     selection: Selection | None
     heat: list[HeatSizing]
     duty: DutySummary
+    application_joints: list[JointSizing] | None = None
 
     def to_dict(self) -> dict:
         d = dataclass_dict(self)
@@ -228,11 +232,17 @@ def size_robot(robot: Robot, task: Task, load: LoadCase, application: Applicatio
     sf = rating.safety_factor
     app = application.configs
     contact_q = np.asarray(contact.config_rad, dtype=float)
-    ws_joints = None
+    ws_joints = app_joints = None
     if contact.rule == "given" or app.shape[0] == 0:
         joints = _at(robot, contact_q, load, rating, engine)
         cfg, sel_set = contact_q, contact_q[None, :]
         mode = "config" if contact.rule == "given" else "contact"
+        if mode == "config" and app.shape[0] and app_torques is not None:
+            # what the default pose's sizing would check, beside the given pose's check
+            w = worst_of(app_torques, rating.torque_Nm)
+            app_joints = check_joints(robot, rating, w.q, w.contact, w.gravity, w.total)
+        if mode == "config" and workspace_Q is not None and workspace_Q.shape[0]:
+            ws_joints, _ = _worst_joints(robot, workspace_Q, load, rating, engine)
     else:
         w = worst_of(app_torques, rating.torque_Nm)
         joints = check_joints(robot, rating, w.q, w.contact, w.gravity, w.total)
@@ -259,7 +269,7 @@ def size_robot(robot: Robot, task: Task, load: LoadCase, application: Applicatio
         workspace_joints=ws_joints, rating_source=rating.source, safety_factor=sf,
         application_space=AppSpaceSummary.of(application),
         capacity=capacity, mass_budget=budget, selection=selection, heat=heat,
-        duty=duty_summary,
+        duty=duty_summary, application_joints=app_joints,
     )
 
 

@@ -12,6 +12,9 @@ Codes (subject, value, limit, unit):
 - ``servo_margin_contact``: the same at the contact pose; FAIL below the safety factor.
 - ``servo_margin_workspace``: the same over the whole workspace; WARN below it (the task
   is pressed inside the application space only).
+- ``servo_margin_application``: with a given contact pose (``servo_margin`` is then that
+  pose's check), the worst case over the application space that the default pose's
+  sizing judges; WARN below the safety factor (the given pose decides).
 - ``servo_heat``: the heat check: continuous rating / RMS torque over the task's duty
   cycle (value; limit 1); FAIL below 1.
 - ``force_capacity``: the smallest normal force the servos hold within the peak check

@@ -82,6 +82,12 @@ def sizing_findings(sz) -> list[Finding]:
     if _get(sz, "mode") == "worst_case":
         out += servo_findings(_get(sz, "contact_joints"), "servo_margin_contact",
                       "at the contact pose", sf, FAIL)
+    # a given pose decides; the application space's worst case (the default pose's check)
+    # is said beside it, not dropped
+    out += [f for f in servo_findings(_get(sz, "application_joints"),
+                                      "servo_margin_application",
+                                      "over the application space (the given contact pose "
+                                      "decides the verdict)", sf, WARN) if f.level != OK]
     out += [f for f in servo_findings(_get(sz, "workspace_joints"), "servo_margin_workspace",
                               "over the whole workspace", sf, WARN) if f.level != OK]
     out += _heat(_get(sz, "heat"), _get(sz, "duty"))
