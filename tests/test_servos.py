@@ -149,3 +149,17 @@ def test_a_design_names_a_servo_of_the_servos_file(tmp_path):
     # without the file the name is unknown: one line naming it
     helpers.one_line_error(helpers.invoke("size", "--design", str(design), "--samples",
                                           "1000"), "'My servo' is not in the servo catalogue")
+
+
+def test_the_catalogue_header_counts_what_it_holds():
+    """The header's schema note names how many servos follow and which publish a
+    continuous torque (it said 'none of the 15 below' over 35 servos, one with it)."""
+    import re
+
+    text = resources.files("amdesign.data").joinpath("servos.toml").read_text()
+    doc = tomllib.loads(text)
+    n, named = re.search(r"of the (\d+) below: the (.+?) only\)", text).groups()
+    assert int(n) == len(doc["servo"])
+    published = [s["name"] for s in doc["servo"]
+                 if "continuous_torque_Nm" in s or "continuous_torque_kgcm" in s]
+    assert published == [named]
