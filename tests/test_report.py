@@ -217,3 +217,14 @@ def test_the_contact_pose_rule_is_stated_in_full_twice_and_referred_to_elsewhere
     for sid in ("design", "sizing"):
         text = " ".join(next(s for s in doc.sections if s.id == sid).paragraphs)
         assert refer in text and RULE not in text, sid
+
+
+def test_each_planar_run_names_its_model(default_report):
+    """The touch-down cases run the paper's x–θ model and the free flight the x–z–θ one;
+    each finding and caption says which (a user met 'case A feasible' here and
+    'infeasible' from `amdesign simulate`, whose default is x–z–θ)."""
+    _, doc = default_report
+    sims = [f for f in doc.findings if f.message.startswith(("Paper case", "Free flight"))]
+    assert len(sims) >= 3
+    for f in sims:
+        assert "x–θ model" in f.message or "x–z–θ model" in f.message, f.message

@@ -7,12 +7,14 @@ from amdesign.assessment import Assessment
 from amdesign.fullsystem.cases import CASE_A, CASE_B
 
 CAPTIONS = {
-    "case_a_paper": "Paper case A (θ0 = 0.1 rad) under the paper's controller",
-    "case_b_paper": "Paper case B (θ0 = 0.04 rad) under the paper's controller",
-    "case_a_force": "Paper case A under the force-feedback controller",
-    "transition": "Free flight to contact",
+    "case_a_paper": "Paper case A (θ0 = 0.1 rad) under the paper's controller (x–θ model)",
+    "case_b_paper": "Paper case B (θ0 = 0.04 rad) under the paper's controller (x–θ model)",
+    "case_a_force": "Paper case A under the force-feedback controller (x–θ model)",
+    "transition": "Free flight to contact (x–z–θ model)",
 }
-"""The touch-down runs of the simulation section, by key."""
+"""The touch-down runs of the simulation section, by key, each naming its model (the
+paper's x–θ for the touch-downs, as the paper; ``amdesign simulate`` runs x–z–θ unless
+``--model paper``, so the same case can read otherwise there)."""
 
 
 def report_simulations(a: Assessment) -> dict:
