@@ -228,3 +228,26 @@ def test_each_planar_run_names_its_model(default_report):
     assert len(sims) >= 3
     for f in sims:
         assert "x–θ model" in f.message or "x–z–θ model" in f.message, f.message
+
+
+def test_every_servo_peak_finding_has_its_table_in_the_sizing_section(default_report):
+    """A verdict's servo numbers can be traced: each peak-check finding (over the
+    application space, at the contact pose, over the whole workspace) has a table in the
+    sizing section whose row for that joint shows the same margin (before: the contact
+    pose's margins and the whole-workspace WARNs appeared in the verdict only)."""
+    from amdesign.formatting import margin
+
+    _, doc = default_report
+    sizing = next(s for s in doc.sections if s.id == "sizing")
+    caption = {"servo_margin": "Peak check over the application space",
+               "servo_margin_contact": "Peak check at the contact pose",
+               "servo_margin_workspace": "Peak check over the whole workspace"}
+    seen = set()
+    for f in doc.findings:
+        if f.code not in caption:
+            continue
+        table = next(t for t in sizing.tables if t.caption.startswith(caption[f.code]))
+        row = next(r for r in table.rows if r[0] == f.subject)
+        assert row[table.header.index("margin")] == margin(f.value), (f.code, f.subject)
+        seen.add(f.code)
+    assert seen == set(caption)  # the quick report states all three

@@ -9,21 +9,42 @@ from amdesign.sizing.analysis import torque_map_data
 from amdesign.sizing.figures import write_torque_maps
 from amdesign.sizing.rating import GRAVITY_SHARE
 
+PEAK_HEADER = ["joint", "servo", "peak rating [N·m]", "contact [N·m]", "gravity ± [N·m]",
+               "total [N·m]", "margin", "ok"]
+"""The columns of a peak-check table (one row per joint)."""
+
+
+def _peak_rows(joints: list[dict]) -> list[list[str]]:
+    return [[j["name"], j.get("servo") or "—", cell(j["peak_rating_Nm"]),
+             torque(j["torque_contact_Nm"]), torque(j["torque_gravity_share_Nm"]),
+             torque(j["torque_total_Nm"]), margin(j["margin"], j["torque_total_Nm"]),
+             cell(j["ok"])] for j in joints]
+
 
 def _tables(sz: dict, load) -> list[Table]:
     sf = sz["safety_factor"]
-    joint_rows = [[j["name"], j.get("servo") or "—", cell(j["peak_rating_Nm"]),
-                   torque(j["torque_contact_Nm"]),
-                   torque(j["torque_gravity_share_Nm"]),
-                   torque(j["torque_total_Nm"]), margin(j["margin"], j["torque_total_Nm"]),
-                   cell(j["ok"])]
-                  for j in sz["joints"]]
-    over = "at the contact pose" if sz.get("mode") == "config" else "over the application space"
+    over = ("at the given contact pose" if sz.get("mode") == "config"
+            else "at the contact pose" if sz.get("mode") == "contact"
+            else "over the application space")
     tables = [Table(f"Peak check {over} (F_n = {cell(load.force_N)} N, F_f = "
                     f"{cell(load.friction_force_N)} N): pass when peak rating >= {sf:g} × "
-                    f"total; {GRAVITY_SHARE}",
-                    ["joint", "servo", "peak rating [N·m]", "contact [N·m]", "gravity ± [N·m]",
-                     "total [N·m]", "margin", "ok"], joint_rows)]
+                    f"total; {GRAVITY_SHARE}", PEAK_HEADER, _peak_rows(sz["joints"]))]
+    # every peak check the verdict states, with its numbers: the contact pose's (FAIL below
+    # the safety factor), and the WARN-only ones (the application space beside a given
+    # pose, the whole workspace)
+    if sz.get("mode") == "worst_case":
+        tables.append(Table("Peak check at the contact pose "
+                            f"{angles(sz['contact_config_rad'])} (the verdict's contact-pose "
+                            "check; the same columns)", PEAK_HEADER,
+                            _peak_rows(sz["contact_joints"])))
+    if sz.get("application_joints"):
+        tables.append(Table("Peak check over the application space (the default pose's "
+                            "check; a WARN beside the given pose, which decides)", PEAK_HEADER,
+                            _peak_rows(sz["application_joints"])))
+    if sz.get("workspace_joints"):
+        tables.append(Table("Peak check over the whole workspace (a WARN only: the task "
+                            "presses inside the application space)", PEAK_HEADER,
+                            _peak_rows(sz["workspace_joints"])))
     d = sz["duty"]
     tables.append(Table(
         f"Heat check over the duty cycle ({d['press_s']:g} s pressing of every "
