@@ -109,6 +109,23 @@ def test_the_page_opens_with_what_differs_in_task_and_assumptions(comparison):
     assert SAME in stdout and "Servo figures that are estimates" in stdout
 
 
+def test_the_page_says_what_the_designs_change_and_headings_are_every_design_s(comparison):
+    """The first table names the design fields that differ (here the link lengths), and
+    a side-by-side heading carries no one design's numbers (it read the first design's
+    contact pose and workspace volume over both designs' figures)."""
+    out, doc, stdout = comparison
+    assert [c["what"] for c in doc["design_changes"]] == ["arm.lengths_m"]
+    assert doc["design_changes"][0]["values"] == ["0.06, 0.32, 0.205", "0.06, 0.36, 0.24"]
+    md = (out / "report.md").read_text()
+    assert md.index("What the designs change (1 design field)") < md.index("Key numbers")
+    assert "What the designs change" in stdout
+    pose = doc["designs"][0]["report"]["contact_config_rad"]
+    first_pose = "(" + ", ".join(f"{v:.3f}" for v in pose) + ") rad"
+    headings = [ln for ln in md.splitlines() if ln.startswith("## ")]
+    assert not [h for h in headings if first_pose in h or "m³" in h]
+    assert any("the contact pose, to scale" in h for h in headings)
+
+
 def test_compare_human_output_fits_80_columns(comparison):
     stdout = comparison[2]
     lines = [ln for ln in stdout.splitlines() if not ln.startswith("wrote ")]  # paths whole
@@ -164,6 +181,9 @@ def test_other_servos_are_a_design_choice_not_a_different_assumption(tmp_path):
     a = _assessed(tmp_path, {"m100-xm": (SERVOS, 'servos = ["Dynamixel XM540-W270", '
                                          '"Dynamixel XM540-W270", "Dynamixel XM430-W350"]')})
     assert differences(a) == []
+    from amdesign.report.differences import design_changes
+
+    assert [c["what"] for c in design_changes(a)] == ["arm.servos"]  # what they change
     rows = {r["what"]: r["values"] for r in servo_estimates(a)}
     assert rows["assumption: MKS DS1220: stall torque"] == ["2.98 N·m at 8.4 V", NOT_USED]
     assert rows["assumption: Dynamixel XM540-W270: continuous torque"][0] == NOT_USED

@@ -20,6 +20,8 @@ from amdesign.errors import AmdesignError, UsageError
 from amdesign.io import safe_file_name
 from amdesign.report.differences import (
     SAME,
+    changes_title,
+    design_changes,
     differences,
     differences_title,
     estimates_title,
@@ -65,6 +67,7 @@ def compare_command(
     options = report_options(samples, seed, grid)
     assessments = [assess(r, options=options) for r in robots]
     diffs, estimates = differences(assessments), servo_estimates(assessments)
+    changes = design_changes(assessments)
     started = time.perf_counter()
     with progress(json_output, "compare", len(STEPS) * len(robots)) as bar:
         doc = write_report_folder(folder, lambda tmp: build_comparison(assessments, tmp,
@@ -72,10 +75,15 @@ def compare_command(
     elapsed = time.perf_counter() - started
     if json_output:
         print_json({"folder": str(folder), "index": str(folder / "index.html"),
-                    "build_time_s": elapsed, "differences": diffs,
+                    "build_time_s": elapsed, "design_changes": changes, "differences": diffs,
                     "servo_estimates": estimates, **doc.to_dict()})
         return
     names = design_labels([r.name for r in robots])
+    if changes:
+        c = table(changes_title(len(changes)), ("field", *names))
+        for row in changes:
+            c.add_row(escape(row["what"]), *(escape(v) for v in row["values"]))
+        console.print(c)
     if diffs:
         d = table(differences_title(len(diffs)), ("what", *names))
         for row in diffs:

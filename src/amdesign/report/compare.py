@@ -19,6 +19,8 @@ from amdesign.formatting import number
 from amdesign.report.build import build_report
 from amdesign.report.differences import (
     SAME,
+    changes_title,
+    design_changes,
     differences,
     differences_title,
     estimates_title,
@@ -104,6 +106,20 @@ def _write_pages(folder: Path, doc: ReportDocument) -> None:
                                         + "\n", encoding="utf-8")
 
 
+_OWN_NUMBERS = (re.compile(r" \((?:[-−]?\d+\.\d+, )+[-−]?\d+\.\d+\) rad"),  # a pose
+                re.compile(r", [-−]?\d+(?:\.\d+)? m³"))  # a volume
+"""A design's own numbers in a figure's caption (its contact pose, its workspace volume):
+the side-by-side heading leaves them out, each figure's own caption keeps them."""
+
+
+def _generic(caption: str) -> str:
+    """A figure's caption without its design's own numbers (:data:`_OWN_NUMBERS`): the
+    heading over every design's figure (it read the first design's pose for all)."""
+    for pattern in _OWN_NUMBERS:
+        caption = pattern.sub("", caption)
+    return caption
+
+
 def _figure_sections(docs: list[ReportDocument], slugs: list[str]) -> list[Section]:
     """One section per figure, in the first design's order, the designs side by side."""
     order: dict[str, tuple[str, str]] = {}
@@ -120,7 +136,7 @@ def _figure_sections(docs: list[ReportDocument], slugs: list[str]) -> list[Secti
                     if fig.id == fig_id:
                         figures.append(Figure(f"{fig_id}-{slug}", f"{slug}/{fig.path}",
                                               f"{doc.design}: {fig.caption}"))
-        short = re.split(r"\. |; | at each ", caption, maxsplit=1)[0].rstrip(".")
+        short = _generic(re.split(r"\. |; | at each ", caption, maxsplit=1)[0].rstrip("."))
         sections.append(Section(id=f"cmp-{fig_id}", title=f"{title}: {short}",
                                 figures=figures))
     return sections
@@ -146,8 +162,11 @@ def build_comparison(assessments: list[Assessment], folder: Path,
     summary = [design_summary(doc.design, doc.findings, f"{slug}/index.html")
                for doc, slug in zip(docs, slugs, strict=True)]
     diffs, estimates = differences(assessments), servo_estimates(assessments)
-    first = [Table(differences_title(len(diffs)), ["what", *names],
-                   [[d["what"], *d["values"]] for d in diffs])] if diffs else []
+    changes = design_changes(assessments)
+    first = [Table(changes_title(len(changes)), ["field", *names],
+                   [[c["what"], *c["values"]] for c in changes])] if changes else []
+    first += [Table(differences_title(len(diffs)), ["what", *names],
+                    [[d["what"], *d["values"]] for d in diffs])] if diffs else []
     first += [Table(estimates_title(len(estimates)), ["what", *names],
                     [[e["what"].removeprefix("assumption: "), *e["values"]]
                      for e in estimates])] if estimates else []
@@ -170,7 +189,8 @@ def build_comparison(assessments: list[Assessment], folder: Path,
         findings=sorted(summary, key=lambda f: _ORDER[f.level]),
         data={"designs": [{"name": n, "folder": s, "report": d}
                           for n, s, d in zip(names, slugs, datas, strict=True)],
-              "differences": diffs, "servo_estimates": estimates,
+              "design_changes": changes, "differences": diffs,
+              "servo_estimates": estimates,
               "key_numbers": {label: {n: read(d) for n, d in zip(names, datas, strict=True)}
                               for label, read in KEY_NUMBERS}},
         files=sorted(files),

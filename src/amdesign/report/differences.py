@@ -74,3 +74,46 @@ def servo_estimates(assessments) -> list[dict]:
     listed = {d["what"] for d in differences(assessments)}
     return [{"what": w, "values": v} for w, v in rows.items()
             if w in servo_rows and w not in listed]
+
+
+DESIGN_SECTIONS = ("platform", "arm", "end_effector", "robot")
+"""The design file's sections whose fields :func:`design_changes` compares (the task is
+:func:`differences`'; the name, description, servo tables and optimiser ranges are not
+the build)."""
+
+
+def design_changes(assessments) -> list[dict]:
+    """The design fields whose values differ between the designs (the build each one
+    is: link lengths, servos, platform figures, ...), in the first design's order:
+    {what: 'section.field', values: one per design, as written}. What the comparison
+    compares, stated before its numbers."""
+    rows: dict[str, list[str]] = {}
+    for k, a in enumerate(assessments):
+        d = a.vehicle.design.model_dump()
+        for section in DESIGN_SECTIONS:
+            fields = d.get(section)
+            if not isinstance(fields, dict):
+                fields = {"": fields} if fields is not None else {}
+            for field, value in fields.items():
+                what = f"{section}.{field}" if field else section
+                rows.setdefault(what, ["(none)"] * len(assessments))[k] = _shown(value)
+    return [{"what": w, "values": v} for w, v in rows.items() if len(set(v)) > 1]
+
+
+def changes_title(n: int) -> str:
+    """The title of the table of :func:`design_changes` (``n`` rows)."""
+    return f"What the designs change ({n} design field{'' if n == 1 else 's'})"
+
+
+def _shown(value) -> str:
+    """A design field's value as a reader compares it: numbers to 4 significant digits,
+    lists joined, text as written."""
+    if isinstance(value, bool) or value is None:
+        return str(value)
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, list | tuple):
+        return ", ".join(_shown(v) for v in value)
+    if isinstance(value, dict):
+        return "; ".join(f"{k} {_shown(v)}" for k, v in value.items())
+    return str(value)
