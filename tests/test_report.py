@@ -251,3 +251,18 @@ def test_every_servo_peak_finding_has_its_table_in_the_sizing_section(default_re
         assert row[table.header.index("margin")] == margin(f.value), (f.code, f.subject)
         seen.add(f.code)
     assert seen == set(caption)  # the quick report states all three
+
+
+def test_the_free_flight_finding_s_numbers_are_in_its_section(default_report):
+    """The verdict's free-flight finding ('ends at 6.64 N of 8.5 N') can be read in the
+    free-flight section with the same digits (before: the section had no final force)."""
+    import re
+
+    _, doc = default_report
+    finding = next(f for f in doc.findings if f.message.startswith("Free flight"))
+    text = " ".join(next(s for s in doc.sections if s.id == "transition").paragraphs)
+    m = re.search(r"ends at (\d+\.\d\d) N of (\S+) N", finding.message)
+    if m is None:  # a feasible free flight states no final force in its finding
+        assert "feasible" in finding.message
+    else:
+        assert f"ends at {m.group(1)} N of the task's {m.group(2)} N" in text

@@ -116,7 +116,10 @@ def transition_section(ctx: ReportContext) -> Part:
                        f"{', '.join(f'{t:.3f}' for t in trd['switch_times_s'])} s; the "
                        if trd["switch_times_s"] else "no mode switch; the ")
                     + f"raw signal crossed the threshold {trd['raw_threshold_crossings']} times. "
-                    f"Peak thrust demand {cell(trd['max_thrust_demand_N'])} N."],
+                    f"Peak thrust demand {cell(trd['max_thrust_demand_N'])} N; the contact "
+                    f"force ends at {trd['final_contact_force_N']:.2f} N of the task's "
+                    f"{trd['force_N']:g} N ({'feasible' if trd['feasible'] else 'infeasible'}"
+                    " as the verdict judges it)."],
         figures=[Figure("fig-transition", "figures/transition.png",
                         "Approach, trigger and hand-over to the contact controller.",
                         spec("transition", "t", "t [s]", TRANSITION_PANELS))],
