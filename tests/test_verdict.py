@@ -314,3 +314,19 @@ def test_a_given_contact_pose_keeps_the_application_space_check_beside_it(defaul
     assert warned == failed and failed
     assert all(f.level == WARN for f in given.findings(("sizing",))
                if f.code == "servo_margin_application")
+
+
+def test_a_force_held_beyond_the_tool_says_so():
+    """The vehicle or the servos may hold more than the tool's spring does before its end
+    stop (a task above it is refused): a finding that states such a force says what the
+    tool holds (before: 'holds up to 13.53 N' beside a 9.5 N tool)."""
+    from amdesign.verdict.stages import statics_findings
+
+    st = {"max_static_force_N": 12.2, "limiting": "T1 > T_max"}
+    (above,) = statics_findings(st, 8.5, 9.5)
+    assert above.message.endswith("(≥ the task's 8.5 N; the tool's spring holds at most "
+                                  "9.50 N before its end stop)")
+    (below,) = statics_findings({**st, "max_static_force_N": 9.2}, 8.5, 9.5)
+    assert "spring" not in below.message
+    (unknown,) = statics_findings(st, 8.5)
+    assert "spring" not in unknown.message

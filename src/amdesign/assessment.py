@@ -48,7 +48,7 @@ from amdesign.sizing.loads import workspace_configs as uniform_configs
 from amdesign.sizing.rating import JointSizing, size_at_config
 from amdesign.sizing.selection import Selection, select_servos, with_servos
 from amdesign.statics import StaticsResult, solve_statics
-from amdesign.task import Task, task_fit_problem
+from amdesign.task import Task, spring_limit_N, task_fit_problem
 from amdesign.verdict import (
     FAIL,
     Finding,
@@ -296,6 +296,7 @@ class Assessment(WholeBodyStages):
         unknown = set(scope) - set(SCOPES)
         if unknown:
             raise AmdesignError(f"scope {sorted(unknown)}: allowed are {', '.join(SCOPES)}")
+        ee = self.vehicle.design.end_effector
         return findings(
             task=self.task,
             workspace=self.workspace.summary if "workspace" in scope else None,
@@ -308,7 +309,8 @@ class Assessment(WholeBodyStages):
             planar=self.planar if "simulations" in scope else None,
             captions=captions,
             runs_3d=self.findings_3d(self.scenario_3d())
-            if scenario_3d and "simulations" in scope and self.simulates_3d else None)
+            if scenario_3d and "simulations" in scope and self.simulates_3d else None,
+            tool_limit_N=spring_limit_N(ee.preload_N, ee.stiffness_N_per_m, ee.travel_m))
 
     def verdict(self, scope: tuple[str, ...] = SCOPES,
                 simulations: dict[str, SimulationResult] | None = None,

@@ -89,7 +89,8 @@ __all__ = ["ASSUMPTION_WORDS", "FAIL", "LEVELS", "OK", "PAPER_COG_SHIFT_M", "PEA
 
 def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=None,
              contact=None, contact_servos=None, planar=None, captions: dict | None = None,
-             runs_3d: list | None = None) -> list[Finding]:
+             runs_3d: list | None = None, tool_limit_N: float | None = None
+             ) -> list[Finding]:
     """The verdict of whatever stages are given (results or their ``to_dict()``s) for
     ``task``.
 
@@ -98,7 +99,9 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
     ``contact_servos`` (joints, safety factor): the servo check at the contact pose alone
     (for the views that do not size); ``planar`` the planar model's PlanarParams (its
     caveats); ``captions`` {key: words} for simulations; ``runs_3d`` the 3-D runs'
-    findings (:func:`run_3d_findings`, already judged). Sorted FAIL, WARN, OK.
+    findings (:func:`run_3d_findings`, already judged); ``tool_limit_N`` the force the
+    tool's spring holds before its end stop, N (a force held above it is said to be
+    beyond the tool). Sorted FAIL, WARN, OK.
     """
     out: list[Finding] = []
     if workspace is not None:
@@ -106,13 +109,13 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
     if contact is not None:
         out.append(contact_finding(contact))
     if sizing is not None:
-        out += sizing_findings(sizing)
+        out += sizing_findings(sizing, tool_limit_N)
     if contact_servos is not None:
         joints, sf = contact_servos
         out += servo_findings(joints, "servo_margin_contact", "at the contact pose",
                               float(sf), FAIL)
     if statics is not None:
-        out += statics_findings(statics, float(task.force_N))
+        out += statics_findings(statics, float(task.force_N), tool_limit_N)
     for key, d in (simulations or {}).items():
         caption = (captions or {}).get(key, key.replace("_", " "))
         out.append(simulation_finding(key, d, caption, WARN))

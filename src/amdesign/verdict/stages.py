@@ -65,7 +65,15 @@ def _heat(heat, duty) -> list[Finding]:
     return out
 
 
-def sizing_findings(sz) -> list[Finding]:
+def beyond_tool(value_N: float | None, tool_limit_N: float | None) -> str:
+    """'; the tool's spring holds at most 9.50 N before its end stop' when a force held
+    (N) is above what the tool itself holds (N; None: not known), else ''."""
+    if value_N is None or tool_limit_N is None or not value_N > tool_limit_N:
+        return ""
+    return f"; the tool's spring holds at most {tool_limit_N:.2f} N before its end stop"
+
+
+def sizing_findings(sz, tool_limit_N: float | None = None) -> list[Finding]:
     sf = float(_get(sz, "safety_factor"))
     a = _get(sz, "application_space")
     empty = []
@@ -107,7 +115,7 @@ def sizing_findings(sz) -> list[Finding]:
         out.append(Finding(OK if ok else FAIL, "force_capacity", "arm", value, fn, "N", "sizing",
                            f"within the peak check the servos hold at least {value:.2f} N "
                            f"{where} ({'≥' if ok else '<'} the task's {fn:g} N; limited by "
-                           f"{joint})"))
+                           f"{joint}{beyond_tool(value, tool_limit_N)})"))
     budget = _get(sz, "mass_budget")
     if budget is None:
         return out
@@ -142,7 +150,8 @@ def workspace_findings(ws) -> list[Finding]:
     return out
 
 
-def statics_findings(st, force_N: float) -> list[Finding]:
+def statics_findings(st, force_N: float, tool_limit_N: float | None = None
+                     ) -> list[Finding]:
     fmax = _get(st, "max_static_force_N")
     value = None if fmax is None else float(fmax)
     ok = value is not None and value >= force_N
@@ -153,7 +162,8 @@ def statics_findings(st, force_N: float) -> list[Finding]:
                      if lim in ("T1 > T_max", "T2 > T_max", "T1 < 0", "T2 < 0") else
                      f"the vehicle holds at least {value:.2f} N statically (no thrust limit "
                      "reached in the statics sweep)")
-                    + f" ({'≥' if ok else '<'} the task's {force_N:g} N)" if value is not None
+                    + f" ({'≥' if ok else '<'} the task's {force_N:g} N"
+                    f"{beyond_tool(value, tool_limit_N)})" if value is not None
                     else "the vehicle cannot hold even zero contact force within its thrust "
                     "limits")]
 
