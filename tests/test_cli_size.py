@@ -174,3 +174,16 @@ def test_the_torque_columns_add_up():
         assert j["torque_gravity_share_Nm"] == pytest.approx(
             j["torque_total_Nm"] - j["torque_contact_Nm"], abs=1e-12)
         assert round(j["torque_gravity_share_Nm"], 2) + 0.0 == printed[j["name"]]
+
+
+def test_the_selection_table_keeps_each_servo_s_words_whole():
+    """Eight columns in 80: each selected servo's name wraps at its spaces at most (before:
+    'Dynamixe / l / MX-64AT')."""
+    args = ["size", "--samples", "1000", "--select"]
+    doc = json.loads(runner.invoke(app, [*args, "--json"]).stdout)
+    res = runner.invoke(app, args)
+    assert res.exit_code == 0, res.output
+    table = res.stdout[res.stdout.index("Servo selection"):].split("\n\n", 2)[1]
+    words = {w for ln in table.splitlines() for w in ln.split()}
+    for j in doc["selection"]["joints"]:
+        assert set(j["servo"].split()) <= words, j["servo"]

@@ -131,11 +131,14 @@ def _print_human(report: SizingReport, verdict: Verdict) -> None:
     s = report.selection
     if s is not None:
         if s.feasible:
+            # short headers: eight columns in 80, the servo's name whole (it was folded
+            # to 'Dynamixe / l / MX-64AT')
             t = table(f"Servo selection (least mass; peak rating >= {s.safety_factor:g} × "
                       f"required, RMS within continuous; {s.catalogue_size} catalogue "
-                      f"servos, {s.configurations} configurations)",
-                      ("joint", "servo", "peak [N·m]", "mass [g]", "required [N·m] (no SF)",
-                       "margin", "continuous [N·m]", "heat margin"),
+                      f"servos, {s.configurations} configurations; required: without the "
+                      "safety factor; cont.: continuous rating)",
+                      ("joint", "servo", "peak [N·m]", "mass [g]", "required [N·m]",
+                       "margin", "cont. [N·m]", "heat margin"),
                       left=("servo",))
             for j in s.joints:
                 t.add_row(escape(j.name), escape(j.servo), fixed(j.peak_rating_Nm),
