@@ -330,3 +330,14 @@ def test_a_force_held_beyond_the_tool_says_so():
     assert "spring" not in below.message
     (unknown,) = statics_findings(st, 8.5)
     assert "spring" not in unknown.message
+
+
+def test_a_planar_run_s_subject_is_in_words():
+    """The run's subject shows in the verdict's tables ('What already passes'): words,
+    not the key (before: 'case_a_force')."""
+    from amdesign.verdict.simulations import simulation_finding
+
+    d = {"feasible": True, "thrust_limit_N": 21.0, "max_thrust_demand_N": 17.0}
+    assert simulation_finding("case_a_force", d, "c").subject == "case A, force feedback"
+    assert simulation_finding("transition", d, "c").subject == "free flight"
+    assert simulation_finding("case_z_other", d, "c").subject == "case z other"

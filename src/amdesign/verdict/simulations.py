@@ -50,6 +50,13 @@ def _cause_words(code: str, d) -> str:
     return DESCRIPTIONS[c]
 
 
+RUN_SUBJECTS = {"case_a_paper": "case A, paper's controller",
+                "case_b_paper": "case B, paper's controller",
+                "case_a_force": "case A, force feedback", "transition": "free flight"}
+"""The subject of a planar run's finding, in words (a reader's table shows it), by key;
+another key reads with spaces for its underscores."""
+
+
 def simulation_finding(key: str, d, caption: str, fail_level: str = WARN) -> Finding:
     """A planar run (a SimulationResult, a TransitionResult or their dicts): OK when
     feasible, else ``fail_level`` naming every cause in words. Value: the peak thrust
@@ -62,7 +69,8 @@ def simulation_finding(key: str, d, caption: str, fail_level: str = WARN) -> Fin
     words = "; ".join(_cause_words(c, d) for c in codes) or "no cause recorded"
     lowest = not feasible and Cause.THRUST_ABOVE_LIMIT not in codes and low is not None
     value = low if lowest else peak
-    return Finding(OK if feasible else fail_level, "simulation", key,
+    return Finding(OK if feasible else fail_level, "simulation",
+                   RUN_SUBJECTS.get(key, key.replace("_", " ")),
                    None if value is None else float(value),
                    None if limit is None else float(limit), "N", f"fig-sim-{key}",
                    f"{caption}: feasible" if feasible else f"{caption} is infeasible: {words}")
