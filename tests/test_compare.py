@@ -229,3 +229,43 @@ def test_the_force_held_is_the_verdict_s_and_the_pose_s(comparison):
             d["name"]] == cap["min_over_set_N"]
         assert keys["force held, peak check at the contact pose [N]"][d["name"]] == \
             cap["max_normal_force_N"]
+
+
+def test_design_changes_compare_values_not_their_rounding_and_own_servo_figures(tmp_path):
+    """Lengths apart in the fifth digit are a change, shown with the digits that tell them
+    apart; two designs defining one servo name with other figures differ in it; a URDF
+    design's [arm] placeholder and its bookkeeping are not its build (review)."""
+    from amdesign.report.differences import design_changes
+
+    a = _assessed(tmp_path, {"m100-b": ("lengths_m = [0.06, 0.32, 0.205]",
+                                        "lengths_m = [0.06, 0.32, 0.20512]"),
+                             "m100-c": ("lengths_m = [0.06, 0.32, 0.205]",
+                                        "lengths_m = [0.06, 0.32, 0.20514]")})
+    (row,) = design_changes(a[1:])  # 0.2051 and 0.2051 at 4 digits
+    assert row["what"] == "arm.lengths_m"
+    assert row["values"] == ["0.06, 0.32, 0.20512", "0.06, 0.32, 0.20514"]
+    from amdesign.assessment import assess
+    from amdesign.cli.options import resolve_design
+    from amdesign.robot import robot_from_design
+
+    text = resources.files("amdesign.data").joinpath("default_design.toml").read_text()
+    mine = text.replace(SERVOS, 'servos = ["MKS DS1220", "MKS HV777", "Mine"]')
+    b = []
+    for name, torque in (("m100-x", 1.0), ("m100-y", 5.0)):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(mine.replace('name = "m100-rrr"', f'name = "{name}"', 1) + f"""
+[[servo]]
+name = "Mine"
+maker = "Me"
+stall_torque_Nm = {torque}
+voltage_V = 12.0
+speed_s_per_60deg = 0.2
+mass_kg = 0.04
+dimensions_m = [0.04, 0.02, 0.03]
+[servo.sources]
+stall_torque = "bench"
+""")
+        b.append(assess(robot_from_design(resolve_design(path, None))))
+    rows = {r["what"]: r["values"] for r in design_changes(b)}
+    assert rows["servo Mine: peak_torque_Nm"] == ["1", "5"]
+    assert "arm.servos" not in rows

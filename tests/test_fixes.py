@@ -113,17 +113,19 @@ def test_a_fix_says_plainly_which_assumptions_no_value_makes_pass():
     none = JointFix("joint2", "heat", [BreakEven("friction_coefficient", 0.5833333, None, ""),
                                        BreakEven("force_N", 8.5, None, "N"),
                                        BreakEven("press_s", 5.0, 0.0, "s")])
-    # the F and μ values keep the task's configurations: said once, where they are shown
+    # the F and μ values found keep the task's configurations: said once, where they are
+    # shown (not where no value passes, nor at a given pose, where they are exact)
     held = f"; F and μ values {HELD}"
     assert _break_even_text(none) == (
         "no μ in [0, 0.583] passes; no force in [0, 8.5 N] passes; no press length passes "
-        "(the hold between touches alone is too much)" + held)
+        "(the hold between touches alone is too much)")
     some = JointFix("joint1", "heat", [BreakEven("friction_coefficient", 0.5833333, 0.339, ""),
                                        BreakEven("press_s", 5.0, 1.69, "s"),
                                        BreakEven("force_N", 8.5, None, "N")])
     assert _break_even_text(some) == ("passes at μ ≤ 0.339 (now 0.583), or presses of at "
                                       "most 1.69 s (now 5 s); no force in [0, 8.5 N] passes"
                                       + held)
+    assert HELD not in _break_even_text(some, held=False)
     press = JointFix("joint1", "heat", [BreakEven("press_s", 5.0, 1.69, "s")])
     assert _break_even_text(press) == "passes at presses of at most 1.69 s (now 5 s)"
 
@@ -252,3 +254,23 @@ def test_force_and_friction_break_evens_say_what_they_keep(a):
     assert rows["friction"].break_even.endswith(HELD)
     for name in ("safety factor", "duty cycle"):
         assert HELD not in (rows[name].break_even or ""), name
+
+
+def test_at_a_given_pose_the_force_values_are_exact_and_say_nothing_held(default_robot):
+    """A given contact pose does not move with F and μ: its fixes carry no 'held' caveat,
+    and the printed force makes the check pass exactly there (the review's case:
+    --config 0,35,-15 deg, joint1 passes at the printed force)."""
+    import math
+
+    from amdesign.assumptions import assumptions
+
+    q = (0.0, math.radians(35.0), math.radians(-15.0))
+    a = helpers.assessment(default_robot, samples=2000, config_rad=q)
+    assert a.sizing.mode == "config" and not a.fixes.held
+    rows = {x.name: x for x in assumptions(a.vehicle, a.task, fixes=a.fixes)}
+    assert HELD not in (rows["force"].break_even or "")
+    jf = a.fixes.for_joint("joint1", "peak")
+    value = next(b.value for b in jf.break_even if b.assumption == "force_N")
+    at = helpers.assessment(default_robot, helpers.task_of(default_robot, force_N=value * 0.999),
+                            samples=2000, config_rad=q)
+    assert next(j for j in at.sizing.joints if j.name == "joint1").ok

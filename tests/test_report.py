@@ -262,7 +262,7 @@ def test_the_free_flight_finding_s_numbers_are_in_its_section(default_report):
     finding = next(f for f in doc.findings if f.message.startswith("Free flight"))
     text = " ".join(next(s for s in doc.sections if s.id == "transition").paragraphs)
     m = re.search(r"ends at (\d+\.\d\d) N of (\S+) N", finding.message)
-    if m is None:  # a feasible free flight states no final force in its finding
-        assert "feasible" in finding.message
+    if m is None:  # only a feasible free flight states no final force in its finding
+        assert finding.level == "OK", finding.message
     else:
         assert f"ends at {m.group(1)} N of the task's {m.group(2)} N" in text

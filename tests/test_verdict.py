@@ -314,6 +314,10 @@ def test_a_given_contact_pose_keeps_the_application_space_check_beside_it(defaul
     assert warned == failed and failed
     assert all(f.level == WARN for f in given.findings(("sizing",))
                if f.code == "servo_margin_application")
+    # the force held is judged where the servos are: at the given pose (review)
+    cap = next(f for f in given.findings(("sizing",)) if f.code == "force_capacity")
+    assert "at the configuration" in cap.message
+    assert cap.value == given.sizing.capacity.max_normal_force_N
 
 
 def test_a_force_held_beyond_the_tool_says_so():
@@ -330,6 +334,12 @@ def test_a_force_held_beyond_the_tool_says_so():
     assert "spring" not in below.message
     (unknown,) = statics_findings(st, 8.5)
     assert "spring" not in unknown.message
+    import math
+
+    from amdesign.verdict.stages import beyond_tool
+
+    assert beyond_tool(math.inf, 9.5) == "" and beyond_tool(None, 9.5) == ""
+    assert beyond_tool(9.501, 9.5).endswith("at most 9.500 N before its end stop")
 
 
 def test_a_planar_run_s_subject_is_in_words():

@@ -66,7 +66,8 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
                     parts.append(f"{jf.joint} {jf.check}: no value in range passes")
                 else:
                     parts.append(f"{jf.joint} {jf.check} passes at {b.value:.3g}{unit}")
-    if parts and assumption in ("force_N", "friction_coefficient"):
+    if fixes.held and assumption in ("force_N", "friction_coefficient") and any(
+            " passes at " in p for p in parts):
         parts.append(HELD)  # the values keep the configurations of the task's F and μ
     return "; ".join(parts) or None
 

@@ -277,7 +277,7 @@ def _depth(value: object) -> int:
 
 
 def load_design(path: str | Path | None = None, servo_entries: list[dict] = (),
-                servo_source: str = "--servos") -> Design:
+                servo_source: str = "the added servo tables") -> Design:
     """Read and validate a design TOML file; ``None`` gives the embedded default.
     ``servo_entries``: more ``[[servo]]`` tables (``--servos FILE``, from
     :func:`read_servo_entries`), added before the design is checked, so that its
@@ -316,9 +316,8 @@ def load_design(path: str | Path | None = None, servo_entries: list[dict] = (),
     if "robot" in data:
         default = tomllib.loads(read_data("default_design.toml"))
         data = fill_from_default(data, default, Path(path).parent, source)
-    if servo_entries:
-        own = data.get("servo", [])
-        data["servo"] = [*(own if isinstance(own, list) else [own]), *servo_entries]
+    if servo_entries and isinstance(data.get("servo", []), list):  # else: refused below
+        data["servo"] = [*data.get("servo", []), *servo_entries]
         source = f"{source} with {servo_source}"
     return design_from_dict(data, source=source)
 

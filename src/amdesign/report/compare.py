@@ -120,8 +120,10 @@ def _generic(caption: str) -> str:
     return caption
 
 
-def _figure_sections(docs: list[ReportDocument], slugs: list[str]) -> list[Section]:
-    """One section per figure, in the first design's order, the designs side by side."""
+def _figure_sections(docs: list[ReportDocument], slugs: list[str], names: list[str]
+                     ) -> list[Section]:
+    """One section per figure, in the first design's order, the designs side by side
+    (each captioned with its label in ``names``)."""
     order: dict[str, tuple[str, str]] = {}
     for doc in docs:
         for section in doc.sections:
@@ -130,12 +132,12 @@ def _figure_sections(docs: list[ReportDocument], slugs: list[str]) -> list[Secti
     sections = []
     for fig_id, (title, caption) in order.items():
         figures = []
-        for doc, slug in zip(docs, slugs, strict=True):
+        for doc, slug, name in zip(docs, slugs, names, strict=True):
             for section in doc.sections:
                 for fig in section.figures:
                     if fig.id == fig_id:
                         figures.append(Figure(f"{fig_id}-{slug}", f"{slug}/{fig.path}",
-                                              f"{doc.design}: {fig.caption}"))
+                                              f"{name}: {fig.caption}"))
         short = _generic(re.split(r"\. |; | at each ", caption, maxsplit=1)[0].rstrip("."))
         sections.append(Section(id=f"cmp-{fig_id}", title=f"{title}: {short}",
                                 figures=figures))
@@ -159,8 +161,8 @@ def build_comparison(assessments: list[Assessment], folder: Path,
     key_rows = [[label, *(number(read(d)) for d in datas)] for label, read in KEY_NUMBERS]
     finding_rows = [[name, f.level, f.message] for name, doc in zip(names, docs, strict=True)
                     for f in sorted(doc.findings, key=lambda f: _ORDER[f.level])]
-    summary = [design_summary(doc.design, doc.findings, f"{slug}/index.html")
-               for doc, slug in zip(docs, slugs, strict=True)]
+    summary = [design_summary(name, doc.findings, f"{slug}/index.html")
+               for doc, slug, name in zip(docs, slugs, names, strict=True)]
     diffs, estimates = differences(assessments), servo_estimates(assessments)
     changes = design_changes(assessments)
     first = [Table(changes_title(len(changes)), ["field", *names],
@@ -185,7 +187,7 @@ def build_comparison(assessments: list[Assessment], folder: Path,
              for f in [*doc.files, "index.html", "report.md", "report.json"]]
     return ReportDocument(
         title=f"amdesign comparison: {' vs '.join(names)}", design=", ".join(names),
-        sections=[overview, findings, *_figure_sections(docs, slugs)],
+        sections=[overview, findings, *_figure_sections(docs, slugs, names)],
         findings=sorted(summary, key=lambda f: _ORDER[f.level]),
         data={"designs": [{"name": n, "folder": s, "report": d}
                           for n, s, d in zip(names, slugs, datas, strict=True)],

@@ -6,7 +6,10 @@ comparison page opens with them.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from amdesign.assumptions import assumptions
+from amdesign.formatting import digits_apart
 
 SAME = "same task and assumptions for every design"
 """What the comparison says when nothing differs."""
@@ -84,20 +87,85 @@ the build)."""
 
 def design_changes(assessments) -> list[dict]:
     """The design fields whose values differ between the designs (the build each one
-    is: link lengths, servos, platform figures, ...), in the first design's order:
-    {what: 'section.field', values: one per design, as written}. What the comparison
-    compares, stated before its numbers."""
-    rows: dict[str, list[str]] = {}
+    is: link lengths, servos and their own figures, platform figures, ...), in the first
+    design's order: {what: 'section.field', values: one per design, as written}. What the
+    comparison compares, stated before its numbers. A design around a URDF has the URDF's
+    arm (its ``[arm]`` is a placeholder: "(the URDF's)") and its URDF by file name;
+    the bookkeeping of what it borrowed is left out."""
+    rows: dict[str, list] = {}
+    n = len(assessments)
     for k, a in enumerate(assessments):
-        d = a.vehicle.design.model_dump()
-        for section in DESIGN_SECTIONS:
-            fields = d.get(section)
-            if not isinstance(fields, dict):
-                fields = {"": fields} if fields is not None else {}
-            for field, value in fields.items():
-                what = f"{section}.{field}" if field else section
-                rows.setdefault(what, ["(none)"] * len(assessments))[k] = _shown(value)
-    return [{"what": w, "values": v} for w, v in rows.items() if len(set(v)) > 1]
+        design = a.vehicle.design
+        for what, value in _build(design).items():
+            rows.setdefault(what, [_ABSENT] * n)[k] = value
+    out = []
+    for what, values in rows.items():
+        present = [v for v in values if v is not _ABSENT]
+        if what.startswith("servo ") and len(present) < 2:
+            continue  # a servo one design uses: arm.servos says so, not its figures
+        if any(v != values[0] for v in values[1:]):  # the values, not their rounding
+            out.append({"what": what, "values": _apart(values)})
+    return out
+
+
+_ABSENT = object()
+"""A field a design does not have (another design's section or servo)."""
+
+_BOOKKEEPING = ("borrowed", "from_urdf")
+"""Fields of ``[robot]`` that record where figures came from, not the build."""
+
+
+def _build(design) -> dict:
+    """The fields of the build a design describes, by 'section.field'."""
+    d = design.model_dump()
+    out: dict = {}
+    for section in DESIGN_SECTIONS:
+        fields = d.get(section)
+        if section == "arm" and design.robot is not None:
+            out["arm"] = "(the URDF's)"
+            continue
+        if not isinstance(fields, dict):
+            continue
+        for field, value in fields.items():
+            if value is None or (section == "robot" and field in _BOOKKEEPING):
+                continue  # a field left unset is no part of the build
+            if section == "robot" and field in ("urdf", "arm_urdf") and value:
+                value = Path(str(value)).name  # by file name: a path is where it lies
+            out[f"{section}.{field}"] = value
+    # the figures of the servos each design uses (its own [[servo]] tables included)
+    if design.robot is None:
+        for name in dict.fromkeys(design.arm.servos):
+            servo = design.servo_named(name)
+            for field in SERVO_FIGURES:
+                out[f"servo {name}: {field}"] = getattr(servo, field, None)
+    return out
+
+
+SERVO_FIGURES = ("peak_torque_Nm", "continuous_torque_Nm", "mass_kg")
+"""The servo figures :func:`design_changes` compares, N·m and kg: two designs may each
+define a servo of one name in their own [[servo]] tables with other figures."""
+
+
+def _apart(values: list) -> list[str]:
+    """The values as a reader compares them, with the digits that tell them apart (a
+    number, or a list of numbers position by position)."""
+    flat = [_numbers(v) for v in values if v is not _ABSENT]
+    digits = 4
+    for xs in flat:
+        for ys in flat:
+            if len(xs) == len(ys):
+                for x, y in zip(xs, ys, strict=True):
+                    digits = max(digits, digits_apart(x, y, 4))
+    return ["(none)" if v is _ABSENT else _shown(v, digits) for v in values]
+
+
+def _numbers(value) -> list[float]:
+    """The floats of a field's value, in order (a number, or a list of them)."""
+    if isinstance(value, float):
+        return [value]
+    if isinstance(value, list | tuple):
+        return [x for v in value for x in _numbers(v)]
+    return []
 
 
 def changes_title(n: int) -> str:
@@ -105,15 +173,15 @@ def changes_title(n: int) -> str:
     return f"What the designs change ({n} design field{'' if n == 1 else 's'})"
 
 
-def _shown(value) -> str:
-    """A design field's value as a reader compares it: numbers to 4 significant digits,
-    lists joined, text as written."""
+def _shown(value, digits: int = 4) -> str:
+    """A design field's value as a reader compares it: numbers to ``digits`` significant
+    digits, lists joined, text as written."""
     if isinstance(value, bool) or value is None:
         return str(value)
     if isinstance(value, float):
-        return f"{value:.4g}"
+        return f"{value:.{digits}g}"
     if isinstance(value, list | tuple):
-        return ", ".join(_shown(v) for v in value)
+        return ", ".join(_shown(v, digits) for v in value)
     if isinstance(value, dict):
-        return "; ".join(f"{k} {_shown(v)}" for k, v in value.items())
+        return "; ".join(f"{k} {_shown(v, digits)}" for k, v in value.items())
     return str(value)

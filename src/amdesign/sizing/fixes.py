@@ -95,6 +95,10 @@ class Fixes:
     capacity_heat_N: float | None
     capacity_N: float | None
     longest_press_s: float | None
+    held: bool = True
+    """Whether the F and μ values keep configurations that move with F and μ (the
+    application space and the searched contact pose: :data:`HELD`); False at a given or
+    fallback pose, where they are exact."""
 
     def for_joint(self, joint: str, check: str) -> JointFix | None:
         """The fix of ``joint``'s ``check``, if it fails."""
@@ -208,7 +212,7 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
     caps = [c for c in (peak_cap, heat_cap) if c is not None]
     presses = [h.longest_press_s for h in sizing.heat if h.longest_press_s is not None]
     return Fixes(out, peak_cap, heat_cap, min(caps) if caps else None,
-                 min(presses) if presses else None)
+                 min(presses) if presses else None, held=sizing.mode == "worst_case")
 
 
 def _heat_capacity(robot: Robot, task: Task, attitude: str, at_contact: _Kinematics,

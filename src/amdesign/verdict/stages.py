@@ -4,6 +4,8 @@ the mass budget, the application space, the CoG shift and the vehicle's statics 
 
 from __future__ import annotations
 
+import math
+
 from amdesign.formatting import NO_LOAD, decimals_apart, torque
 from amdesign.formatting import margin as margin_text
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
@@ -26,8 +28,10 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str) -> list[
         # as many decimals as it takes for the printed values to compare as they do
         d = decimals_apart(sf * req, peak)
         m = decimals_apart(margin, sf)
+        # equal to the last printed digit: at the limit, the margin's side decides
+        sign = "≈" if f"{sf * req:.{d}f}" == f"{peak:.{d}f}" else "≤" if ok else ">"
         msg = (f"{name}: {servo} {where}: peak {req:.{d}f} N·m × safety factor {sf:g} = "
-               f"{sf * req:.{d}f} N·m {'≤' if ok else '>'} its peak rating {peak:.{d}f} N·m "
+               f"{sf * req:.{d}f} N·m {sign} its peak rating {peak:.{d}f} N·m "
                f"(margin {margin_text(margin, req, m)})")
         if margin_text(margin, req) == NO_LOAD:
             msg = (f"{name}: {servo} {where}: peak rating {peak:.2f} N·m, no load (required "
@@ -66,11 +70,13 @@ def _heat(heat, duty) -> list[Finding]:
 
 
 def beyond_tool(value_N: float | None, tool_limit_N: float | None) -> str:
-    """'; the tool's spring holds at most 9.50 N before its end stop' when a force held
-    (N) is above what the tool itself holds (N; None: not known), else ''."""
-    if value_N is None or tool_limit_N is None or not value_N > tool_limit_N:
+    """'; the tool's spring holds at most 9.50 N before its end stop' when a finite force
+    held (N) is above what the tool itself holds (N; None: not known), else ''."""
+    if value_N is None or tool_limit_N is None or not math.isfinite(value_N) \
+            or not value_N > tool_limit_N:
         return ""
-    return f"; the tool's spring holds at most {tool_limit_N:.2f} N before its end stop"
+    d = decimals_apart(value_N, tool_limit_N)
+    return f"; the tool's spring holds at most {tool_limit_N:.{d}f} N before its end stop"
 
 
 def sizing_findings(sz, tool_limit_N: float | None = None) -> list[Finding]:
@@ -106,7 +112,7 @@ def sizing_findings(sz, tool_limit_N: float | None = None) -> list[Finding]:
     fn = float(_get(load, "force_N"))
     value = _get(cap, "min_over_set_N")
     where = "over the application space"
-    if value is None:
+    if value is None or _get(sz, "mode") == "config":  # a given pose decides, as above
         value, where = _get(cap, "max_normal_force_N"), "at the configuration"
     if value is not None:
         value = float(value)

@@ -52,7 +52,7 @@ ASSUMPTION_WORDS = {"friction_coefficient": ("μ", ""), "force_N": ("force", " N
                     "safety_factor": ("safety factor", ""), "press_s": ("press", " s")}
 
 
-def _break_even_text(fix) -> str:
+def _break_even_text(fix, held: bool = True) -> str:
     """A joint fix's break-even values in words: the values at which it passes, then the
     assumptions no value of which (down to 0) makes it pass."""
     found, none = [], []
@@ -67,7 +67,9 @@ def _break_even_text(fix) -> str:
         else:
             d = digits_apart(b.value, b.current)  # 6.7 N against 6.7 N reads as no change
             found.append(f"{word} ≤ {b.value:.{d}g}{unit} (now {b.current:.{d}g}{unit})")
-    held = any(b.assumption in HELD_ASSUMPTIONS for b in fix.break_even)
+    # the F and μ values found keep the task's configurations (when they move with F, μ)
+    held = held and any(b.assumption in HELD_ASSUMPTIONS and b.value is not None
+                        for b in fix.break_even)
     return "; ".join((["passes at " + ", or ".join(found)] if found else []) + none
                      + ([f"F and μ values {HELD}"] if held else []))
 
@@ -106,11 +108,11 @@ def attach_fixes(items: list[Finding], fixes=None) -> list[Finding]:
         if check is not None and fixes is not None:
             jf = fixes.for_joint(f.subject, check)
             if jf is not None:
-                parts.append(_break_even_text(jf))
+                parts.append(_break_even_text(jf, fixes.held))
         if f.code == "force_capacity" and fixes is not None and fixes.capacity_N is not None:
             parts.append(f"this build holds {fixes.capacity_N:.2f} N (peak check "
-                         f"{_n(fixes.capacity_peak_N)}, heat check {_n(fixes.capacity_heat_N)}) "
-                         f"{HELD}")
+                         f"{_n(fixes.capacity_peak_N)}, heat check {_n(fixes.capacity_heat_N)})"
+                         + (f" {HELD}" if fixes.held else ""))
         out.append(replace(f, fix="; ".join(parts)) if parts else f)
     return out
 
@@ -165,12 +167,14 @@ class Verdict:
         return None if self.servo_fix is None else _servo_fix_text(self.servo_fix)
 
     @property
-    def servo_fix_label(self) -> str:
+    def servo_fix_label(self) -> str | None:
         """What the servo fix is called where it is shown: 'fix for all' when its re-check
         passes and no run blocks (the re-check does not repeat the runs), else 'other
         servos' (none in the catalogue passes, FAILs remain that servos do not fix, such
         as an empty application space, or a run blocks)."""
         sf = self.servo_fix
+        if sf is None:
+            return None
         runs = any(f.code in RUN_CODES for b in self.blocking for f in b.findings)
         return ("fix for all" if sf is not None and sf.servos and sf.passes and not runs
                 else "other servos")

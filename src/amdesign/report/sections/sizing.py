@@ -32,16 +32,19 @@ def _tables(sz: dict, load) -> list[Table]:
     # every peak check the verdict states, with its numbers: the contact pose's (FAIL below
     # the safety factor), and the WARN-only ones (the application space beside a given
     # pose, the whole workspace)
-    if sz.get("mode") == "worst_case":
+    def rated(joints) -> bool:  # a check the verdict makes: some joint has a margin
+        return bool(joints) and any(j.get("margin") is not None for j in joints)
+
+    if sz.get("mode") == "worst_case" and rated(sz["contact_joints"]):
         tables.append(Table("Peak check at the contact pose "
                             f"{angles(sz['contact_config_rad'])} (the verdict's contact-pose "
                             "check; the same columns)", PEAK_HEADER,
                             _peak_rows(sz["contact_joints"])))
-    if sz.get("application_joints"):
+    if rated(sz.get("application_joints")):
         tables.append(Table("Peak check over the application space (the default pose's "
                             "check; a WARN beside the given pose, which decides)", PEAK_HEADER,
                             _peak_rows(sz["application_joints"])))
-    if sz.get("workspace_joints"):
+    if rated(sz.get("workspace_joints")):
         tables.append(Table("Peak check over the whole workspace (a WARN only: the task "
                             "presses inside the application space)", PEAK_HEADER,
                             _peak_rows(sz["workspace_joints"])))
