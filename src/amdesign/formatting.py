@@ -81,20 +81,21 @@ def decimals_apart(a: float, b: float, decimals: int = 2, most: int = 6) -> int:
     """The fewest decimals (from ``decimals`` to ``most``) at which ``a`` and ``b`` print
     differently, so that a comparison of two printed values reads as the values compare
     (a FAIL at 2.9816 > 2.9812 is not '2.98 > 2.98'); ``decimals`` when they are equal."""
-    if a == b or not (math.isfinite(a) and math.isfinite(b)):
-        return decimals
-    d = decimals
-    while d < most and f"{a:.{d}f}" == f"{b:.{d}f}":
-        d += 1
-    return d
+    return _apart(a, b, decimals, most, "f")
 
 
 def digits_apart(a: float, b: float, digits: int = 3, most: int = 8) -> int:
     """:func:`decimals_apart` in significant digits (``:g`` formats)."""
+    return _apart(a, b, digits, most, "g")
+
+
+def _apart(a: float, b: float, start: int, most: int, kind: str) -> int:
+    """The fewest digits of format ``kind`` ('f' or 'g') from ``start`` to ``most`` at
+    which ``a`` and ``b`` print differently (``start`` when equal or not finite)."""
     if a == b or not (math.isfinite(a) and math.isfinite(b)):
-        return digits
-    d = digits
-    while d < most and f"{a:.{d}g}" == f"{b:.{d}g}":
+        return start
+    d = start
+    while d < most and f"{a:.{d}{kind}}" == f"{b:.{d}{kind}}":
         d += 1
     return d
 
