@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from amdesign.assessment import AssessOptions, assess
 from amdesign.design import Design
 from amdesign.optimize.evaluation import Evaluation, assessment_figures
-from amdesign.optimize.rule import Requirements, feasible, rank_key
+from amdesign.optimize.rule import Requirements, feasible, rank_key, violations
 from amdesign.optimize.search import Evaluator
 from amdesign.optimize.space import ROBUST_BAND, DesignSpace, OptimizeOptions
 from amdesign.optimize.variables import key, with_values
@@ -106,7 +106,7 @@ def bound_flags(space: DesignSpace, best: Evaluation, evaluate: Evaluator,
             improves = _better(e, best, req, opts)
             why = ("better and feasible there: widen the range" if improves else
                    "not better there" if feasible(e, req) else
-                   f"infeasible there ({(e.error or '; '.join(e.fails) or 'a requirement')[:80]})")
+                   f"infeasible there ({'; '.join(violations(e, req))[:120]})")
             out.append({"variable": k, "bound": end, "value_m": bound, "beyond_m": beyond,
                         "improves_beyond": improves,
                         "direction": ("decreasing" if sign < 0 else "increasing")
