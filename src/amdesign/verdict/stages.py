@@ -117,7 +117,8 @@ def sizing_findings(sz, tool_limit_N: float | None = None) -> list[Finding]:
     if value is not None:
         value = float(value)
         ok = value >= fn
-        joint = _get(cap, "min_limiting_joint") or _get(cap, "limiting_joint")
+        joint = (_get(cap, "limiting_joint") if where == "at the configuration" else
+                 _get(cap, "min_limiting_joint") or _get(cap, "limiting_joint"))
         out.append(Finding(OK if ok else FAIL, "force_capacity", "arm", value, fn, "N", "sizing",
                            f"within the peak check the servos hold at least {value:.2f} N "
                            f"{where} ({'≥' if ok else '<'} the task's {fn:g} N; limited by "
