@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
-from amdesign.sizing.fixes import CONTACT_PEAK, HELD, Fixes
+from amdesign.sizing.fixes import CONTACT_PEAK, HELD, HELD_ASSUMPTIONS, Fixes
 from amdesign.sizing.rating import ratings
 from amdesign.task import Task
 
@@ -55,6 +55,7 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
     if fixes is None:
         return None
     parts = []
+    found = False  # a value that passes (the HELD caveat is about such values)
     peak = {jf.joint for jf in fixes.joints if jf.check == "peak" and "peak" in checks}
     for jf in fixes.joints:
         if jf.check not in checks or (jf.check == CONTACT_PEAK and jf.joint in peak):
@@ -66,8 +67,8 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
                     parts.append(f"{jf.joint} {jf.check}: no value in range passes")
                 else:
                     parts.append(f"{jf.joint} {jf.check} passes at {b.value:.3g}{unit}")
-    if fixes.held and assumption in ("force_N", "friction_coefficient") and any(
-            " passes at " in p for p in parts):
+                    found = True
+    if found and fixes.held and assumption in HELD_ASSUMPTIONS:
         parts.append(HELD)  # the values keep the configurations of the task's F and μ
     return "; ".join(parts) or None
 

@@ -40,6 +40,9 @@ HELD = ("with this application space and contact pose (both move with F and μ, 
 """What the force and friction break-even values and the force capacity assume, in words
 (where they are shown): the configurations stay those of the task's F and μ."""
 
+HELD_ASSUMPTIONS = ("force_N", "friction_coefficient")
+"""The assumptions whose break-even values keep those configurations (:data:`HELD`)."""
+
 CONTACT_PEAK = "contact peak"
 """The check name of the peak check at the contact pose alone (its margin and break-even
 values are the pose's, not the application space's)."""

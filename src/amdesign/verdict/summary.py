@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from amdesign.formatting import digits_apart, number
-from amdesign.sizing.fixes import CONTACT_PEAK, HELD
+from amdesign.sizing.fixes import CONTACT_PEAK, HELD, HELD_ASSUMPTIONS
 from amdesign.verdict.finding import FAIL, LEVELS, OK, WARN, Finding
 
 
@@ -72,10 +72,6 @@ def _break_even_text(fix, held: bool = True) -> str:
                         for b in fix.break_even)
     return "; ".join((["passes at " + ", or ".join(found)] if found else []) + none
                      + ([f"F and μ values {HELD}"] if held else []))
-
-
-HELD_ASSUMPTIONS = ("force_N", "friction_coefficient")
-"""The assumptions whose break-even values hold the configurations (:data:`.fixes.HELD`)."""
 
 
 def _servo_fix_text(sf) -> str:
