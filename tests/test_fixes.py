@@ -13,7 +13,7 @@ from amdesign.sizing.fixes import BISECTIONS, CONTACT_PEAK, HELD, BreakEven, Fix
 from amdesign.sizing.loads import make_load_case, torques
 from amdesign.sizing.rating import ratings, rms_torque
 from amdesign.sizing.selection import with_servos
-from amdesign.verdict import FAIL
+from amdesign.verdict import FAIL, WARN
 from amdesign.verdict.stages import _heat, servo_findings
 from amdesign.verdict.summary import _break_even_text
 
@@ -98,9 +98,9 @@ def test_the_servo_fix_is_the_full_reassessment_of_the_built_design(default_robo
     built = with_servos(a.vehicle, sf.servos)
     b = helpers.assessment(built, a.task, samples=3000)
     assert b.sizing.workspace_joints is not None and b.sizing.capacity.agree is not None
-    fails = [f.message for f in b.findings(("workspace", "contact", "sizing", "statics"))
-             if f.level == FAIL]
-    assert sf.remaining_fails == fails
+    again = b.findings(("workspace", "contact", "sizing", "statics"))
+    assert sf.remaining_fails == [f.message for f in again if f.level == FAIL]
+    assert sf.remaining_warnings == [f.message for f in again if f.level == WARN]
     assert sf.arm_mass_kg == built.arm_mass_kg
     assert sf.cog_shift_max_m == b.workspace.summary.cog_shift_max_m
     assert sf.application_area_m2 == b.workspace.summary.application_space.area_m2

@@ -291,6 +291,15 @@ def test_the_servo_fix_headline_says_what_it_did_not_recheck():
                     "")
     assert not left.passes
     assert verdict([servo], [], None, left).servo_fix_label == "other servos"
+    # a re-check that passes with warnings says so where the pass is stated
+    warned = ServoFix(["A", "B", "C"], 0.5, 0.021, 0.004, [], "",
+                      ["arm: CoG shift 21.0 mm > the paper's 20 mm", "joint1: short",
+                       "arm: another"], ["arm", "joint1", "arm"])
+    assert warned.passes
+    v = verdict([servo], [], None, warned)
+    assert v.headline.endswith("it would: every check passes (no FAIL; 3 warnings).")
+    assert v.servo_fix_text.endswith("statics pass with 3 warnings, on arm, joint1)")
+    assert "warning" not in verdict([servo], [], None, fix).servo_fix_text
 
 
 def test_a_given_contact_pose_keeps_the_application_space_check_beside_it(default_robot):

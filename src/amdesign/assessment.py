@@ -51,6 +51,7 @@ from amdesign.statics import StaticsResult, solve_statics
 from amdesign.task import Task, spring_limit_N, task_fit_problem
 from amdesign.verdict import (
     FAIL,
+    WARN,
     Finding,
     Verdict,
     findings,
@@ -267,19 +268,21 @@ class Assessment(WholeBodyStages):
     @cached_property
     def servo_fix(self) -> ServoFix:
         """The lightest passing servos and the design they make, assessed anew (its arm
-        mass, CoG shift, application space and the FAILs left; without what gives no FAIL
-        and no figure of it: the whole-workspace servo check and the cvxpy cross-check)."""
+        mass, CoG shift, application space, the FAILs left and its WARNs, the
+        whole-workspace servo check's among them; without the cvxpy cross-check, which
+        gives no finding of its own)."""
         sel = self.selection
         if not sel.feasible:
             return ServoFix([], None, None, None, [], sel.message)
         built = with_servos(self.vehicle, sel.servos)
-        b = Assessment(built, self.task, replace(self.options, select=False, cross_check=False,
-                                                 workspace_servo_check=False))
-        fails = [f.message for f in b.findings(("workspace", "contact", "sizing", "statics"))
-                 if f.level == FAIL]
+        b = Assessment(built, self.task, replace(self.options, select=False, cross_check=False))
+        again = b.findings(("workspace", "contact", "sizing", "statics"))
         ws = b.workspace.summary
         return ServoFix(list(sel.servos), float(built.arm_mass_kg), ws.cog_shift_max_m,
-                        ws.application_space.area_m2, fails, sel.message)
+                        ws.application_space.area_m2,
+                        [f.message for f in again if f.level == FAIL], sel.message,
+                        [f.message for f in again if f.level == WARN],
+                        [f.subject for f in again if f.level == WARN])
 
     # --- the verdict ----------------------------------------------------------------
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -239,9 +239,11 @@ def _heat_capacity(robot: Robot, task: Task, attitude: str, at_contact: _Kinemat
 @dataclass(frozen=True)
 class ServoFix:
     """The lightest catalogue servos that pass the sizing's checks, and the design they
-    make, re-checked whole: its arm mass (kg), CoG shift (m), application area (m²) and the
-    FAIL findings left (none: it does the task). ``servos`` is empty when no combination
-    passes; ``message`` says why then."""
+    make, re-checked whole: its arm mass (kg), CoG shift (m), application area (m²), the
+    FAIL findings left (none: it does the task) and the WARN findings it has (a pass with
+    warnings is said to be one), with the subject of each (``warning_subjects``, e.g.
+    'joint1'). ``servos`` is empty when no combination passes; ``message`` says why
+    then."""
 
     servos: list[str]
     arm_mass_kg: float | None
@@ -249,6 +251,8 @@ class ServoFix:
     application_area_m2: float | None
     remaining_fails: list[str]
     message: str
+    remaining_warnings: list[str] = field(default_factory=list)
+    warning_subjects: list[str] = field(default_factory=list)
 
     @property
     def passes(self) -> bool:

@@ -82,6 +82,10 @@ def _servo_fix_text(sf) -> str:
     rest = ("re-checked, the workspace, contact, sizing and statics pass" if sf.passes
             else f"{n} FAIL{'' if n == 1 else 's'} remain: "
             + "; ".join(sf.remaining_fails[:2]))
+    if sf.passes and sf.remaining_warnings:  # a pass with warnings is not a clean one
+        w = len(sf.remaining_warnings)
+        rest += (f" with {w} warning{'' if w == 1 else 's'}, on "
+                 + ", ".join(dict.fromkeys(sf.warning_subjects)))
     cog = "" if sf.cog_shift_max_m is None else f", CoG shift {sf.cog_shift_max_m * 1000:.1f} mm"
     area = ("" if sf.application_area_m2 is None
             else f", application space {sf.application_area_m2 * 1e4:.1f} cm²")
@@ -246,7 +250,10 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
                              "contact, sizing and statics checks pass; the runs that block ("
                              + ", ".join(runs) + ") were not repeated with them.")
             else:
-                headline += (" With " + " / ".join(servo_fix.servos) + f" it would: {every}.")
+                w = len(servo_fix.remaining_warnings)
+                warned = "" if not w else f" (no FAIL; {w} warning{'' if w == 1 else 's'})"
+                headline += (" With " + " / ".join(servo_fix.servos)
+                             + f" it would: {every}{warned}.")
     return Verdict(ok, headline, [Block(k, v) for k, v in blocks.items()], items,
                    list(assumptions), fixes, servo_fix, tuple(unchecked))
 
