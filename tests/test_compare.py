@@ -10,7 +10,7 @@ import pytest
 from helpers import runner
 
 from amdesign.cli.app import app
-from amdesign.report.compare import KEY_NUMBERS, _slugs
+from amdesign.report.compare import KEY_NUMBERS, _key_cell, _slugs
 
 
 class _Page(HTMLParser):
@@ -269,3 +269,21 @@ stall_torque = "bench"
     rows = {r["what"]: r["values"] for r in design_changes(b)}
     assert rows["servo Mine: peak_torque_Nm"] == ["1", "5"]
     assert "arm.servos" not in rows
+
+
+def test_a_number_over_an_empty_application_space_says_so():
+    """A design without an application space has no force held over it: the table says
+    why ('— (no application space)'), not a bare '—' that reads as not computed; a
+    missing number of a design that has one stays '—', and a number is a number."""
+    label, read = next((lab, r) for lab, r in KEY_NUMBERS if "over the application" in lab)
+    empty = {"workspace": {"application_space": {"area_m2": 0.0}},
+             "sizing": {"capacity": {"min_over_set_N": None}}}
+    some = {"workspace": {"application_space": {"area_m2": 0.004}},
+            "sizing": {"capacity": {"min_over_set_N": None}}}
+    held = {"workspace": {"application_space": {"area_m2": 0.004}},
+            "sizing": {"capacity": {"min_over_set_N": 2.125}}}
+    assert _key_cell(label, read, empty) == "— (no application space)"
+    assert _key_cell(label, read, some) == "—"
+    assert _key_cell(label, read, held) == "2.12"
+    arm, read_arm = KEY_NUMBERS[0]
+    assert _key_cell(arm, read_arm, empty) == "—"  # not a number over the application space

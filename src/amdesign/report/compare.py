@@ -54,6 +54,10 @@ def _min_margin(data: dict):
     return min(values) if values else None
 
 
+OVER_APPLICATION = "over the application space"
+"""The words of a key number taken over the application space (none without one)."""
+
+
 KEY_NUMBERS: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("arm mass [g]", lambda d: _get(d, "design", "mass_budget", "arm_kg", scale=1000)),
     ("payload margin [g]", lambda d: _get(d, "design", "mass_budget", "margin_kg", scale=1000)),
@@ -64,7 +68,7 @@ KEY_NUMBERS: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("CoG shift max [mm]", lambda d: _get(d, "workspace", "cog_shift_max_m", scale=1000)),
     ("peak joint torque [N·m]", _peak_torque),
     ("smallest servo margin (rating / required; passes ≥ the safety factor)", _min_margin),
-    ("force held, peak check over the application space (the verdict's) [N]",
+    (f"force held, peak check {OVER_APPLICATION} (the verdict's) [N]",
      lambda d: _get(d, "sizing", "capacity", "min_over_set_N")),
     ("force held, peak check at the contact pose [N]",
      lambda d: _get(d, "sizing", "capacity", "max_normal_force_N")),
@@ -75,6 +79,17 @@ KEY_NUMBERS: tuple[tuple[str, Callable[[dict], object]], ...] = (
      lambda d: _get(d, "simulation", "case_b_paper", "feasible")),
 )
 """The rows of the key-numbers table: label and how to read it from ``report.json``."""
+
+
+def _key_cell(label: str, read: Callable[[dict], object], data: dict) -> str:
+    """A key number of one design (``data`` its report.json) as the table shows it: a
+    number over the application space is '— (no application space)' where that space is
+    empty, not a bare '—' that reads as not computed (report.json keeps null)."""
+    value = read(data)
+    if (value is None and OVER_APPLICATION in label
+            and _get(data, "workspace", "application_space", "area_m2") == 0):
+        return f"{number(None)} (no application space)"
+    return number(value)
 
 
 def design_labels(names: list[str]) -> list[str]:
@@ -158,7 +173,8 @@ def build_comparison(assessments: list[Assessment], folder: Path,
         docs.append(doc)
     names = design_labels([d.design for d in docs])
     datas = [d.to_dict() for d in docs]
-    key_rows = [[label, *(number(read(d)) for d in datas)] for label, read in KEY_NUMBERS]
+    key_rows = [[label, *(_key_cell(label, read, d) for d in datas)]
+                for label, read in KEY_NUMBERS]
     finding_rows = [[name, f.level, f.message] for name, doc in zip(names, docs, strict=True)
                     for f in sorted(doc.findings, key=lambda f: _ORDER[f.level])]
     summary = [design_summary(name, doc.findings, f"{slug}/index.html")
