@@ -56,13 +56,13 @@ def test_simulate_case_a_json(soft_design, tmp_path):
     doc = _json(runner.invoke(app, ["simulate", "--design", soft_design, *PAPER_POSE, "--json",
                                     "-o", str(out)]))
     for key in ("max_thrust_demand_N", "min_thrust_demand_N", "thrust_limit_N", "saturated",
-                "feasible", "settling_time_s", "initial_force_N", "final_force_N", "energy"):
+                "feasible", "settling_time_s", "initial_force_N", "final_force_N", "energy_J"):
         assert key in doc
     # within the thrust limits; after 3 s the paper's law is short of the 8.5 N (7.98 N)
     assert doc["max_thrust_demand_N"] < 21.0 and doc["min_thrust_demand_N"] > 0.0
     assert doc["causes"] == ["force_not_reached"] and doc["feasible"] is False
     assert doc["final_contact_force_N"] < 0.98 * doc["force_N"]
-    assert set(doc["energy"]) >= {"initial", "final"}
+    assert set(doc["energy_J"]) >= {"initial", "final"}
     assert (out / "simulation.png").exists()
     header = (out / "simulation.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "t" and {"force", "contact_force", "theta", "x", "energy"} <= set(header)

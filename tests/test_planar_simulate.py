@@ -53,7 +53,7 @@ def test_case_b_is_infeasible(params):
 
 def test_energy_decreases_to_near_zero_in_case_a(case_a):
     E = case_a.series["energy"]
-    assert case_a.energy["initial"] == E[0] and case_a.energy["final"] == E[-1]
+    assert case_a.energy_J["initial"] == E[0] and case_a.energy_J["final"] == E[-1]
     assert E[-1] < 0.01 * E[0]
     assert E[-1] < E[len(E) // 2] < E[len(E) // 10] < E[0]
 
@@ -125,7 +125,7 @@ def test_to_dict_is_json(case_a):
     d = case_a.to_dict()
     text = json.dumps(d, allow_nan=False)
     for key in ("max_thrust_demand_N", "min_thrust_demand_N", "thrust_limit_N", "saturated",
-                "feasible", "settling_time_s", "initial_force_N", "final_force_N", "energy"):
+                "feasible", "settling_time_s", "initial_force_N", "final_force_N", "energy_J"):
         assert key in d
     assert set(d["settling_time_s"]) == {"pitch", "force", "contact_force", "x"}
     assert "series" not in d and "NaN" not in text

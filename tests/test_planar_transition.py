@@ -71,7 +71,7 @@ def test_transition_switches_once_and_is_feasible(params, controller, causes):
     assert r.trigger_toggles == 1
     assert r.raw_threshold_crossings > 1  # the noisy signal crosses 2.5 N many times
     assert r.first_contact_s < r.trigger_on_s <= r.switch_times_s[0]
-    assert r.state_at_switch["theta"] >= params.pitch_for_force(params.trigger_force_N)
+    assert r.state_at_switch["theta_rad"] >= params.pitch_for_force(params.trigger_force_N)
     assert r.causes == causes and r.feasible == (not causes)
     assert (abs(r.final_contact_force_N - r.force_N) > 0.02 * r.force_N) \
         == bool(causes)

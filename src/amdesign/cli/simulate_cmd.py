@@ -352,6 +352,6 @@ def _contact_output(res, folder: Path | None, written: list[str]):
             f"{res.initial_contact_force_N:.3f} / {res.final_contact_force_N:.3f}",
         "closed-loop energy (paper Eq. 6: kinetic + the PD gains' error terms) initial / "
         "final [J]":
-            f"{number(res.energy['initial'], 4)} / {number(res.energy['final'], 4)}",
+            f"{number(res.energy_J['initial'], 4)} / {number(res.energy_J['final'], 4)}",
     }
     return {"mode": "contact", **res.to_dict()}, "Contact simulation", rows

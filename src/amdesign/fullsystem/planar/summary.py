@@ -22,8 +22,9 @@ class SimulationResult(WithSeries):
     |z| (x–z–θ; None in the paper's model, which has no z), ``height_error_min_m`` /
     ``height_error_max_m`` its signed extremes and ``altitude_tolerance_m`` the limit they
     are judged against (a drop below −tolerance: altitude loss; a climb: altitude error).
-    ``energy`` is the paper's closed-loop energy function (its Eq. 6, kinetic energy plus
-    the PD gains' "potential" of the state errors, J), not a mechanical energy.
+    ``energy_J`` (initial, final, max) is the paper's closed-loop energy function (its
+    Eq. 6, kinetic energy plus the PD gains' "potential" of the state errors, J), not a
+    mechanical energy.
     ``series`` holds the time series sampled at the control rate: t, x, xdot, theta,
     thetadot, force (Eq. 2), contact_force (spring), T1_demand, T2_demand (before
     saturation), T1, T2 (what the plant got), energy, compression.
@@ -62,7 +63,7 @@ class SimulationResult(WithSeries):
     final_contact_force_N: float
     max_force_difference_N: float
     final_force_difference_N: float
-    energy: dict
+    energy_J: dict
     params: PlanarParams
     gains: Gains
     series: dict = field(repr=False)
@@ -157,7 +158,7 @@ def summarise(run, params: PlanarParams, gains: Gains, controller: str,
         final_contact_force_N=float(s["contact_force"][-1]),
         max_force_difference_N=float(np.max(np.abs(diff))),
         final_force_difference_N=float(diff[-1]),
-        energy={"initial": float(s["energy"][0]), "final": float(s["energy"][-1]),
+        energy_J={"initial": float(s["energy"][0]), "final": float(s["energy"][-1]),
                 "max": float(np.max(s["energy"]))},
         params=params,
         gains=gains,

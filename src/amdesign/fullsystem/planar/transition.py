@@ -74,7 +74,8 @@ class TransitionResult(WithSeries):
         first_contact_s: first time the spring force was positive, s (None: never).
         trigger_on_s: first time the Schmitt trigger turned on, s.
         pose_ok_at_trigger: pose condition when the trigger first turned on.
-        state_at_switch: x, xdot, theta, thetadot at the first switch (SI).
+        state_at_switch: x_m, xdot_m_s, theta_rad, thetadot_rad_s and contact_force_N at the
+            first switch.
         trigger_toggles: number of Schmitt-trigger state changes.
         raw_threshold_crossings: how often the noisy signal crossed the on threshold
             (what a plain threshold would have switched).
@@ -244,8 +245,8 @@ def _run_transition(p: PlanarParams, laws: _Laws, sensor: _Sensor, K: int, Tc: f
             out["switches"].append(t)
             t_sw, e0, de0 = t, th - laws.theta_d, thd
             if new_mode == 1 and out["state_at_switch"] is None:
-                out["state_at_switch"] = {"x": x, "xdot": xd, "theta": th, "thetadot": thd,
-                                          "contact_force": F}
+                out["state_at_switch"] = {"x_m": x, "xdot_m_s": xd, "theta_rad": th,
+                                          "thetadot_rad_s": thd, "contact_force_N": F}
             mode, integral = new_mode, 0.0
         if mode == 0:
             T1d, T2d = laws.free(y, F_meas, lim.T1 + lim.T2)
