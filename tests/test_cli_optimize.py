@@ -58,7 +58,7 @@ def test_human_output_states_the_rule_and_the_checks():
     assert res.exit_code == 0, res.output
     text = " ".join(res.stdout.split())
     for needle in ("rule: among the designs that do the task", "requirements:",
-                   "default as given", "local optimum:", "robustness", "Pareto front"):
+                   "this design as given", "local optimum:", "robustness", "Pareto front"):
         assert needle in text
     assert max(len(ln) for ln in res.stdout.splitlines()) <= 80
 

@@ -26,8 +26,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
            "Every joint configuration that puts the tool tip on --target (within the limits)."),
     "optimize": ("amdesign.cli.optimize_cmd",
                  "Find the lightest build that does the task (servos chosen per design) over "
-                 "the arm's\nmount, link lengths and tool, beside the default design, with "
-                 "its checks."),
+                 "the arm's\nmount, link lengths and tool, beside this design (--design's, or "
+                 "the default), with its\nchecks."),
     "report": ("amdesign.cli.report_cmd",
                "Write the design report: index.html, report.md, report.json, figures, URDF, "
                "mesh."),

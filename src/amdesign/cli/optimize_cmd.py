@@ -1,5 +1,6 @@
 """`amdesign optimize`: the lightest build that does the task, over mount, lengths and tool
-(servos chosen per design); the recommendation beside the default design, with its checks."""
+(servos chosen per design); the recommendation beside this design (the file given or the
+default), with its checks."""
 
 from __future__ import annotations
 
@@ -188,9 +189,9 @@ def optimize_command(
     DEFAULT_COG_LIMIT_M,
     height_band: Annotated[str | None, typer.Option(
         "--height-band", help="Body-frame heights z_lo,z_hi [m] the application space must "
-        "cover (default: the default design's less 1 cm at each end).")] = None,
+        "cover (default: this design's less 1 cm at each end).")] = None,
     min_area: Annotated[float | None, FloatOption(
-        "--min-area", help="Required application area [cm²] (default: the default design's "
+        "--min-area", help="Required application area [cm²] (default: this design's "
         "less 10 %; 0: none).")] = None,
     json_output: JsonOpt = False,
     out: OutOpt = None,
@@ -206,7 +207,8 @@ def optimize_command(
     cycle_time: CycleOpt = None,
 ) -> None:
     """Find the lightest build that does the task (servos chosen per design) over the arm's
-    mount, link lengths and tool, beside the default design, with its checks."""
+    mount, link lengths and tool, beside this design (--design's, or the default), with its
+    checks."""
     check_output_folder(out)  # before the work: a file there is refused at the end
     base = resolve_design(design, None)
     task = TaskArgs(force, mu, wall_normal, tool_axis, orientation_tolerance,
@@ -248,7 +250,7 @@ def optimize_command(
 
 
 def _print(result: OptimizeResult, doc: dict) -> None:
-    """The human summary: the rule and requirements, the pick beside the default design,
+    """The human summary: the rule and requirements, the pick beside this design,
     its checks, the front."""
     r, req = result, result.requirements
     names = r.space.ranged or ["l2_m", "l3_m"]
@@ -266,9 +268,9 @@ def _print(result: OptimizeResult, doc: dict) -> None:
     rows = []
     if r.recommended is not None:
         rows.append(("recommended", r.recommended, True))
-    rows.append(("default, servos chosen", r.reference, feasible(r.reference, req)))
-    rows.append(("default as given", r.given, feasible(r.given, req)))
-    console.print(_table("Recommended design vs the default design", rows, names))
+    rows.append(("this design, servos chosen", r.reference, feasible(r.reference, req)))
+    rows.append(("this design as given", r.given, feasible(r.given, req)))
+    console.print(_table(f"Recommended design vs this design ({doc['design']})", rows, names))
     if r.recommended is None:
         console.print("[bold red]no design does the task[/] in the ranges: nothing is "
                       "recommended; widen the ranges or relax the requirements")
@@ -283,7 +285,7 @@ def _print(result: OptimizeResult, doc: dict) -> None:
     console.print(bullets(_breaks_text(r), bullet="•", style="bold"))
     ref = doc["reference"]
     if ref["violations"]:
-        console.print(escape("default design (servos chosen): " + "; ".join(
+        console.print(escape("this design (servos chosen): " + "; ".join(
             ref["violations"][:3])), highlight=False)
     ev = r.evaluations
     front_rows = [(str(i), ev[i], True) for i in r.front[:12]]

@@ -170,7 +170,7 @@ def _text(name: str, param: str, value: float, holds: float | None, nxt: dict | 
     parts = [f"the recommendation holds for {word} ≥ {_shown(holds, param)}"
              + (f" and < {_shown(better_from, param)}" if better else "")]
     if param == "area_tolerance" and holds < 0:
-        parts[0] += " (its area is above the default design's)"
+        parts[0] += " (its area is above this design's)"
     parts.append(f"below that the pick is {nxt['label']}" if nxt else
                  "below that no evaluated design meets every requirement")
     parts.append(f"a better-ranked design becomes allowed at ≥ "

@@ -69,7 +69,7 @@ def pareto_figure(result: OptimizeResult) -> bytes:
                        edgecolors="k", label="recommended", zorder=5)
         ref = result.reference
         ax.scatter([_value(ref, a)], [_value(ref, b)], marker="D", s=50, c="k",
-                   label="default design", zorder=4)
+                   label="this design", zorder=4)
         ax.set_xlabel(_LABELS[a][0])
         ax.set_ylabel(_LABELS[b][0])
         ax.grid(alpha=0.3)
@@ -113,7 +113,7 @@ def map_figure(result: OptimizeResult) -> bytes:
         ax.set_xlabel(f"{LABELS[a]} [mm]")
         ax.set_ylabel(f"{LABELS[b]} [mm]")
     fig.suptitle(f"{result.design_name}: {result.counts_text()} (star: recommended, "
-                 "diamond: default design)", fontsize=9)
+                 "diamond: this design)", fontsize=9)
     fig.tight_layout()
     return _png(fig)
 

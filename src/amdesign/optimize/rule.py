@@ -70,18 +70,18 @@ def requirements(opts: OptimizeOptions, reference: Evaluation | None,
         if run is not None and run[1] - run[0] > 2 * BAND_TOLERANCE_M:
             band = (round(run[0] + BAND_TOLERANCE_M, 4), round(run[1] - BAND_TOLERANCE_M, 4))
             basis.update(band_tolerance_m=BAND_TOLERANCE_M, reference_run_m=list(run))
-            src["height_band_m"] = (f"the default design's covered heights {run[0]:g}..{run[1]:g}"
+            src["height_band_m"] = (f"this design's covered heights {run[0]:g}..{run[1]:g}"
                                     f" m with its servos chosen, {BAND_TOLERANCE_M * 100:g} cm "
                                     "in at each end")
         else:
-            src["height_band_m"] = "none (the default design covers no band)"
+            src["height_band_m"] = "none (this design covers no band)"
     else:
         src["height_band_m"] = "--height-band"
     area = opts.min_application_area_m2
     if area is None:
         own = reference.application_area_m2 if reference is not None else None
         area = (1.0 - AREA_TOLERANCE) * own if own else 0.0
-        src["min_application_area_m2"] = (f"the default design's {own * 1e4:.1f} cm² with "
+        src["min_application_area_m2"] = (f"this design's {own * 1e4:.1f} cm² with "
                                           f"its servos chosen, less {AREA_TOLERANCE * 100:g} %"
                                           if own else "none")
         if own:
@@ -91,7 +91,7 @@ def requirements(opts: OptimizeOptions, reference: Evaluation | None,
     mass = opts.max_arm_mass_kg
     if mass is None and opts.objective != "mass" and reference is not None:
         mass = reference.arm_mass_kg
-        src["max_arm_mass_kg"] = "the default design's arm (servos chosen)"
+        src["max_arm_mass_kg"] = "this design's arm (servos chosen)"
     return Requirements(float(opts.cog_limit_m), band, float(area), mass,
                         float(payload_limit_kg), src, **basis)
 

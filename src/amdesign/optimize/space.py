@@ -32,8 +32,8 @@ RULE = ("among the designs that do the task (the verdict has no FAIL: the servos
         "heat checks over the application space and at the contact pose, the force capacity, "
         "the statics, the application space), whose CoG shift is within the limit, whose "
         "application space covers the height band and reaches the required area (both "
-        "default to the default design's own minus a stated tolerance), and, unless the "
-        "objective is mass, whose arm is no heavier than the default design's: the least "
+        "default to this design's own minus a stated tolerance), and, unless the "
+        "objective is mass, whose arm is no heavier than this design's: the least "
         "{objective}; ties broken by the arm mass, then the CoG shift, then the larger margin")
 """The recommendation rule; ``{objective}`` is filled in with the objective's words."""
 OBJECTIVE_WORDS = {"mass": "arm mass (arm + servos chosen for it)", "cog": "CoG shift",
