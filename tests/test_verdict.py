@@ -327,6 +327,12 @@ def test_a_given_contact_pose_keeps_the_application_space_check_beside_it(defaul
     cap = next(f for f in given.findings(("sizing",)) if f.code == "force_capacity")
     assert "at the configuration" in cap.message
     assert cap.value == given.sizing.capacity.max_normal_force_N
+    # and its fix states the same peak figure (before: 2.87 N judged, 'peak check 2.12 N',
+    # the application space's, in its fix)
+    assert given.fixes.capacity_peak_N == cap.value
+    assert a.fixes.capacity_peak_N == a.sizing.capacity.min_over_set_N
+    judged = next(f for f in given.verdict().findings if f.code == "force_capacity")
+    assert f"peak check {cap.value:.2f} N" in judged.fix
 
 
 def test_a_force_held_beyond_the_tool_says_so():

@@ -207,8 +207,11 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
             i = robot.joint_names.index(h.name)
             out.append(JointFix(h.name, "heat", task_break_evens(heat_passes, i) + [
                 BreakEven("press_s", float(task.press_s), h.longest_press_s, "s")]))
-    peak_cap = sizing.capacity.min_over_set_N if sizing.capacity.min_over_set_N is not None \
-        else sizing.capacity.max_normal_force_N
+    # the capacity the verdict judges: over the set searched, or at a given pose, which
+    # decides (its set is then the application space, said beside it as a WARN)
+    cap = sizing.capacity
+    peak_cap = cap.min_over_set_N if cap.min_over_set_N is not None \
+        and sizing.mode != "config" else cap.max_normal_force_N
     peak_cap = None if peak_cap is None or not math.isfinite(peak_cap) else float(peak_cap)
     heat_cap = _heat_capacity(robot, task, attitude, at_contact, rest, duty, r.continuous_Nm,
                               engine)
