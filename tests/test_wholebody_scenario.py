@@ -146,6 +146,11 @@ def test_the_step_follows_the_coupled_modes_and_the_energy_balance_shows_why(rob
     bad, good, fine = (runs[h].energy_balance for h in (0.004, 0.002, 0.001))
     assert bad["relative_residual"] > 0.3
     assert good["relative_residual"] < 1e-3 and fine["relative_residual"] < 1e-3
+    # the unresolved run says so: its numbers are not the design's (before: its FAILs read
+    # as physics); the resolved ones do not
+    assert "not_resolved" in runs[0.004].causes and not runs[0.004].feasible
+    assert runs[0.004].cause_details["not_resolved"]["value"] == bad["relative_residual"]
+    assert all("not_resolved" not in runs[h].causes for h in (0.002, 0.001))
     assert runs[0.002].final_normal_force_N == pytest.approx(runs[0.001].final_normal_force_N,
                                                              rel=2e-3)
 
@@ -203,3 +208,21 @@ def test_hold_is_damped_linearised(strong):
     assert slow.size > 0
     zeta = -slow.real / np.abs(slow)
     assert float(zeta.min()) > 0.15
+
+
+def test_a_stiffer_arm_takes_a_smaller_step_and_balances(borinot):
+    """borinot's servos against its light arm give poles beyond RK4's bound at 2 ms
+    (−1920 /s; the bound −2.785 / h is −1390 /s): the run takes 1 ms, its energy balance
+    closes (before: 2 ms, the last step offered, a residual of the order of every term and
+    rotor demands of hundreds of N read as the design's)."""
+    from amdesign.fullsystem.cases import CASE_A
+    from amdesign.fullsystem.wholebody.touchdown import run_touchdown, touchdown_start
+
+    q = helpers.q_contact(borinot)
+    st = touchdown_start(borinot, CASE_A, duration_s=0.4, q_contact=q, task=borinot.design.task)
+    lam = st.plant._modes(False, False)
+    assert float(np.min(lam.real)) * 0.002 < -2.785  # outside RK4's bound at 2 ms
+    assert st.plant.stable_step() == 0.001
+    res = run_touchdown(borinot, CASE_A, duration_s=0.4, q_contact=q, task=borinot.design.task)
+    assert res.step_s == 0.001
+    assert res.energy_balance["relative_residual"] < 1e-3 and "not_resolved" not in res.causes

@@ -50,6 +50,10 @@ class Cause(StrEnum):
     DIVERGED = "diverged"
     """The state left any physical range (non-finite, or the vehicle tumbled past the
     pitch at which its rotors still hold it up)."""
+    NOT_RESOLVED = "not_resolved"
+    """The integration did not resolve the run: its mechanical energy does not balance to
+    within :data:`ENERGY_RESIDUAL_LIMIT` of its largest term (3-D model), so its other
+    numbers say nothing of the design."""
 
 
 FORCE_TOLERANCE = 0.02
@@ -60,6 +64,12 @@ SLIP_TOLERANCE_M = 0.01
 """Largest distance the tool may slide along the wall while pressing, m: an inspection
 reading is taken at one spot; 1 cm is a quarter of the default tool's 4 cm pad, about where
 a contact probe's coupling to the surface breaks."""
+
+ENERGY_RESIDUAL_LIMIT = 0.01
+"""Largest residual of a 3-D run's energy balance (Δ stored − supplied + dissipated, as a
+fraction of its largest term) for a run whose numbers stand: 1 %. A resolved run closes it
+to 1e-5-1e-3 (the default design's runs: 7e-6-3e-5); a step outside RK4's stability
+region leaves a residual of the order of every term (0.3-1.0)."""
 
 DIVERGED_PITCH_RAD = 1.2
 """A pitch beyond this (rad, 69°) is a tumble: the run stops and is called ``diverged``
@@ -82,6 +92,7 @@ DESCRIPTIONS: dict[Cause, str] = {
     Cause.NO_TOUCH: "no touch during the approach",
     Cause.FORCE_NOT_REACHED: "desired force not reached",
     Cause.DIVERGED: "simulation diverged",
+    Cause.NOT_RESOLVED: "integration not resolved (energy does not balance)",
 }
 """Short text for each cause (figure legends, narrow table cells)."""
 
@@ -107,6 +118,8 @@ SENTENCES: dict[Cause, str] = {
                              "tolerance.",
     Cause.DIVERGED: "The simulation left any physical range: the vehicle tumbled or a "
                     "number blew up.",
+    Cause.NOT_RESOLVED: "The integration did not resolve this run: its energy does not "
+                        "balance, so its other numbers say nothing of the design.",
 }
 """One sentence for each cause, for people (the JSON keeps the code)."""
 

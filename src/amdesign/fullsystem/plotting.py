@@ -17,7 +17,7 @@ CAUSE_COLOURS = {
     "servo_torque": "#f781bf", "collision": "#000000", "altitude_loss": "#999999",
     "altitude_error": "#bdbdbd", "slip": "#ffff33", "wall_unreachable": "#4d4d4d",
     "force_below_preload": "#66c2a5", "no_touch": "#8dd3c7", "force_not_reached": "#80b1d3",
-    "diverged": "#6a3d9a",
+    "diverged": "#6a3d9a", "not_resolved": "#fb9a99",
 }
 """One colour per cause code ('' feasible, green), the same in every map."""
 

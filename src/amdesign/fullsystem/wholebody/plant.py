@@ -54,9 +54,13 @@ vehicle and the other joints free): the 2 ms RK4 step resolves it (ω h = 0.4); 
 links (borinot's, 0.1 g·m²) with a 2.5 N·m rating would otherwise ask for ~800 rad/s,
 beyond any hobby servo and beyond the step's stability."""
 
-STEPS_S = (0.004, 0.002)
+STEPS_S = (0.004, 0.002, 0.001, 0.0005, 0.00025)
 """Integration steps the 3-D scenario chooses from, s (:meth:`Plant3D.stable_step`): the
-controller's period (250 Hz) when the plant's modes allow it, else half of it."""
+controller's period (250 Hz) when the plant's modes allow it, else half of it, and so on
+down to a sixteenth (a stiff servo against a light arm: −1860 /s to −2540 /s on users'
+URDF arms, outside RK4's bound at 2 ms, −1390 /s; the default design takes 2 ms). A plant
+no step resolves runs at the last, and its energy balance says so
+(:data:`~amdesign.fullsystem.causes.ENERGY_RESIDUAL_LIMIT`)."""
 
 RK4_ACCURATE_OMEGA_H = 1.2
 """Largest ω h of an oscillatory mode for an accurate RK4 step."""

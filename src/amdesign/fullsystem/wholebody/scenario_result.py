@@ -14,7 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from amdesign.fullsystem.causes import FORCE_TOLERANCE, SLIP_TOLERANCE_M, Cause, cause_list
+from amdesign.fullsystem.causes import (
+    ENERGY_RESIDUAL_LIMIT,
+    FORCE_TOLERANCE,
+    SLIP_TOLERANCE_M,
+    Cause,
+    cause_list,
+)
 from amdesign.fullsystem.wholebody.plant import ENERGY_FLOWS
 from amdesign.fullsystem.wholebody.scenario_run import series_of
 from amdesign.fullsystem.wholebody.servos import torque_statistics
@@ -205,6 +211,10 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
                  limit=tol, unit="m")
     if diverged:
         run.flag(Cause.DIVERGED, float(s["t"][-1]))
+    balance = energy_balance(s)
+    if not diverged and balance["relative_residual"] > ENERGY_RESIDUAL_LIMIT:
+        run.flag(Cause.NOT_RESOLVED, float(s["t"][-1]), value=balance["relative_residual"],
+                 limit=ENERGY_RESIDUAL_LIMIT, unit="of the largest energy term")
     hold = s["phase"] == 3
     final_force = float(s["normal_force"][hold][-1]) if hold.any() else 0.0
     if (run.judge_force and sc.hold_s > 0.0 and not diverged and not run.stopped
@@ -253,7 +263,7 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
         steady_rotor_thrusts_N=[float(v) for v in T[steady].mean(axis=0)] if steady.any() else None,
         steady_servo_torques_Nm=([float(v) for v in tau[steady].mean(axis=0)]
                                  if steady.any() and plant.na else None),
-        energy_balance=energy_balance(s),
+        energy_balance=balance,
         rotor_induced_energy_J=float(np.sum(s["power_W"] * dt)),
         duration_s=float(s["t"][-1]), step_s=float(run.step),
         feasible=not causes, causes=causes, run_causes=run_causes,
