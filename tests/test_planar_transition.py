@@ -149,3 +149,29 @@ def test_report_and_cli_run_the_same_free_flight(robot, tmp_path):
     for key, value in report.items():
         assert cli[key] == value, key
     assert report["mode_switches"] == 1
+
+
+def test_a_diverged_free_flight_states_when_it_stopped_not_its_last_forces():
+    """A free flight that tumbled (diverged) has no final force: the table and the report
+    say when it stopped (before: 'final force (Eq. 2) 55.94 N' and 'the contact force ends
+    at 10.29 N' of a run that never reached contact mode, beside 'Peak thrust demand — N');
+    a run that ends in contact states its forces as before."""
+    from types import SimpleNamespace
+
+    from amdesign.cli.simulate_cmd import _transition_end as table_end
+    from amdesign.report.sections.contact import _transition_end as report_end
+
+    tumbled = {"diverged_at_s": 4.86, "final_force_N": 55.94, "final_contact_force_N": 11.65,
+               "max_thrust_demand_N": None, "feasible": False, "force_N": 6.0}
+    held = {**tumbled, "diverged_at_s": None, "final_force_N": 8.51,
+            "final_contact_force_N": 8.49, "max_thrust_demand_N": 17.2, "feasible": True}
+    rows = table_end(SimpleNamespace(**tumbled))
+    assert rows == {"final force (Eq. 2) [N]": "— (diverged at 4.86 s)",
+                    "final contact force [N]": "— (diverged at 4.86 s)"}
+    assert table_end(SimpleNamespace(**held)) == {"final force (Eq. 2) [N]": 8.51,
+                                                   "final contact force [N]": 8.49}
+    text = report_end(tumbled)
+    assert text.startswith("Never in contact mode; the run diverged at 4.86 s")
+    assert "11.65" not in text and "—" not in text
+    assert report_end(held) == ("Peak thrust demand 17.2 N; the contact force ends at 8.49 N "
+                                "of the task's 6 N (feasible as the verdict judges it).")

@@ -302,6 +302,17 @@ def _sweep_output(res, grid: int, folder: Path | None, written: list[str]):
             f"Feasibility sweep {res.variables[0]} x {res.variables[1]}", rows)
 
 
+def _transition_end(res) -> dict:
+    """The free flight's final forces, or, for a run that diverged, when it stopped: a
+    tumbled vehicle's last forces are no result (before: 'final force 55.94 N' of a run
+    that never reached contact mode)."""
+    if res.diverged_at_s is not None:
+        stopped = f"{number(None)} (diverged at {res.diverged_at_s:.2f} s)"
+        return {"final force (Eq. 2) [N]": stopped, "final contact force [N]": stopped}
+    return {"final force (Eq. 2) [N]": res.final_force_N,
+            "final contact force [N]": res.final_contact_force_N}
+
+
 def _transition_output(res, folder: Path | None, written: list[str]):
     """JSON, files and table rows of a free-flight -> contact run."""
     if folder is not None:
@@ -314,12 +325,12 @@ def _transition_output(res, folder: Path | None, written: list[str]):
         "mode switches": res.mode_switches,
         "trigger toggles": res.trigger_toggles,
         "raw threshold crossings": res.raw_threshold_crossings,
-        "max thrust demand [N]": res.max_thrust_demand_N,
+        "max thrust demand [N]": res.max_thrust_demand_N if res.max_thrust_demand_N
+        is not None else f"{number(None)} (never in contact mode)",
         "height error min / max / tolerance [m]":
             f"{number(res.height_error_min_m, 4)} / {number(res.height_error_max_m, 4)} / "
             f"±{number(res.altitude_tolerance_m, 3)}",
-        "final force (Eq. 2) [N]": res.final_force_N,
-        "final contact force [N]": res.final_contact_force_N,
+        **_transition_end(res),
     }
     return {"mode": "transition", **res.to_dict()}, "Free flight -> contact", rows
 

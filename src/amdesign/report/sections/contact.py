@@ -100,6 +100,19 @@ def simulation_section(ctx: ReportContext) -> Part:
     return part
 
 
+def _transition_end(trd: dict) -> str:
+    """How the free flight ended, in words: its peak thrust demand (in contact mode) and
+    final force, or when it diverged (a tumbled vehicle's last force is no result)."""
+    judged = f"({'feasible' if trd['feasible'] else 'infeasible'} as the verdict judges it)"
+    peak = (f"Peak thrust demand {cell(trd['max_thrust_demand_N'])} N"
+            if trd["max_thrust_demand_N"] is not None else "Never in contact mode")
+    if trd["diverged_at_s"] is not None:
+        return (f"{peak}; the run diverged at {trd['diverged_at_s']:.2f} s (the vehicle "
+                f"tumbled), so it has no final force {judged}.")
+    return (f"{peak}; the contact force ends at {trd['final_contact_force_N']:.2f} N of the "
+            f"task's {trd['force_N']:g} N {judged}.")
+
+
 def transition_section(ctx: ReportContext) -> Part:
     """Free flight to contact: approach, the force trigger and the hand-over."""
     tr = ctx.a.free_flight()
@@ -116,10 +129,7 @@ def transition_section(ctx: ReportContext) -> Part:
                        f"{', '.join(f'{t:.3f}' for t in trd['switch_times_s'])} s; the "
                        if trd["switch_times_s"] else "no mode switch; the ")
                     + f"raw signal crossed the threshold {trd['raw_threshold_crossings']} times. "
-                    f"Peak thrust demand {cell(trd['max_thrust_demand_N'])} N; the contact "
-                    f"force ends at {trd['final_contact_force_N']:.2f} N of the task's "
-                    f"{trd['force_N']:g} N ({'feasible' if trd['feasible'] else 'infeasible'}"
-                    " as the verdict judges it)."],
+                    + _transition_end(trd)],
         figures=[Figure("fig-transition", "figures/transition.png",
                         "Approach, trigger and hand-over to the contact controller.",
                         spec("transition", "t", "t [s]", TRANSITION_PANELS))],
