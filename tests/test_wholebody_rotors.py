@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 
 from amdesign.design import default_design, load_design
-from amdesign.fullsystem.wholebody.rotors import robot_rotors, rotors_from_urdf
+from amdesign.fullsystem.planar.params import model_notes, planar_params
+from amdesign.fullsystem.wholebody.rotors import (
+    robot_rotors,
+    rotors_from_platform,
+    rotors_from_urdf,
+)
 from amdesign.robot import load_robot, robot_from_design
 
 S = 0.2  # rotor arm, m
@@ -79,3 +84,26 @@ def test_design_file_rotors_take_precedence(urdf, tmp_path):
                         f'[platform]\nname = "Quad"\n{extra}')
         rot = robot_rotors(robot_from_design(load_design(toml)))
         assert rot.count == count and rot.source.startswith(source)
+
+
+def test_the_planar_levers_say_when_the_urdf_rotors_are_elsewhere(urdf):
+    """The statics and the planar models take the front and rear thrusts' separation L
+    from the design's platform (the M100's 0.460 m for a bare URDF); where the URDF's own
+    rotor links (the 3-D model's) lie elsewhere, the parameters keep their L and a
+    contact-model note in the statics' and the runs' findings says so (before: borrowed
+    silently). The same L of a platform's own layout is the platform's."""
+
+    plat = default_design().platform
+    assert rotors_from_platform(plat).pair_separation_m == pytest.approx(
+        plat.rotor_pair_separation_m, abs=1e-12)
+    assert rotors_from_urdf(urdf, plat).pair_separation_m == pytest.approx(2 * S)
+    robot = load_robot(urdf, "tool")
+    params = planar_params(robot, robot.design.task, np.zeros(1), True)
+    assert params.rotor_separation_m == pytest.approx(plat.rotor_pair_separation_m)
+    assert params.urdf_rotor_separation_m == pytest.approx(2 * S)
+    notes = model_notes(params, runs=False)
+    assert any("L = 0.460 m of the design's platform; the URDF's rotor links are 0.400 m"
+               in n for n in notes)
+    default = robot_from_design(default_design())
+    assert planar_params(default, default.design.task, np.radians([0, 35, -15]),
+                         True).urdf_rotor_separation_m is None

@@ -309,7 +309,8 @@ class Assessment(WholeBodyStages):
             if "servos" in scope and "sizing" not in scope else None,
             statics=self.statics if "statics" in scope else None,
             simulations=simulations if "simulations" in scope else None,
-            planar=self.planar if "simulations" in scope else None,
+            # the planar model's notes: where its numbers (the statics' too: L, T_max) come from
+            planar=self.planar if "simulations" in scope or "statics" in scope else None,
             captions=captions,
             runs_3d=self.findings_3d(self.scenario_3d())
             if scenario_3d and "simulations" in scope and self.simulates_3d else None,

@@ -98,10 +98,11 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
     StaticsResult, ``simulations`` {key: SimulationResult}, ``contact`` a ContactPose;
     ``contact_servos`` (joints, safety factor): the servo check at the contact pose alone
     (for the views that do not size); ``planar`` the planar model's PlanarParams (its
-    caveats); ``captions`` {key: words} for simulations; ``runs_3d`` the 3-D runs'
-    findings (:func:`run_3d_findings`, already judged); ``tool_limit_N`` the force the
-    tool's spring holds before its end stop, N (a force held above it is said to be
-    beyond the tool). Sorted FAIL, WARN, OK.
+    caveats: all with ``simulations``, those the statics share with ``statics`` alone);
+    ``captions`` {key: words} for simulations; ``runs_3d`` the 3-D runs' findings
+    (:func:`run_3d_findings`, already judged); ``tool_limit_N`` the force the tool's spring
+    holds before its end stop, N (a force held above it is said to be beyond the tool).
+    Sorted FAIL, WARN, OK.
     """
     out: list[Finding] = []
     if workspace is not None:
@@ -120,7 +121,7 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
         caption = (captions or {}).get(key, key.replace("_", " "))
         out.append(simulation_finding(key, d, caption, WARN))
         out += switch_findings(key, d)
-    if planar is not None:
-        out += planar_findings(planar)
+    if planar is not None and (simulations is not None or statics is not None):
+        out += planar_findings(planar, runs=simulations is not None)
     out += list(runs_3d or [])
     return sort_findings(out)

@@ -76,10 +76,11 @@ def simulation_finding(key: str, d, caption: str, fail_level: str = WARN) -> Fin
                    f"{caption}: feasible" if feasible else f"{caption} is infeasible: {words}")
 
 
-def planar_findings(params) -> list[Finding]:
-    """The planar contact model's caveats (where its numbers come from), WARN each."""
+def planar_findings(params, runs: bool = True) -> list[Finding]:
+    """The planar contact model's caveats (where its numbers come from), WARN each;
+    without ``runs`` (the statics alone) those the statics share."""
     return [Finding(WARN, "contact_model", "planar model", None, None, "", "statics",
-                    f"Contact model: {note}.") for note in model_notes(params)]
+                    f"Contact model: {note}.") for note in model_notes(params, runs)]
 
 
 def switch_findings(key: str, d) -> list[Finding]:

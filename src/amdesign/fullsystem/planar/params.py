@@ -27,6 +27,7 @@ import numpy as np
 
 from amdesign.equilibrium import GRAVITY_M_S2
 from amdesign.errors import AmdesignError
+from amdesign.fullsystem.wholebody.rotors import design_gives_rotors, rotors_from_urdf
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
 from amdesign.task import Task
@@ -58,6 +59,9 @@ class PlanarParams:
         config_rad: the arm configuration the parameters were taken at, rad.
         platform_source: where the platform limits, spring and contact task come from
             (the design, or for a bare URDF the design that supplies them).
+        urdf_rotor_separation_m: the same L of the URDF's own rotor links (m) when they
+            are not where the design's platform puts them (L is the platform's: the
+            statics use it too; the 3-D model uses the links), else None.
         altitude_tolerance_m: largest height change allowed in contact (x–z–θ model), m.
         contact_in_application_space: the contact configuration meets the application-space
             constraints (tool along the wall normal, ahead of the propeller tips by the
@@ -87,6 +91,7 @@ class PlanarParams:
     platform_source: str = ""
     contact_in_application_space: bool = True
     altitude_tolerance_m: float = 0.10
+    urdf_rotor_separation_m: float | None = None
 
     def to_dict(self) -> dict:
         return dataclass_dict(self)
@@ -165,13 +170,26 @@ def planar_params(robot: Robot, task: Task, q, in_application_space: bool) -> Pl
                          "limits, spring or contact task"),
         contact_in_application_space=bool(in_application_space),
         altitude_tolerance_m=float(plat.altitude_tolerance_m),
+        urdf_rotor_separation_m=_urdf_separation(robot, L),
     )
 
 
-def model_notes(params: PlanarParams) -> list[str]:
-    """Plain-words caveats about where the model's numbers come from, for the output."""
+def _urdf_separation(robot: Robot, L: float) -> float | None:
+    """L of the URDF's rotor links (m) where a URDF's own rotors are the 3-D model's
+    (:func:`~amdesign.fullsystem.wholebody.rotors.robot_rotors`) and lie more than 1 mm
+    from the platform's L, else None."""
+    if robot.from_design or design_gives_rotors(robot.design):
+        return None
+    rotors = rotors_from_urdf(robot.urdf_file(), robot.design.platform)
+    own = None if rotors is None else rotors.pair_separation_m
+    return own if own is not None and abs(own - L) > 1e-3 else None
+
+
+def model_notes(params: PlanarParams, runs: bool = True) -> list[str]:
+    """Plain-words caveats about where the model's numbers come from, for the output;
+    without ``runs`` only those the statics share (the platform's, the levers' L)."""
     notes = []
-    if not params.contact_in_application_space:
+    if runs and not params.contact_in_application_space:
         notes.append(
             "the contact configuration is outside the application space (tool not along the "
             "wall normal, not ahead of the propeller tips by the clearance, or the arm hits "
@@ -179,4 +197,14 @@ def model_notes(params: PlanarParams) -> list[str]:
         )
     if "URDF" in params.platform_source:
         notes.append(f"platform limits, spring and contact task from {params.platform_source}")
+    if params.urdf_rotor_separation_m is not None:
+        notes.append(separation_note(params))
     return notes
+
+
+def separation_note(params: PlanarParams) -> str:
+    """Where the thrust levers' L comes from when the URDF's rotor links differ from it."""
+    return (f"the front and rear thrusts' levers use the rotor pair separation L = "
+            f"{params.rotor_separation_m:.3f} m of the design's platform; the URDF's rotor "
+            f"links are {params.urdf_rotor_separation_m:.3f} m apart (the 3-D model uses "
+            "them; the statics and the planar models do not)")

@@ -73,6 +73,18 @@ class RotorSet:
     def count(self) -> int:
         return int(self.positions_m.shape[0])
 
+    @property
+    def pair_separation_m(self) -> float | None:
+        """The planar pitch model's L: the x distance between the mean positions of the
+        rotors in front of and behind the body's y axis, m (as
+        :attr:`~amdesign.platform.Platform.rotor_pair_separation_m` for a platform's
+        layout); None without rotors on both sides."""
+        xs = self.positions_m[:, 0]
+        front, rear = xs[xs > 1e-9], xs[xs < -1e-9]
+        if not front.size or not rear.size:
+            return None
+        return float(front.mean() - rear.mean())
+
     def to_dict(self) -> dict:
         return dataclass_dict(self)
 

@@ -9,6 +9,7 @@ from amdesign.fullsystem.planar.figures import (
     sweep_figure,
     transition_figure,
 )
+from amdesign.fullsystem.planar.params import separation_note
 from amdesign.fullsystem.plotting import series_csv
 from amdesign.report.context import Part, ReportContext, save_png
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
@@ -55,7 +56,11 @@ def statics_section(ctx: ReportContext) -> Part:
                     f" acting downward: the vehicle holds up to {cell(st['max_static_force_N'])} N "
                     f"before {st['limiting']}. Model: M = {cell(params.mass_kg)} kg, I_yy = "
                     f"{cell(params.inertia_yy_kgm2)} kg·m², l_H = "
-                    f"{cell(params.contact_height_m)} m at the contact configuration "
+                    f"{cell(params.contact_height_m)} m, rotor pair separation L = "
+                    f"{cell(params.rotor_separation_m)} m"
+                    + ("" if params.urdf_rotor_separation_m is None
+                       else f" ({separation_note(params)})")
+                    + " at the contact configuration "
                     f"{angles(params.config_rad)}. At the task's "
                     f"{cell(eq.force_N)} N the body pitches {angle(eq.pitch_rad)} (T1 = "
                     f"{cell(eq.T1_N)} N, T2 = {cell(eq.T2_N)} N)."],
