@@ -338,7 +338,16 @@ def test_case10_the_worker_pool_stops_at_once():
 def test_case14_markdown_escapes_a_script_in_the_description():
     md = render_markdown(_doc("<script>alert(1)</script> & more"))
     assert "<script>" not in md
-    assert "&lt;script&gt;alert(1)&lt;/script&gt; &amp; more" in md
+    assert "&lt;script>alert(1)&lt;/script> & more" in md
+
+
+def test_case14_markdown_escapes_what_opens_html_and_nothing_else():
+    """Only what a renderer reads as raw HTML or an entity is escaped: a comparison reads
+    as written in plain text (before: 'T1 &gt; T_max', '&lt; the task's 8.5 N')."""
+    md = render_markdown(_doc("T1 > T_max; 2.12 N < the task's 8.5 N; a<b; x & y; "
+                              "<!-- c --> </i> &amp; &#60;"))
+    assert ("T1 > T_max; 2.12 N < the task's 8.5 N; a&lt;b; x & y; &lt;!-- c --> &lt;/i> "
+            "&amp;amp; &amp;#60;") in md
 
 
 def test_case14_json_error_document_and_one_line(tmp_path):

@@ -13,6 +13,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Callable
@@ -33,12 +34,20 @@ from amdesign.io import (
 )
 from amdesign.report.document import ReportDocument, downloads
 
+_TAG_START = re.compile(r"<(?=[A-Za-z/!?])")
+"""A '<' that opens raw HTML in Markdown (a tag, a closing tag, a comment, a declaration,
+a processing instruction): CommonMark reads nothing else as HTML."""
+
+_ENTITY_START = re.compile(r"&(?=#?[A-Za-z0-9]+;)")
+"""An '&' that a Markdown renderer would read as the start of an entity (``&lt;``)."""
+
 
 def markdown_text(value: object) -> object:
-    """Text for Markdown with its raw-HTML characters escaped (``<script>`` in a design
-    description is shown, never run, where the Markdown is rendered)."""
+    """Text for Markdown with what a renderer would read as raw HTML escaped (``<script>``
+    in a design description is shown, never run) and nothing else: 'T1 > T_max' and '< the
+    task's 8.5 N' stay as written, readable as plain text (before: '&gt;', '&lt;')."""
     if isinstance(value, str):
-        return value.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+        return _TAG_START.sub("&lt;", _ENTITY_START.sub("&amp;", value))
     return value
 
 
