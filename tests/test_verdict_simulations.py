@@ -41,6 +41,11 @@ def test_a_planar_run_that_misses_the_force_says_so_in_words(a):
     assert f.level == WARN
     assert DESCRIPTIONS[Cause.FORCE_NOT_REACHED] in f.message
     assert f"ends at {run.final_contact_force_N:.2f} N of {run.force_N:g} N" in f.message
+    # which force: the spring's, beside the paper's Eq. 2 force its figures plot (the
+    # paper calls case A satisfactory on the latter)
+    assert (f"the tool spring's force ends at {run.final_contact_force_N:.2f} N of "
+            f"{run.force_N:g} N; the paper's Eq. 2 force ends at {run.final_force_N:.2f} N"
+            in f.message)
     assert "rate or contact limit" not in f.message and "_" not in f.message
 
 
@@ -54,12 +59,14 @@ def test_every_planar_cause_is_named(robot):
     (f,) = [f for f in findings(robot.design.task, simulations={"k": d})
             if f.code == "simulation"]
     assert "thrust demand 30.0 N above the 21 N limit" in f.message
-    assert "desired force not reached (ends at 4.00 N of 8.5 N)" in f.message
+    assert "desired force not reached (the tool spring's force ends at 4.00 N of 8.5 N)" \
+        in f.message
     assert f.value == 30.0 and f.limit == 21.0
     # a final force past the desired one is no shortfall (borinot's case A: 4.79 N of 3 N)
     (over,) = [f for f in findings(robot.design.task, simulations={"k": {
         **d, "final_contact_force_N": 4.79, "force_N": 3.0}}) if f.code == "simulation"]
-    assert "desired force overshot (ends at 4.79 N of 3 N)" in over.message
+    assert "desired force overshot (the tool spring's force ends at 4.79 N of 3 N)" \
+        in over.message
 
 
 def test_saturation_times_per_joint():

@@ -46,7 +46,10 @@ def _cause_words(code: str, d) -> str:
     if c == Cause.FORCE_NOT_REACHED and final is not None and force is not None:
         # the cause is a final force off the desired one either way: above it is no shortfall
         missed = "overshot" if final > force else "not reached"
-        return f"desired force {missed} (ends at {final:.2f} N of {force:g} N)"
+        eq2 = _get(d, "final_force_N")  # the paper's Eq. 2 force, which its figures plot
+        paper = "" if eq2 is None else f"; the paper's Eq. 2 force ends at {eq2:.2f} N"
+        return (f"desired force {missed} (the tool spring's force ends at {final:.2f} N of "
+                f"{force:g} N{paper})")
     return DESCRIPTIONS[c]
 
 
