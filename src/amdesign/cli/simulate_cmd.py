@@ -205,7 +205,8 @@ def simulate_command(
     else:
         res = a.simulation(state, controller, model, duration_s=dur)
         doc, title, rows = _contact_output(res, folder, written)
-        title = f"{title} ({model} model, {controller}) — {robot.name}"
+        title = (f"{title} ({MODEL_WORDS.get(model, model)}, {controller} controller) — "
+                 f"{robot.name}")
     doc = {**base, **doc}
     if written:
         doc["files"] = written
@@ -335,6 +336,10 @@ def _transition_output(res, folder: Path | None, written: list[str]):
     return {"mode": "transition", **res.to_dict()}, "Free flight -> contact", rows
 
 
+MODEL_WORDS = {"xz": "x–z–θ model", "paper": "paper's x–θ model"}
+"""A planar model's name in the table's title (``--model``'s values)."""
+
+
 def _contact_output(res, folder: Path | None, written: list[str]):
     """JSON, files and table rows of a touch-down simulation."""
     if folder is not None:
@@ -351,7 +356,9 @@ def _contact_output(res, folder: Path | None, written: list[str]):
         "min thrust demand [N]": res.min_thrust_demand_N,
         "thrust limit [N]": res.thrust_limit_N,
         "saturated": res.saturated,
-        "max pitch rate [rad/s]": res.max_pitch_rate_rad_per_s,
+        "max pitch rate / limit [rad/s]":
+            f"{number(res.max_pitch_rate_rad_per_s, 3)} / "
+            f"{number(res.pitch_rate_limit_rad_per_s, 3)}",
         "feasible": res.feasible,
         "singular steps": res.singular_steps,
         "settling pitch / force / contact / x":
