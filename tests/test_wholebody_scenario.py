@@ -151,6 +151,14 @@ def test_the_step_follows_the_coupled_modes_and_the_energy_balance_shows_why(rob
     assert "not_resolved" in runs[0.004].causes and not runs[0.004].feasible
     assert runs[0.004].cause_details["not_resolved"]["value"] == bad["relative_residual"]
     assert all("not_resolved" not in runs[h].causes for h in (0.002, 0.001))
+    # and its verdict says so first, judging none of its physics (no servo peak findings)
+    from amdesign.verdict.simulations import run_3d_findings
+
+    (only,) = run_3d_findings(runs[0.004], 1.5, "the 3-D touch-down", list(robot.joint_names))
+    assert only.message.startswith("The 3-D touch-down: not resolved: the integration at "
+                                   "4 ms leaves its energy balance off by ")
+    assert only.level == ("FAIL" if runs[0.004].static_causes else "WARN")
+    assert len(run_3d_findings(runs[0.002], 1.5, "x", list(robot.joint_names))) > 1
     assert runs[0.002].final_normal_force_N == pytest.approx(runs[0.001].final_normal_force_N,
                                                              rel=2e-3)
 

@@ -23,7 +23,13 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, sentence
+from amdesign.fullsystem.causes import (
+    DESCRIPTIONS,
+    ENERGY_RESIDUAL_LIMIT,
+    Cause,
+    causes_in_words,
+    sentence,
+)
 from amdesign.fullsystem.planar.params import model_notes
 from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
@@ -119,7 +125,25 @@ largest is :attr:`Scenario3DResult.static_holdable_force_N`)."""
 def _run_level(res) -> str:
     if res.feasible:
         return OK
+    if Cause.NOT_RESOLVED in res.causes:  # the run says nothing; the statics at rest still do
+        return FAIL if res.static_causes else WARN
     return FAIL if (res.static_causes or res.start != "touchdown") else WARN
+
+
+def _unresolved(res, head: str) -> str:
+    """A run the integration did not resolve, in words: that first, then what it showed,
+    as no result of the design's."""
+    eb = res.energy_balance
+    shown = [c for c in res.run_causes if c != Cause.NOT_RESOLVED]
+    statics = list(res.static_causes)
+    return (f"{head}: not resolved: the integration at {res.step_s * 1000:g} ms leaves its "
+            f"energy balance off by {eb['relative_residual']:.2g} of its largest term (a "
+            f"resolved run: below {ENERGY_RESIDUAL_LIMIT:g}), so what it shows"
+            + (f" ({causes_in_words(shown)})" if shown else "")
+            + " and its numbers are not the design's"
+            + (f"; the 3-D statics at rest, which need no integration, rule the task out "
+               f"({causes_in_words(statics)})" if statics else "")
+            + ". Its servo peaks are not judged.")
 
 
 def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
@@ -129,6 +153,10 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
     ``joints``), its dynamic peak against the peak rating (``servo_peak_dynamic``): the
     largest applied servo torque, N·m (the plant saturates it at the peak rating)."""
     level = _run_level(res)
+    if Cause.NOT_RESOLVED in res.causes:
+        head = run[0].upper() + run[1:]
+        return [Finding(level, "simulation_3d", "3-D run", None, None, "", "fig-scenario3d",
+                        _unresolved(res, head))]
     why = " ".join(sentence(c, res.cause_details.get(c)) for c in res.causes)
     static_only = not res.feasible and not res.run_causes
     held = res.static_holdable_force_N
