@@ -198,7 +198,8 @@ def test_fk_on_a_one_joint_urdf(tmp_path):
     doc = _json(res)
     assert np.array(doc["jacobian"]).shape == (6, 1)
     assert doc["position"] == pytest.approx([0.05, 0.0, 0.0])
-    _one_line_error(run("dh", "--urdf", path, "--ee-frame", "tip"), "prismatic")
+    rows = _json(run("dh", "--urdf", path, "--ee-frame", "tip", "--json"))["rows"]
+    assert [(r["joint"], r["variable"]) for r in rows] == [("slide", "d")]
 
 
 def test_analytic_ik_refused_on_borinot(borinot_path):

@@ -8,7 +8,7 @@ from helpers import random_configs, robot_fixture
 
 from amdesign.design import default_design
 from amdesign.errors import AmdesignError, UrdfError
-from amdesign.kinematics.dh import dh_table, dh_transform
+from amdesign.kinematics.dh import dh_table, dh_transform, joint_axes
 from amdesign.kinematics.fk import ee_position, fk, jacobian, translational_jacobian
 from amdesign.kinematics.ik import analytic_ik, numeric_ik, rrr_geometry, solve_ik
 from amdesign.robot import robot_from_design
@@ -71,7 +71,8 @@ def test_dh_transform_is_the_standard_product():
 def test_dh_to_dict_shape(default_robot):
     doc = dh_table(default_robot).to_dict()
     assert doc["convention"] == "standard"
-    assert set(doc["rows"][0]) == {"joint", "r", "d", "alpha", "theta_offset"}
+    assert set(doc["rows"][0]) == {"joint", "r", "d", "alpha", "theta_offset",
+                                    "variable"}
     assert np.array(doc["base"]).shape == (4, 4) and np.array(doc["tool"]).shape == (4, 4)
 
 
@@ -244,7 +245,10 @@ def test_numeric_ik_unreachable(borinot):
     assert "not reached" in res.reason
 
 
-def test_prismatic_chain_is_rejected_by_dh(tmp_path):
+def test_prismatic_joint_is_a_d_row_of_the_dh_table(tmp_path):
+    """A slide along body x from the body origin, the tip 0.1 m further along it: one row
+    whose variable is d (d = q + 0.1 m, r = 0), and the table's FK is Pinocchio's at any
+    slide."""
     urdf = """<robot name="p">
   <link name="body"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0"
     iyz="0"/></inertial></link>
@@ -261,7 +265,14 @@ def test_prismatic_chain_is_rejected_by_dh(tmp_path):
     from amdesign.robot import load_robot
 
     robot = load_robot(path, "tip")
-    with pytest.raises(UrdfError, match="prismatic"):
-        dh_table(robot)
+    table = dh_table(robot)
+    (row,) = table.rows
+    assert row.variable == "d" and row.d == pytest.approx(0.1, abs=1e-12)
+    assert row.r == pytest.approx(0.0, abs=1e-12)
+    for q in (0.0, 0.05, 0.2, -0.3):
+        np.testing.assert_allclose(table.fk([q]), fk(robot, [q]).homogeneous, atol=1e-12)
+        assert table.fk([q])[:3, 3] == pytest.approx([0.1 + q, 0.0, 0.0], abs=1e-12)
+    with pytest.raises(UrdfError, match="prismatic"):  # the analytic IK's geometry
+        joint_axes(robot)
     res = solve_ik(robot, [0.15, 0.0, 0.0])  # numeric IK still works on it
     assert res.reachable and res.solutions[0].q[0] == pytest.approx(0.05, abs=1e-9)

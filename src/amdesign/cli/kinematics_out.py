@@ -33,21 +33,29 @@ def dh_output(design: Path | None, lengths: str | None, urdf: Path | None,
               ee_frame: str | None, json_output: bool) -> None:
     """Print the standard DH table with the base and tool transforms (``--json``: one
     document)."""
-    from amdesign.kinematics.dh import dh_table  # lazy: start-up, `fk` does not need it
+    from amdesign.kinematics.dh import (  # lazy: start-up, `fk` does not need it
+        DH_VARIABLE,
+        dh_table,
+    )
 
     robot = build_robot(design, lengths, urdf, ee_frame, vehicle=False)
     table_ = dh_table(robot)
     if json_output:
         print_json(table_.to_dict())
         return
-    out = table(f"DH table of {robot.name}: A = Rz(q + offset)·Tz(d)·Tx(a)·Rx(α); the link "
-                "length a is the 'r' of the JSON", ("i", "joint", "a (r) [m]", "d [m]", "α [rad]",
-                                                    "α [deg]", "θ offset [rad]"),
+    slides = any(row.variable == "d" for row in table_.rows)
+    rule = ("θ = q + θ offset (q in rad) at a revolute joint, d = q + d (q in m) at a "
+            "prismatic one" if slides else "θ = q + θ offset")
+    out = table(f"DH table of {robot.name}: A = Rz(θ)·Tz(d)·Tx(a)·Rx(α), {rule}; the link "
+                "length a is the 'r' of the JSON", ("i", "joint", "variable", "a (r) [m]",
+                                                    "d [m]", "α [rad]", "α [deg]",
+                                                    "θ offset [rad]"),
                 left=("joint",))
     for i, row in enumerate(table_.rows, start=1):
         out.add_row(
-            str(i), escape(row.joint), number(row.r, 6), number(row.d, 6), fixed(row.alpha, 6),
-            fixed(math.degrees(row.alpha), 3), fixed(row.theta_offset, 6),
+            str(i), escape(row.joint), DH_VARIABLE[row.variable], number(row.r, 6),
+            number(row.d, 6), fixed(row.alpha, 6), fixed(math.degrees(row.alpha), 3),
+            fixed(row.theta_offset, 6),
         )
     console.print(out)
     console.print(_matrix_table("base: body → DH frame 0", table_.base))

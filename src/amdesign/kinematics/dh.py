@@ -1,9 +1,15 @@
-"""Denavit-Hartenberg table of a serial revolute chain, computed from its joint axes.
+"""Denavit-Hartenberg table of a serial chain of revolute and prismatic joints, computed
+from its joint axes.
 
-Standard (distal) convention: ``A_i(q_i) = Rz(θ_i) · Tz(d_i) · Tx(r_i) · Rx(α_i)`` with
-``θ_i = q_i + theta_offset_i``. DH frame ``i-1`` has its z axis along joint ``i``'s axis
-(pointing the way the Pinocchio joint axis points, so a positive joint angle is a positive
-DH θ), and its x axis along the common normal from axis ``i-1`` to axis ``i``:
+Standard (distal) convention: ``A_i(q_i) = Rz(θ_i) · Tz(d_i) · Tx(r_i) · Rx(α_i)``. A
+revolute joint's variable is θ: ``θ_i = q_i + theta_offset_i`` (q in rad), ``d_i`` fixed; a
+prismatic joint's variable is d: ``d_i = q_i + d`` (q in m; the row's ``d`` is its value at
+q = 0), ``θ_i = theta_offset_i`` fixed. Each row's ``variable`` says which ("theta" or
+"d"). DH frame ``i-1`` has its z axis along joint ``i``'s axis (pointing the way the
+Pinocchio joint axis points, so a positive joint value is a positive DH θ or d), and its x
+axis along the common normal from axis ``i-1`` to axis ``i``. A prismatic joint's axis is
+a direction, not a line: the table takes the line through the joint's origin at q = 0
+(any parallel line gives an equally valid table with other r and d):
 
 - skew axes: the unique common normal, ``r_i`` > 0 its length;
 - intersecting axes: ``x_i = z_{i-1} × z_i`` (so ``α_i`` ∈ (0, π)), ``r_i = 0``;
@@ -33,23 +39,30 @@ PARALLEL_TOL = 1e-9
 """|z_{i-1} × z_i| below this counts as parallel axes."""
 INTERSECT_TOL = 1e-9
 """Distance between axis lines (m) below this counts as intersecting."""
+DH_VARIABLE = {"theta": "θ", "d": "d"}
+"""How a row's joint variable prints (the CLI's and the report's DH tables)."""
 
 
 @dataclass(frozen=True)
 class DhRow:
-    """One DH row: joint name, r (m), d (m), α (rad), θ offset (rad): θ = q + theta_offset."""
+    """One DH row: joint name, r (m), d (m), α (rad), θ offset (rad) and the joint
+    variable: ``"theta"`` (revolute: θ = q + theta_offset, q in rad) or ``"d"`` (prismatic:
+    d = q + d, q in m, θ = theta_offset)."""
 
     joint: str
     r: float
     d: float
     alpha: float
     theta_offset: float
+    variable: str = "theta"
 
     def to_dict(self) -> dict:
         return dataclass_dict(self)
 
     def transform(self, q: float) -> np.ndarray:
-        """``A_i(q)`` as a 4x4 homogeneous matrix."""
+        """``A_i(q)`` as a 4x4 homogeneous matrix; q in rad (θ) or m (d)."""
+        if self.variable == "d":
+            return dh_transform(self.theta_offset, self.d + q, self.r, self.alpha)
         return dh_transform(q + self.theta_offset, self.d, self.r, self.alpha)
 
 
@@ -72,7 +85,8 @@ class DhTable:
         }
 
     def fk(self, q) -> np.ndarray:
-        """``T_ee_body(q) = base · Π A_i(q_i) · tool`` (4x4), q in rad."""
+        """``T_ee_body(q) = base · Π A_i(q_i) · tool`` (4x4); q in rad for a θ row, m for
+        a d row."""
         q = np.asarray(q, dtype=float).reshape(-1)
         if q.size != len(self.rows):
             raise ValueError(f"expected {len(self.rows)} joint values, got {q.size}")
@@ -102,9 +116,10 @@ def _clean(M: np.ndarray, eps: float = 1e-15) -> np.ndarray:
     return out
 
 
-def joint_axes(robot: Robot) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """Origins (m) and unit axis directions of the chain's revolute joints at q = 0,
-    in the body frame. Raises :class:`UrdfError` on a prismatic or non-serial chain."""
+def chain_axes(robot: Robot) -> tuple[list[np.ndarray], list[np.ndarray], list[bool]]:
+    """Origins (m), unit axis directions (rotation axis of a revolute joint, translation
+    direction of a prismatic one) in the body frame at q = 0, and whether each joint is
+    prismatic. Raises :class:`UrdfError` on a non-serial chain."""
     model = robot.model
     for j in range(1, model.njoints):
         if model.parents[j] != j - 1:
@@ -112,20 +127,31 @@ def joint_axes(robot: Robot) -> tuple[list[np.ndarray], list[np.ndarray]]:
     data = model.createData()
     q0 = np.zeros(model.nq)
     pin.forwardKinematics(model, data, q0)
-    origins, axes = [], []
+    origins, axes, prismatic = [], [], []
     for j in range(1, model.njoints):
         jm = model.joints[j]
         jd = jm.createData()
         jm.calc(jd, q0)
-        S = np.array(jd.S).reshape(6)
-        if np.linalg.norm(S[3:]) < 0.5:
-            raise UrdfError(
-                f"joint '{model.names[j]}' is prismatic; the DH table supports revolute joints only"
-            )
-        axis = S[3:] / np.linalg.norm(S[3:])
+        S = np.array(jd.S).reshape(6)  # motion subspace: linear, then angular
+        slides = bool(np.linalg.norm(S[3:]) < 0.5)
+        axis = S[:3] if slides else S[3:]
+        axis = axis / np.linalg.norm(axis)
         M = data.oMi[j]
         origins.append(np.array(M.translation))
         axes.append(np.array(M.rotation) @ axis)
+        prismatic.append(slides)
+    return origins, axes, prismatic
+
+
+def joint_axes(robot: Robot) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Origins (m) and unit axis directions of the chain's revolute joints at q = 0, in
+    the body frame (the analytic IK's geometry). Raises :class:`UrdfError` on a prismatic
+    joint or a non-serial chain."""
+    origins, axes, prismatic = chain_axes(robot)
+    for name, slides in zip(robot.joint_names, prismatic, strict=True):
+        if slides:
+            raise UrdfError(f"joint '{name}' is prismatic; the revolute-axis geometry "
+                            "(analytic IK) takes revolute joints only")
     return origins, axes
 
 
@@ -181,8 +207,8 @@ def _common_normal(o_prev, z_prev, x_prev, a_next, z_next):
 
 
 def dh_table(robot: Robot) -> DhTable:
-    """The standard DH table of ``robot``'s arm chain (revolute joints only)."""
-    origins, axes = joint_axes(robot)
+    """The standard DH table of ``robot``'s arm chain (revolute and prismatic joints)."""
+    origins, axes, prismatic = chain_axes(robot)
     n = len(axes)
     pin.framesForwardKinematics(robot.model, robot.data, np.zeros(robot.nq))
     ee = robot.data.oMf[robot.ee_frame_id]
@@ -221,6 +247,7 @@ def dh_table(robot: Robot) -> DhTable:
                 d=_tidy(d_i),
                 alpha=_tidy(alpha),
                 theta_offset=_tidy(offset),
+                variable="d" if prismatic[i] else "theta",
             )
         )
     base = frames[0]

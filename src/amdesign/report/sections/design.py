@@ -5,9 +5,10 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+from amdesign.errors import UrdfError
 from amdesign.figfiles import tight_png
 from amdesign.fullsystem.plotting import pyplot
-from amdesign.kinematics.dh import dh_table
+from amdesign.kinematics.dh import DH_VARIABLE, DhTable, dh_table
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
 from amdesign.report.provenance import Provenance, provenance
@@ -49,7 +50,11 @@ def design_section(ctx: ReportContext) -> Part:
     shutil.copyfile(robot.urdf_path, ctx.folder / "robot.urdf")
     budget = ctx.a.mass_budget
     prov = provenance(robot, ctx.design_file)
-    dh = dh_table(robot)
+    dh_note = ""
+    try:
+        dh: DhTable | None = dh_table(robot)
+    except UrdfError as err:  # a chain the DH convention cannot write: the report goes on
+        dh, dh_note = None, f"No DH table: {err}."
     _side_view(robot, ctx.a.contact.config_rad, ctx.figures / "side_view.png")
     mass_rows = [
         ["platform", cell(robot.platform_mass_kg, 4)],
@@ -61,8 +66,7 @@ def design_section(ctx: ReportContext) -> Part:
          cell(budget.payload_limit_kg, 4)],
         ["payload margin", cell(budget.margin_kg, 4)],
     ]
-    dh_rows = [[r.joint, cell(r.r, 4), cell(r.d, 4), cell(r.alpha, 4), cell(r.theta_offset, 4)]
-               for r in dh.rows]
+    dh_tables = [] if dh is None else [_dh_table(dh)]
     around = design.robot is not None  # a design file around a URDF
     arm_urdf = design.robot.arm_urdf if around else None
     source = ("generated from the design file" if robot.from_design
@@ -90,22 +94,33 @@ def design_section(ctx: ReportContext) -> Part:
             f"Side view at the contact pose {angles(ctx.a.contact.config_rad)} "
             f"({ctx.pose_rule}), drawn from the URDF's visual geometry; "
             "red arrows are joint-frame x axes, blue z axes.",
-        ],
+        ] + ([dh_note] if dh_note else []),
         tables=[
             Table("Mass budget", ["item", "mass [kg]"], mass_rows),
             *_borrowed_table(prov),
-            Table("DH table (standard convention; the link length a is the 'r' of "
-                  "report.json)", ["joint", "a (r) [m]", "d [m]", "α [rad]", "θ offset [rad]"],
-                  dh_rows),
+            *dh_tables,
         ],
         figures=[Figure("fig-side-view", "figures/side_view.png",
                         "Side view of the vehicle and arm with the joint frames.")],
     )
     findings: list = []
-    data = {"design": {"mass_budget": budget.to_dict(), "dh": dh.to_dict(),
+    data = {"design": {"mass_budget": budget.to_dict(), "dh": None if dh is None else dh.to_dict(),
                        "lengths_m": list(design.arm.lengths_m) if robot.from_design else None}}
     return Part([section], findings, data,
                 ["robot.urdf", "figures/side_view.png", "figures/side_view.svg"])
+
+
+def _dh_table(dh: DhTable) -> Table:
+    """The DH table: each row's joint variable (θ, rad, at a revolute joint; d, m, at a
+    prismatic one), r, d (at q = 0), α and the θ offset."""
+    slides = any(r.variable == "d" for r in dh.rows)
+    rule = ("θ = q + θ offset at a revolute joint (q in rad), d = q + d at a prismatic one "
+            "(q in m)" if slides else "θ = q + θ offset")
+    rows = [[r.joint, DH_VARIABLE[r.variable], cell(r.r, 4), cell(r.d, 4), cell(r.alpha, 4),
+             cell(r.theta_offset, 4)] for r in dh.rows]
+    return Table(f"DH table (standard convention, A = Rz(θ)·Tz(d)·Tx(a)·Rx(α), {rule}; the "
+                 "link length a is the 'r' of report.json)",
+                 ["joint", "variable", "a (r) [m]", "d [m]", "α [rad]", "θ offset [rad]"], rows)
 
 
 def _borrowed_table(prov: Provenance) -> list[Table]:
