@@ -313,7 +313,8 @@ class Assessment(WholeBodyStages):
             captions=captions,
             runs_3d=self.findings_3d(self.scenario_3d())
             if scenario_3d and "simulations" in scope and self.simulates_3d else None,
-            tool_limit_N=spring_limit_N(ee.preload_N, ee.stiffness_N_per_m, ee.travel_m))
+            tool_limit_N=spring_limit_N(ee.preload_N, ee.stiffness_N_per_m, ee.travel_m),
+            units=self.vehicle.joint_units)
 
     def verdict(self, scope: tuple[str, ...] = SCOPES,
                 simulations: dict[str, SimulationResult] | None = None,

@@ -88,7 +88,8 @@ class WholeBodyStages:
         ran; None: the default): :func:`amdesign.verdict.run_3d_findings` with the design's
         safety factor and the arm's joints."""
         return run_3d_findings(res, float(self.vehicle.design.arm.safety_factor),
-                               run_3d_words(res, scenario), list(self.vehicle.joint_names))
+                               run_3d_words(res, scenario), list(self.vehicle.joint_names),
+                               self.vehicle.joint_units)
 
     def rest_3d(self, force_N: float | None = None) -> Equilibrium3D:
         """The whole body's static equilibrium at rest pressing ``force_N`` (N; None: the

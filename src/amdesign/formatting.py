@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -119,15 +120,75 @@ def angle(x_rad: float | None) -> str:
     return MISSING if x_rad is None else f"{fixed(float(x_rad), ANGLE_DECIMALS)} rad"
 
 
-def angles(q_rad: Iterable | None, free: Iterable[int] = ()) -> str:
-    """A configuration, rad: ``(0.000, 0.235, 0.071) rad``; joints in ``free`` (indices)
-    print as ``any`` (the quantity shown does not depend on them); — for None."""
+@dataclass(frozen=True)
+class JointUnits:
+    """The units of each arm joint's value and effort: rad and N·m at a revolute joint,
+    m and N at a prismatic one (``prismatic[i]`` for joint ``names[i]``)."""
+
+    names: tuple[str, ...]
+    prismatic: tuple[bool, ...]
+
+    @classmethod
+    def revolute(cls, names: Sequence[str]) -> JointUnits:
+        """Every joint revolute."""
+        return cls(tuple(names), (False,) * len(names))
+
+    @property
+    def sliding(self) -> tuple[str, ...]:
+        """The prismatic joints' names."""
+        return tuple(n for n, p in zip(self.names, self.prismatic, strict=True) if p)
+
+    def value(self, i: int) -> str:
+        """Joint ``i``'s value unit: ``rad`` or ``m``."""
+        return "m" if self.prismatic[i] else "rad"
+
+    def effort(self, i: int) -> str:
+        """Joint ``i``'s effort (torque or force) unit: ``N·m`` or ``N``."""
+        return "N" if self.prismatic[i] else "N·m"
+
+    def effort_of(self, name: str) -> str:
+        """The effort unit of the joint called ``name`` (``N·m`` for a name not listed)."""
+        return "N" if name in self.sliding else "N·m"
+
+    def mixed(self, revolute: str, prismatic: str) -> str:
+        """``revolute`` (a unit of the revolute joints' quantity), ``prismatic`` when every
+        joint is prismatic, else ``revolute; prismatic for extend``."""
+        if not self.sliding:
+            return revolute
+        if all(self.prismatic):
+            return prismatic
+        return f"{revolute}; {prismatic} for {', '.join(self.sliding)}"
+
+    @property
+    def values(self) -> str:
+        """The unit of a configuration: ``rad``, ``m`` or ``rad; m for extend``."""
+        return self.mixed("rad", "m")
+
+    @property
+    def values_after(self) -> str:
+        """:attr:`values` to follow numbers in a sentence: ``rad``, or ``(rad; m for
+        extend)`` in brackets when it names joints."""
+        unit = self.values
+        return unit if ";" not in unit else f"({unit})"
+
+    @property
+    def efforts(self) -> str:
+        """The unit of a joint effort vector: ``N·m``, ``N`` or ``N·m; N for extend``."""
+        return self.mixed("N·m", "N")
+
+
+def angles(q_rad: Iterable | None, free: Iterable[int] = (),
+           units: JointUnits | None = None) -> str:
+    """A configuration: ``(0.000, 0.235, 0.071) rad``; with ``units`` naming prismatic
+    joints, their values are in m: ``(0.000, 0.050, 0.071) (rad; m for extend)``. Joints in
+    ``free`` (indices) print as ``any`` (the quantity shown does not depend on them); — for
+    None."""
     if q_rad is None:
         return MISSING
     skip = set(free)
     parts = ["any" if i in skip else MISSING if v is None else fixed(float(v), ANGLE_DECIMALS)
              for i, v in enumerate(q_rad)]
-    return "(" + ", ".join(parts) + ") rad"
+    return "(" + ", ".join(parts) + ") " + ("rad" if units is None else units.values_after)
 
 
 _POWERS = str.maketrans({"1": "¹", "2": "²", "3": "³", "4": "⁴", "5": "⁵", "6": "⁶"})

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,7 @@ import pinocchio as pin
 
 from amdesign.design import Design, default_design
 from amdesign.errors import AmdesignError, ConfigurationError, DesignError, UrdfError
+from amdesign.formatting import JointUnits
 from amdesign.gravity import set_gravity
 from amdesign.io import atomic_write_text, captured_native_stderr, note_input, safe_file_name
 from amdesign.layout import EE_FRAME, design_layout
@@ -78,8 +80,8 @@ class Robot:
         collision_model, collision_data: Pinocchio geometry model (coal) and data.
         ee_frame: end-effector frame name; ``ee_frame_id`` its Pinocchio id.
         joint_names: the arm's joints, root to tip; one configuration entry each.
-        q_lower, q_upper: joint limits, rad.
-        effort_limit_Nm: joint effort limits from the URDF, N·m.
+        q_lower, q_upper: joint limits, rad (m at a prismatic joint: :attr:`joint_units`).
+        effort_limit_Nm: joint effort limits from the URDF, N·m (N at a prismatic joint).
         root_link: name of the multirotor body link.
         platform_mass_kg, platform_com_m, platform_inertia_kgm2: the root link's own
             inertial from the URDF (body frame; inertia about its CoM).
@@ -148,6 +150,15 @@ class Robot:
             text = urdf_string(self.design)
         return atomic_write_text(Path(path), text)
 
+    @cached_property
+    def joint_units(self) -> JointUnits:
+        """Each arm joint's units: a prismatic joint's value is in m and its effort (load,
+        rating) in N; a revolute (or continuous) joint's in rad and N·m."""
+        kinds = [self.model.joints[j].shortname() for j in range(1, self.model.njoints)]
+        return JointUnits(tuple(self.joint_names),
+                          tuple(k.startswith("JointModelP") and "Planar" not in k
+                                for k in kinds))
+
     @property
     def nq(self) -> int:
         """Number of arm joints (configuration size)."""
@@ -175,7 +186,8 @@ class Robot:
         q = self.check_q(q, name)
         if not self.within_limits(q):
             raise ConfigurationError(
-                f"{name} {np.round(q, 4).tolist()} rad is outside the joint limits "
+                f"{name} {np.round(q, 4).tolist()} {self.joint_units.values_after} is outside the "
+                "joint limits "
                 f"[{np.round(self.q_lower, 4).tolist()}, {np.round(self.q_upper, 4).tolist()}]"
             )
         return q

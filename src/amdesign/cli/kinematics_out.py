@@ -2,7 +2,8 @@
 
 :mod:`amdesign.cli.kinematics_cmd` registers them on the typer application, and the fast
 path (:mod:`amdesign.cli.fast`) calls them directly; both run them inside the same error
-edge (:func:`amdesign.cli.edge.guard`), so the output is the same. Units: m, rad.
+edge (:func:`amdesign.cli.edge.guard`), so the output is the same. Units: m, rad (a
+prismatic joint's value in m).
 """
 
 from __future__ import annotations
@@ -87,9 +88,12 @@ def fk_output(config: str, degrees: bool, design: Path | None, lengths: str | No
             )
         )
         return
-    pos = table(f"{robot.ee_frame} in the body frame", ("joint", "q [rad]", "q [deg]"))
-    for name, v in zip(robot.joint_names, q, strict=True):
-        pos.add_row(escape(name), fixed(v, 6), fixed(math.degrees(v), 3))
+    units = robot.joint_units
+    pos = table(f"{robot.ee_frame} in the body frame",
+                ("joint", f"q [{units.values}]", "q [deg]"))
+    for i, (name, v) in enumerate(zip(robot.joint_names, q, strict=True)):
+        deg = "—" if units.prismatic[i] else fixed(math.degrees(v), 3)  # a length: no degrees
+        pos.add_row(escape(name), fixed(v, 6), deg)
     console.print(pos)
     if not within:
         console.print("[yellow]warning:[/] the configuration is outside the joint limits")
@@ -97,8 +101,9 @@ def fk_output(config: str, degrees: bool, design: Path | None, lengths: str | No
     console.print(escape(f"position [m]: x = {fixed(x, 6)}, y = {fixed(y, 6)}, "
                          f"z = {fixed(z, 6)}"), highlight=False)
     console.print(_matrix_table("rotation R_ee_body", np.array(M.rotation)))
-    jt = table("Jacobian J_ee_world (LOCAL_WORLD_ALIGNED): rows vx vy vz [m/rad], "
-               "wx wy wz [rad/rad]", ("row", *robot.joint_names))
+    jt = table(f"Jacobian J_ee_world (LOCAL_WORLD_ALIGNED): rows vx vy vz "
+               f"[{units.mixed('m/rad', 'm/m')}], wx wy wz [{units.mixed('rad/rad', 'rad/m')}]",
+               ("row", *robot.joint_names))
     for label, row in zip(("vx", "vy", "vz", "wx", "wy", "wz"), J, strict=True):
         jt.add_row(label, *(fixed(v, 6) for v in row))
     console.print(jt)
@@ -125,7 +130,9 @@ def ik_output(target: str, method: str, seed: int, design: Path | None, lengths:
         print_json(doc)
         return
     where = ", ".join(f"{v:g}" for v in result.target_m)
-    t = table(f"IK of ({where}) m, {result.method}; joint angles [rad]",
+    values = ("joint angles" if not robot.joint_units.sliding else "joint values") + \
+        f" [{robot.joint_units.values}]"
+    t = table(f"IK of ({where}) m, {result.method}; {values}",
               ("#", "branch", *robot.joint_names, "residual [m]"), left=("branch",))
     for i, sol in enumerate(result.solutions, start=1):
         label = sol.branch if result.method == "numeric" else f"yaw {sol.yaw_index}, {sol.branch}"

@@ -116,14 +116,19 @@ def build_vehicle_and_task(
 
 
 def parse_config(text: str, robot: Robot, degrees: bool = False) -> np.ndarray:
-    """Parse ``--config q1,q2,...`` into a configuration (rad) of ``robot``.
+    """Parse ``--config q1,q2,...`` into a configuration of ``robot`` (rad; m at a
+    prismatic joint).
 
     The count must equal the robot's joint count, every value must be a finite number,
-    and ``degrees`` converts from degrees once, here. Raises ConfigurationError. Values
-    read as radians that look like degrees (:func:`degrees_hint`) are an error naming
+    and ``degrees`` converts the revolute joints' values from degrees once, here (a
+    prismatic joint's value is in m either way). Raises ConfigurationError. Values read as
+    radians that look like degrees (:func:`degrees_hint`) are an error naming
     ``--degrees`` when they are outside the joint limits, and a hint on stderr otherwise.
     """
+    units = robot.joint_units
     unit = "degrees" if degrees else "radians"
+    if units.sliding:
+        unit += f" (m for {', '.join(units.sliding)})"
     names = ", ".join(robot.joint_names)
     parts = [p.strip() for p in text.split(",")]
     try:
@@ -151,17 +156,28 @@ def parse_config(text: str, robot: Robot, degrees: bool = False) -> np.ndarray:
         if not quiet():
             err_console.print(f"[yellow]hint:[/] {escape('--config is read in radians ' + hint)}",
                               highlight=False)
-    return np.radians(q) if degrees else q
+    return _from_degrees(q, robot) if degrees else q
+
+
+def _from_degrees(q: np.ndarray, robot: Robot) -> np.ndarray:
+    """``q`` with its revolute joints' values converted from degrees to rad (a prismatic
+    joint's value, m, unchanged)."""
+    slides = np.array(robot.joint_units.prismatic, dtype=bool)
+    return np.where(slides, q, np.radians(q))
 
 
 def degrees_hint(q_rad: np.ndarray, robot: Robot) -> str | None:
-    """A hint when ``--config`` values given in radians look like degrees: a value beyond
-    a full turn, or outside the joint limits as radians but inside them as degrees."""
-    turn = bool(np.any(np.abs(q_rad) > 2 * math.pi))
-    limits = (not robot.within_limits(q_rad)) and robot.within_limits(np.radians(q_rad))
+    """A hint when ``--config`` values given in radians look like degrees: a revolute
+    joint's value beyond a full turn, or outside the joint limits as radians but inside
+    them as degrees (prismatic joints' values, m, are not angles)."""
+    slides = np.array(robot.joint_units.prismatic, dtype=bool)
+    angles_rad = np.where(slides, 0.0, q_rad)
+    turn = bool(np.any(np.abs(angles_rad) > 2 * math.pi))
+    limits = (not robot.within_limits(q_rad)) and robot.within_limits(_from_degrees(q_rad,
+                                                                                    robot))
     if not (turn or limits):
         return None
-    big = float(q_rad[int(np.argmax(np.abs(q_rad)))])
+    big = float(q_rad[int(np.argmax(np.abs(angles_rad)))])
     return f"({big:g} rad = {math.degrees(big):.0f}°); add --degrees if the values are degrees"
 
 

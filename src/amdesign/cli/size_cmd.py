@@ -37,7 +37,7 @@ from amdesign.cli.strict import IntOption
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
 from amdesign.errors import AmdesignError
-from amdesign.formatting import angle, angles, fixed, margin, number
+from amdesign.formatting import JointUnits, angle, angles, fixed, margin, number
 from amdesign.io import check_output_folder, write_file_set
 from amdesign.servos import KGCM_TO_NM
 from amdesign.sizing.analysis import SizingReport, torque_map_data
@@ -47,31 +47,40 @@ from amdesign.verdict import Verdict
 from amdesign.workspace.analysis import DEFAULT_SAMPLES
 
 
-def _joint_table(title: str, joints, show_config: bool, sf: float):
-    """Per joint: servo and peak rating, contact/gravity/total torque, the peak check; the
-    worst configuration under the joint's name (degrees)."""
-    t = table(title + f" — torques [N·m]; peak check: rating >= {sf:g} × total; "
+def _rating(rating: float | None, unit: str) -> str:
+    """A peak rating under the servo's name: N·m with kg·cm, or a force in N."""
+    if rating is None:
+        return ""
+    if unit == "N":  # a prismatic joint's rating is a force
+        return f"\n{fixed(rating)} N"
+    return f"\n{fixed(rating)} N·m\n({fixed(rating / KGCM_TO_NM, 1)} kg·cm)"
+
+
+def _joint_table(title: str, joints, show_config: bool, sf: float, units: JointUnits):
+    """Per joint: servo and peak rating, contact/gravity/total torque (a force at a
+    prismatic joint), the peak check; the worst configuration under the joint's name."""
+    load = "torques" if not units.sliding else "loads"
+    t = table(title + f" — {load} [{units.efforts}]; peak check: rating >= {sf:g} × total; "
               + GRAVITY_SHARE,
               ("joint", "servo, peak", "contact", "gravity ±", "total", "margin", "ok"),
               left=("servo, peak", "ok"))
     for j in joints:
-        rated = ("" if j.peak_rating_Nm is None else
-                 f"\n{fixed(j.peak_rating_Nm)} N·m\n({fixed(j.peak_rating_Nm / KGCM_TO_NM, 1)}"
-                 " kg·cm)")
+        rated = _rating(j.peak_rating_Nm, units.effort_of(j.name))
         ok = "—" if j.ok is None else ("[green]yes[/]" if j.ok else "[bold red]NO[/]")
-        name = escape(j.name) + (f"\n[dim]at {angles(j.config_rad)}[/]" if show_config
-                                 else "")
+        name = escape(j.name) + (f"\n[dim]at {angles(j.config_rad, units=units)}[/]"
+                                 if show_config else "")
         t.add_row(name, escape(j.servo or "effort limit") + rated, fixed(j.torque_contact_Nm),
                   fixed(j.torque_gravity_share_Nm), fixed(j.torque_total_Nm),
                   margin(j.margin, j.torque_total_Nm), ok)
     return t
 
 
-def _heat_table(report: SizingReport):
+def _heat_table(report: SizingReport, units: JointUnits):
     """Per joint the heat check over the duty cycle."""
     d = report.duty
+    load = "torques" if not units.sliding else "loads"
     t = table(f"Heat over the duty cycle ({d.press_s:g} s pressing of every {d.cycle_s:g} s; "
-              f"between touches {d.rest}, body level) — torques [N·m]",
+              f"between touches {d.rest}, body level) — {load} [{units.efforts}]",
               ("joint", "press", "rest", "RMS", "continuous", "margin", "longest press [s]",
                "ok"), left=("ok",))
     for h in report.heat:
@@ -85,7 +94,7 @@ def _heat_table(report: SizingReport):
     return t
 
 
-def _print_human(report: SizingReport, verdict: Verdict) -> None:
+def _print_human(report: SizingReport, verdict: Verdict, units: JointUnits) -> None:
     ld = report.load
     normal = ", ".join(f"{v:.3f}" for v in ld.wall_normal)
     console.print(
@@ -95,27 +104,29 @@ def _print_human(report: SizingReport, verdict: Verdict) -> None:
         f"body pitch in contact {angle(ld.pitch_rad)}; safety factor "
         f"{report.safety_factor:g} on the peak check; ratings: {report.rating_source}"
     )
-    console.print(escape(f"Contact pose {angles(report.contact_config_rad)}: "
+    console.print(escape(f"Contact pose {angles(report.contact_config_rad, units=units)}: "
                          f"{report.contact_rule}"), highlight=False)
     if report.mode == "config":
-        console.print(_joint_table(f"Joint torques at q = {angles(report.config_rad)}",
-                                   report.joints, False, report.safety_factor))
+        console.print(_joint_table(
+            f"Joint torques at q = {angles(report.config_rad, units=units)}",
+            report.joints, False, report.safety_factor, units))
     else:
         a = report.application_space
         console.print(_joint_table(
             f"Worst case over the application space ({a.size} configurations: "
             f"{a.sampled} of {a.samples} samples, seed {a.seed}, and "
             f"{a.size - a.sampled} grid points; {a.source})", report.joints, True,
-            report.safety_factor))
+            report.safety_factor, units))
         console.print(_joint_table("Worst case over the whole workspace",
-                                   report.workspace_joints or [], True, report.safety_factor))
+                                   report.workspace_joints or [], True, report.safety_factor,
+                                   units))
     if report.mode != "config":
         console.print(_joint_table("At the contact pose", report.contact_joints, False,
-                                   report.safety_factor))
-    console.print(_heat_table(report))
+                                   report.safety_factor, units))
+    console.print(_heat_table(report, units))
     c = report.capacity
     console.print(escape(
-        f"Force capacity within the peak check at {angles(c.config_rad)}: "
+        f"Force capacity within the peak check at {angles(c.config_rad, units=units)}: "
         f"{fixed(c.max_normal_force_N)} N normal "
         f"with μ = {c.mu:.3f} (limited by {c.limiting_joint or '—'}; cvxpy "
         f"{fixed(c.cvxpy_normal_force_N)} N, {'agrees' if c.agree else 'DISAGREES'})"),
@@ -123,7 +134,8 @@ def _print_human(report: SizingReport, verdict: Verdict) -> None:
     if c.min_over_set_N is not None:
         console.print(escape(
             f"Smallest capacity over the application space: {fixed(c.min_over_set_N)} N at "
-            f"{angles(c.min_config_rad)} (limited by {c.min_limiting_joint or '—'})"),
+            f"{angles(c.min_config_rad, units=units)} (limited by "
+            f"{c.min_limiting_joint or '—'})"),
             highlight=False)
     m = report.mass_budget
     console.print(f"Mass budget: arm {m.arm_kg * 1000:.0f} g of {m.payload_limit_kg * 1000:.0f} g "
@@ -217,7 +229,8 @@ def size_command(
         data = torque_map_data(robot, app.configs, a.load, a.statics_engine)
         figures = [str(p) for p in write_file_set(out, lambda tmp: write_torque_maps(
             tmp, data.tip_m, data.base_m, data.total_Nm, robot.joint_names, data.peak_Nm,
-            data.safety_factor))]
+            data.safety_factor,
+            [robot.joint_units.effort(i) for i in range(robot.nq)]))]
     if json_output:
         doc = {"task": task.to_dict(), **report.to_dict(),
                "findings": [f.to_dict() for f in verdict], "verdict": v.to_dict()}
@@ -225,7 +238,7 @@ def size_command(
             doc["figures"] = figures
         print_json(doc)
     else:
-        _print_human(report, v)
+        _print_human(report, v, robot.joint_units)
         for f in figures:
             console.print(f"wrote {escape(f)}", highlight=False, soft_wrap=True)
     finish(verdict, strict)

@@ -33,7 +33,7 @@ from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_verdict
 from amdesign.contact import ContactPose
 from amdesign.errors import AmdesignError, UsageError
-from amdesign.formatting import angles, label, number, numbers
+from amdesign.formatting import JointUnits, angles, label, number, numbers
 from amdesign.io import check_output_folder, write_file_set
 from amdesign.sampling import SAMPLERS
 from amdesign.workspace.analysis import DEFAULT_SAMPLES, STEPS
@@ -41,7 +41,7 @@ from amdesign.workspace.figures import write_all
 from amdesign.workspace.summary import WorkspaceSummary, empty_reason
 
 
-def _table(s: WorkspaceSummary, pose: ContactPose):
+def _table(s: WorkspaceSummary, pose: ContactPose, units: JointUnits):
     app_ = s.application_space
     man = s.manipulability
     names = s.joint_names
@@ -62,10 +62,11 @@ def _table(s: WorkspaceSummary, pose: ContactPose):
          f"{diag.orientation_failed} / {diag.clearance_failed}", None),
         ("rejected: thrust / collision", f"{diag.thrust_failed} / {diag.collision_failed}",
          None),
-        ("contact pose", angles(_list(pose.config_rad)) + (
+        ("contact pose", angles(_list(pose.config_rad), units=units) + (
             "" if pose.in_application_space else f" ({pose.description})"), None),
         ("CoG shift max", number(s.cog_shift_max_m * 1000), "mm"),
-        ("  at configuration", angles(_list(s.cog_shift_config_rad), free=free), None),
+        ("  at configuration", angles(_list(s.cog_shift_config_rad), free=free, units=units),
+         None),
         ("CoG shift max (application)",
          number(None if not math.isfinite(cog_app) else cog_app * 1000), "mm"),
         ("manipulability min / mean",
@@ -142,7 +143,7 @@ def workspace_command(
         print_json(doc)
     else:
         s = result.summary
-        console.print(_table(s, pose))
+        console.print(_table(s, pose, robot.joint_units))
         why = empty_reason(s.application_space)
         if why:
             console.print(escape(f"no application space: {why}"), highlight=False)

@@ -73,7 +73,8 @@ def grounded_part(a: Assessment, margin_N: float) -> Part:
     :func:`amdesign.equilibrium.hover_margin_N`)."""
     limit = a.vehicle.design.platform.thrust_limit_N
     text = (f"Not run: the vehicle cannot hover with the arm at the contact pose "
-            f"{angles(a.contact.config_rad)}: a rotor group would need {cell(-margin_N)} N "
+            f"{angles(a.contact.config_rad, units=a.vehicle.joint_units)}: a rotor group "
+            f"would need {cell(-margin_N)} N "
             f"beyond its range, 0 to {cell(limit)} N (whole vehicle "
             f"{cell(a.vehicle.total_mass_kg())} kg). The touch-down cases, the transition "
             "from free flight, the feasibility map and the full-system runs all start from "
@@ -89,7 +90,8 @@ def untouched_part(a: Assessment) -> Part:
     application space (:func:`amdesign.workspace.summary.empty_reason` says why)."""
     why = empty_reason(a.workspace.summary.application_space)
     text = (f"Not run: the tool cannot touch the wall ahead of the rotors facing it at any "
-            f"pose ({why}); the contact pose {angles(a.contact.config_rad)} "
+            f"pose ({why}); the contact pose "
+            f"{angles(a.contact.config_rad, units=a.vehicle.joint_units)} "
             f"({a.contact.description}) is not a contact. The touch-down cases, the "
             "transition from free "
             "flight, the feasibility map and the full-system runs all start from that "

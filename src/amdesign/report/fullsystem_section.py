@@ -16,7 +16,7 @@ from pathlib import Path
 
 from amdesign.assessment import Assessment
 from amdesign.errors import InvalidValue
-from amdesign.formatting import torque
+from amdesign.formatting import JointUnits, torque
 from amdesign.fullsystem.cases import CASE_A, CASE_B
 from amdesign.fullsystem.causes import (
     DESCRIPTIONS,
@@ -116,7 +116,8 @@ def _models_table(a: Assessment, res3d):
                  f"{_joints(res3d.servo_torque_rms_Nm)}",
                  _verdict_3d(res3d)])
     header = ["case", "model", "peak thrust demand N", "min thrust demand N", "limit N",
-              "height error m", "servo peak / RMS N·m (applied)", "verdict"]
+              "height error m", f"servo peak / RMS {a.vehicle.joint_units.efforts} (applied)",
+              "verdict"]
     return Table("Paper cases under the three models (3-D: demand per rotor, servos "
                  "saturating at their peak ratings)", header, rows), data, runs
 
@@ -145,7 +146,8 @@ def _steady_table(a: Assessment, res3d) -> tuple[Table, dict]:
     for j, (u, f, b) in enumerate(zip(eq.servo_torques_Nm, servos,
                                       res3d.steady_servo_torques_Nm or [None] * n_j,
                                       strict=True)):
-        rows.append([f"servo {j + 1} torque N·m", torque(u, 4),
+        load = "force N" if a.vehicle.joint_units.prismatic[j] else "torque N·m"
+        rows.append([f"servo {j + 1} {load}", torque(u, 4),
                      "—" if f is None else torque(f, 4), torque(b, 4)])
     data = {"equilibrium": eq.to_dict(), "equilibrium_friction_down": full or None,
             "steady_pitch_rad": res3d.steady_pitch_rad,
@@ -202,11 +204,11 @@ def _explanation(study, static_causes: list) -> str:
            f"already rule out: {causes_in_words(static_causes)}." if static_causes else ""))
 
 
-def _approach_table(ap, env) -> Table:
+def _approach_table(ap, env, units: JointUnits) -> Table:
     rows = [["approach speed ẋ0 m/s", cell(ap.start["xdot0"]), cell(ap.xdot0)],
             ["pitch θ0 rad", cell(ap.start["theta0"]), cell(ap.theta0)],
             ["pitch rate θ̇0 rad/s", cell(ap.start["thetadot0"]), cell(ap.thetadot0)],
-            ["arm pose rad", "/".join(cell(v, 4) for v in env.contact_config_rad),
+            [f"arm pose {units.values}", "/".join(cell(v, 4) for v in env.contact_config_rad),
              "/".join(cell(v, 4) for v in ap.contact_config_rad)],
             ["trigger force N", cell(ap.start["trigger_force_N"]), cell(ap.trigger_force_N)],
             ["margin (smallest)", cell(ap.start_margin, 3), cell(ap.margin, 3)]]
@@ -253,7 +255,7 @@ def _envelope_part(a: Assessment, sweep_grid: int, pool) -> dict:
                ("fig-approach-keyframes3d", "approach_keyframes3d.png",
                 "The recommended approach's key frames to scale.")]
     findings = a.findings_envelope(env, ap)
-    return {"paragraph": paragraph, "tables": [_approach_table(ap, env)],
+    return {"paragraph": paragraph, "tables": [_approach_table(ap, env, robot.joint_units)],
             "figures": figures, "findings": findings,
             "files": {"envelope3d.png": envelope_figure(env, ap),
                       "approach3d.png": scenario_figure(ap.run),

@@ -72,7 +72,8 @@ def viewer_section(robot: Robot, inputs: SceneInputs, folder: Path
         id="view3d", title="3-D view",
         paragraphs=[
             f"The vehicle and arm from the URDF at the contact pose q = "
-            f"{angles(inputs.q_contact)} (the one contact pose of the report), with the "
+            f"{angles(inputs.q_contact, units=robot.joint_units)} (the one contact pose of "
+            "the report), with the "
             "layers below; drag to orbit, scroll to zoom, right-drag to pan. "
             "Body frame: x (red) towards the wall, z up. The scene is also "
             "in scene.glb (glTF).",

@@ -25,9 +25,10 @@ if TYPE_CHECKING:
 
 def torque_map_png(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.ndarray,
                    joint_name: str, rated_Nm: float | None = None,
-                   safety_factor: float | None = None) -> bytes:
+                   safety_factor: float | None = None, unit: str = "N·m") -> bytes:
     """PNG bytes of :func:`torque_map_figure`."""
-    fig = torque_map_figure(radial_m, height_m, torque_Nm, joint_name, rated_Nm, safety_factor)
+    fig = torque_map_figure(radial_m, height_m, torque_Nm, joint_name, rated_Nm, safety_factor,
+                            unit)
     return tight_png(fig)
 
 
@@ -55,10 +56,11 @@ def torque_colours(torque_Nm: np.ndarray, limit: float | None):
 
 def torque_map_figure(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.ndarray,
                       joint_name: str, rated_Nm: float | None = None,
-                      safety_factor: float | None = None) -> Figure:
+                      safety_factor: float | None = None, unit: str = "N·m") -> Figure:
     """One joint's torque map: the configurations coloured by torque (a colour scale that
     holds the servo's limit, rated / safety factor, as the boundary between cool and warm
-    colours, and the limit line on the colour bar), the worst one marked."""
+    colours, and the limit line on the colour bar), the worst one marked. ``unit``: N·m,
+    or N at a prismatic joint (its load is a force)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # lazy: matplotlib (heavy)
     from matplotlib.figure import Figure  # lazy: as above, only when a map is drawn
 
@@ -76,20 +78,21 @@ def torque_map_figure(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.
                     norm=norm, linewidths=0)
     k = int(np.argmax(torque_Nm))
     ax.plot(radial_m[k], height_m[k], marker="x", color="k", markersize=10, ls="none",
-            label=f"worst: {torque_Nm[k]:.2f} N·m")
+            label=f"worst: {torque_Nm[k]:.2f} {unit}")
     cb = fig.colorbar(sc, ax=ax)
-    cb.set_label("total torque |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖ [N·m]")
+    load = "force" if unit == "N" else "torque"
+    cb.set_label(f"total {load} |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖ [{unit}]")
     if limit is not None:
         over = float(np.mean(torque_Nm > limit)) * 100
         cb.ax.axhline(limit, color="k", linewidth=1.5)
         ax.plot([], [], color="k", lw=1.5,
-                label=f"limit {limit:.2f} N·m = rated {rated_Nm:.2f} / safety factor "
+                label=f"limit {limit:.2f} {unit} = rated {rated_Nm:.2f} / safety factor "
                       f"{safety_factor:g} (the line on the colour bar)")
         ax.plot([], [], marker="s", color="#f03b20", ls="none",
                 label=f"above the limit (warm colours): {over:.0f} % of configurations")
     ax.set_xlabel("tool tip: horizontal distance from joint-1 axis [m]")
     ax.set_ylabel("tool tip: height in body frame [m]")
-    ax.set_title(f"{joint_name}: required torque over {torque_Nm.size} configurations",
+    ax.set_title(f"{joint_name}: required {load} over {torque_Nm.size} configurations",
                  fontsize=11)
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
@@ -100,11 +103,13 @@ def torque_map_figure(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.
 
 def write_torque_maps(out_dir: Path, tip_positions_m: np.ndarray, base_position_m: np.ndarray,
                       total_torque_Nm: np.ndarray, joint_names: list[str],
-                      rated_Nm=None, safety_factor: float | None = None) -> list[Path]:
+                      rated_Nm=None, safety_factor: float | None = None,
+                      units: list[str] | None = None) -> list[Path]:
     """Write ``torque_map_<joint>.png`` per joint into ``out_dir``; returns the paths.
 
     ``tip_positions_m`` (N, 3) body frame; ``base_position_m`` (3,) first joint origin;
-    ``total_torque_Nm`` (N, nq); ``rated_Nm`` (nq,) or None.
+    ``total_torque_Nm`` (N, nq); ``rated_Nm`` (nq,) or None; ``units`` each joint's load
+    unit (N·m, N at a prismatic joint; None: N·m).
     """
     out_dir = Path(out_dir)
     d = tip_positions_m - np.asarray(base_position_m)[None, :]
@@ -113,6 +118,8 @@ def write_torque_maps(out_dir: Path, tip_positions_m: np.ndarray, base_position_
     paths = []
     for i, name in enumerate(joint_names):
         rated = None if rated_Nm is None else float(rated_Nm[i])
-        png = torque_map_png(radial, height, total_torque_Nm[:, i], name, rated, safety_factor)
+        unit = "N·m" if units is None else units[i]
+        png = torque_map_png(radial, height, total_torque_Nm[:, i], name, rated, safety_factor,
+                             unit)
         paths.append(atomic_write_bytes(out_dir / f"torque_map_{name}.png", png))
     return paths

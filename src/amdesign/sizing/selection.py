@@ -313,7 +313,8 @@ def select_servos(robot: Robot, configs, load: LoadCase, catalogue: list[Servo] 
                   engine: BatchStatics | None = None, duty: Duty | None = None) -> Selection:
     """Lightest servo per joint from ``catalogue`` (default: the design's), verified:
     the peak check over ``configs`` and, with ``duty``, the heat check over the duty
-    cycle."""
+    cycle. An arm with a prismatic joint gets none (infeasible, saying so): the catalogue's
+    servos are rotary."""
     cat = list(robot.design.catalogue if catalogue is None else catalogue)
     if not cat:
         raise AmdesignError("servo selection needs a non-empty catalogue")
@@ -331,6 +332,13 @@ def select_servos(robot: Robot, configs, load: LoadCase, catalogue: list[Servo] 
             cuts=ncuts, configurations=n, safety_factor=model.safety_factor,
             catalogue_size=len(cat), message=message)
 
+    slides = robot.joint_units.sliding
+    if slides:  # a rotary servo's N·m rating cannot drive a slide's force
+        i = robot.joint_names.index(slides[0])
+        return infeasible(f"the catalogue's servos are rotary and joint {i + 1} "
+                          f"({slides[0]}) is prismatic: it needs a linear actuator "
+                          f"of peak force ≥ safety factor × required = {need[i]:.3g} N; no "
+                          "selection made")
     if short:  # no solve: no servo is strong enough even at the lightest arm
         i = robot.joint_names.index(short[0])
         return infeasible(f"no catalogue servo's peak rating reaches safety factor × "

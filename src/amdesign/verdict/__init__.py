@@ -50,6 +50,7 @@ line, the optimiser's verdict); this module: :func:`findings` over the stages gi
 
 from __future__ import annotations
 
+from amdesign.formatting import JointUnits
 from amdesign.task import Task
 from amdesign.verdict.finding import FAIL, LEVELS, OK, WARN, Finding, has_fail, sort_findings
 from amdesign.verdict.simulations import (
@@ -89,8 +90,8 @@ __all__ = ["ASSUMPTION_WORDS", "FAIL", "LEVELS", "OK", "PAPER_COG_SHIFT_M", "PEA
 
 def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=None,
              contact=None, contact_servos=None, planar=None, captions: dict | None = None,
-             runs_3d: list | None = None, tool_limit_N: float | None = None
-             ) -> list[Finding]:
+             runs_3d: list | None = None, tool_limit_N: float | None = None,
+             units: JointUnits | None = None) -> list[Finding]:
     """The verdict of whatever stages are given (results or their ``to_dict()``s) for
     ``task``.
 
@@ -101,19 +102,20 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
     caveats); ``captions`` {key: words} for simulations; ``runs_3d`` the 3-D runs'
     findings (:func:`run_3d_findings`, already judged); ``tool_limit_N`` the force the
     tool's spring holds before its end stop, N (a force held above it is said to be
-    beyond the tool). Sorted FAIL, WARN, OK.
+    beyond the tool); ``units`` the arm's joint units (a prismatic joint's value in m, its
+    load and rating in N; None: every joint revolute). Sorted FAIL, WARN, OK.
     """
     out: list[Finding] = []
     if workspace is not None:
         out += workspace_findings(workspace)
     if contact is not None:
-        out.append(contact_finding(contact))
+        out.append(contact_finding(contact, units))
     if sizing is not None:
-        out += sizing_findings(sizing, tool_limit_N)
+        out += sizing_findings(sizing, tool_limit_N, units)
     if contact_servos is not None:
         joints, sf = contact_servos
         out += servo_findings(joints, "servo_margin_contact", "at the contact pose",
-                              float(sf), FAIL)
+                              float(sf), FAIL, units)
     if statics is not None:
         out += statics_findings(statics, float(task.force_N), tool_limit_N)
     for key, d in (simulations or {}).items():

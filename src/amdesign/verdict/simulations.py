@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from amdesign.formatting import JointUnits
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, sentence
 from amdesign.fullsystem.planar.params import model_notes
 from amdesign.fullsystem.wholebody.scenario import Scenario
@@ -118,12 +119,13 @@ def _run_level(res) -> str:
     return FAIL if (res.static_causes or res.start != "touchdown") else WARN
 
 
-def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
-                    ) -> list[Finding]:
+def run_3d_findings(res, safety_factor: float, run: str, joints: list[str],
+                    units: JointUnits | None = None) -> list[Finding]:
     """The verdict of a 3-D run ``res`` (a Scenario3DResult) named ``run`` (words,
     :func:`run_3d_words`): its feasibility (``simulation_3d``) and, per arm joint (names
     ``joints``), its dynamic peak against the peak rating (``servo_peak_dynamic``): the
-    largest applied servo torque, N·m (the plant saturates it at the peak rating)."""
+    largest applied servo torque, N·m (the plant saturates it at the peak rating); a force,
+    N, at a joint ``units`` names prismatic."""
     level = _run_level(res)
     why = " ".join(sentence(c, res.cause_details.get(c)) for c in res.causes)
     static_only = not res.feasible and not res.run_causes
@@ -159,18 +161,20 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
             joints, res.servo_torque_peak_Nm, res.servo_peak_rating_Nm,
             res.servo_torque_demand_peak_Nm, sat, strict=True):
         dyn = safety_factor * peak
+        u = "N·m" if units is None else units.effort_of(str(name))
+        load = "force" if u == "N" else "torque"
         if t_sat is not None:
-            lv, text = FAIL, (f"saturated: it reached its peak rating {rating:.2f} N·m first "
-                              f"at {t_sat:.2f} s (asked for up to {demand:.2f} N·m)")
+            lv, text = FAIL, (f"saturated: it reached its peak rating {rating:.2f} {u} first "
+                              f"at {t_sat:.2f} s (asked for up to {demand:.2f} {u})")
         else:
             lv = WARN if dyn > rating else OK
-            text = (f"× safety factor {safety_factor:g} = {dyn:.2f} N·m "
-                    f"{'>' if dyn > rating else '≤'} its peak rating {rating:.2f} N·m"
+            text = (f"× safety factor {safety_factor:g} = {dyn:.2f} {u} "
+                    f"{'>' if dyn > rating else '≤'} its peak rating {rating:.2f} {u}"
                     + (" (it did not saturate)" if dyn > rating else ""))
         out.append(Finding(lv, "servo_peak_dynamic", str(name), float(peak), float(rating),
-                           "N·m", "fig-scenario3d",
-                           f"{name}: dynamic peak in {run}: largest applied torque "
-                           f"{peak:.2f} N·m {text}{own}"))
+                           u, "fig-scenario3d",
+                           f"{name}: dynamic peak in {run}: largest applied {load} "
+                           f"{peak:.2f} {u} {text}{own}"))
     return out
 
 

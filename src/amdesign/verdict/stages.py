@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from amdesign.formatting import NO_LOAD, decimals_apart, torque
+from amdesign.formatting import NO_LOAD, JointUnits, angles, decimals_apart, torque
 from amdesign.formatting import margin as margin_text
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
 from amdesign.verdict.finding import get as _get
@@ -15,7 +15,15 @@ PAPER_COG_SHIFT_M = 0.02
 """The paper's bound on the CoG shift over the configuration space, m."""
 
 
-def servo_findings(joints, code: str, where: str, sf: float, fail: str) -> list[Finding]:
+def _effort(units: JointUnits | None, name) -> str:
+    """The effort unit of joint ``name``: N·m, N at a prismatic joint of ``units``."""
+    return "N·m" if units is None else units.effort_of(str(name))
+
+
+def servo_findings(joints, code: str, where: str, sf: float, fail: str,
+                   units: JointUnits | None = None) -> list[Finding]:
+    """The peak check of each joint (margin against ``sf``); loads and ratings in N·m, N
+    at a joint ``units`` names prismatic."""
     out = []
     for j in joints or []:
         margin = _get(j, "margin")
@@ -30,19 +38,21 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str) -> list[
         m = decimals_apart(margin, sf)
         # equal to the last printed digit: at the limit, the margin's side decides
         sign = "≈" if f"{sf * req:.{d}f}" == f"{peak:.{d}f}" else "≤" if ok else ">"
-        msg = (f"{name}: {servo} {where}: peak {req:.{d}f} N·m × safety factor {sf:g} = "
-               f"{sf * req:.{d}f} N·m {sign} its peak rating {peak:.{d}f} N·m "
+        u = _effort(units, name)
+        msg = (f"{name}: {servo} {where}: peak {req:.{d}f} {u} × safety factor {sf:g} = "
+               f"{sf * req:.{d}f} {u} {sign} its peak rating {peak:.{d}f} {u} "
                f"(margin {margin_text(margin, req, m)})")
         if margin_text(margin, req) == NO_LOAD:
-            msg = (f"{name}: {servo} {where}: peak rating {peak:.2f} N·m, no load (required "
-                   f"{torque(req)} N·m)")  # 'no load' also past a margin of 1e6
+            msg = (f"{name}: {servo} {where}: peak rating {peak:.2f} {u}, no load (required "
+                   f"{torque(req)} {u})")  # 'no load' also past a margin of 1e6
         out.append(Finding(OK if ok else fail, code, str(name), float(margin), float(sf), "",
                            f"fig-torque_map_{name}", msg))
     return out
 
 
-def _heat(heat, duty) -> list[Finding]:
-    """The heat check of each joint: continuous rating / RMS over the duty cycle, FAIL < 1."""
+def _heat(heat, duty, units: JointUnits | None = None) -> list[Finding]:
+    """The heat check of each joint: continuous rating / RMS over the duty cycle, FAIL < 1
+    (N·m; N at a joint ``units`` names prismatic)."""
     if not heat:  # no heat check (no duty cycle given): nothing to judge
         return []
     out = []
@@ -61,9 +71,10 @@ def _heat(heat, duty) -> list[Finding]:
                   "no press length passes: the hold between touches alone is above its "
                   "continuous rating")
         d = decimals_apart(rms, cont)
+        u = _effort(units, name)
         msg = (f"{name}: {servo} heat over the duty cycle ({press_s:g} s pressing of every "
-               f"{cycle_s:g} s): RMS {rms:.{d}f} N·m {'≤' if ok else '>'} its continuous "
-               f"rating {cont:.{d}f} N·m ({src}); {allows}")
+               f"{cycle_s:g} s): RMS {rms:.{d}f} {u} {'≤' if ok else '>'} its continuous "
+               f"rating {cont:.{d}f} {u} ({src}); {allows}")
         out.append(Finding(OK if ok else FAIL, "servo_heat", str(name), float(margin), 1.0,
                            "", f"fig-torque_map_{name}", msg))
     return out
@@ -79,7 +90,10 @@ def beyond_tool(value_N: float | None, tool_limit_N: float | None) -> str:
     return f"; the tool's spring holds at most {tool_limit_N:.{d}f} N before its end stop"
 
 
-def sizing_findings(sz, tool_limit_N: float | None = None) -> list[Finding]:
+def sizing_findings(sz, tool_limit_N: float | None = None,
+                    units: JointUnits | None = None) -> list[Finding]:
+    """The sizing's findings: each servo check, heat, force capacity, mass budget and
+    selection (``units``: the arm's joint units; None: every joint revolute)."""
     sf = float(_get(sz, "safety_factor"))
     a = _get(sz, "application_space")
     empty = []
@@ -92,19 +106,21 @@ def sizing_findings(sz, tool_limit_N: float | None = None) -> list[Finding]:
                     "contact": "at the contact pose"}.get(_get(sz, "mode"),
                                                           "at the given configuration")
     code = "servo_margin_contact" if _get(sz, "mode") == "contact" else "servo_margin"
-    out = servo_findings(_get(sz, "joints"), code, where_joints, sf, FAIL)
+    out = servo_findings(_get(sz, "joints"), code, where_joints, sf, FAIL, units)
     if _get(sz, "mode") == "worst_case":
         out += servo_findings(_get(sz, "contact_joints"), "servo_margin_contact",
-                      "at the contact pose", sf, FAIL)
+                              "at the contact pose", sf, FAIL, units)
     # a given pose decides; the application space's worst case (the default pose's check)
     # is said beside it, not dropped
     out += [f for f in servo_findings(_get(sz, "application_joints"),
                                       "servo_margin_application",
                                       "over the application space (the given contact pose "
-                                      "decides the verdict)", sf, WARN) if f.level != OK]
+                                      "decides the verdict)", sf, WARN, units)
+            if f.level != OK]
     out += [f for f in servo_findings(_get(sz, "workspace_joints"), "servo_margin_workspace",
-                              "over the whole workspace", sf, WARN) if f.level != OK]
-    out += _heat(_get(sz, "heat"), _get(sz, "duty"))
+                                      "over the whole workspace", sf, WARN, units)
+            if f.level != OK]
+    out += _heat(_get(sz, "heat"), _get(sz, "duty"), units)
     out = empty + out
     cap, load = _get(sz, "capacity"), _get(sz, "load")
     if cap is None:
@@ -177,13 +193,13 @@ def statics_findings(st, force_N: float, tool_limit_N: float | None = None
 
 
 
-def contact_finding(contact) -> Finding:
+def contact_finding(contact, units: JointUnits | None = None) -> Finding:
     """The contact pose (a ContactPose or its dict) in the application space: OK, else
-    FAIL."""
+    FAIL (rad; m at a joint ``units`` names prismatic)."""
     inside = bool(_get(contact, "in_application_space"))
     q = _get(contact, "config_rad")
     return Finding(OK if inside else FAIL, "contact_pose", "contact pose", None, None,
-                   "rad", "fig-side-view",
-                   f"contact pose ({', '.join(f'{v:.3f}' for v in q)}) rad "
+                   "rad" if units is None else units.values, "fig-side-view",
+                   f"contact pose {angles(q, units=units)} "
                    f"({_get(contact, 'description')}) is "
                    f"{'inside' if inside else 'OUTSIDE'} the application space")

@@ -20,7 +20,12 @@ from amdesign.robot import Robot
 from amdesign.task import Task
 from amdesign.workspace.application import ApplicationSpace
 from amdesign.workspace.appspace import GRID_MAX_JOINTS, Constraints
-from amdesign.workspace.cog import cog_stats, manipulability, shift_independent_joints
+from amdesign.workspace.cog import (
+    cog_stats,
+    manipulability,
+    manipulability_unit,
+    shift_independent_joints,
+)
 from amdesign.workspace.geometry import (
     YAW_PLANAR,
     detect_structure,
@@ -298,7 +303,7 @@ def analyse_workspace(
     if not app_section.is_empty:
         minx, minz, maxx, maxz = app_section.bounds
         xr, zr = [minx, maxx], [minz, maxz]
-    unit = "m^3/rad^3" if robot.nq >= 3 else f"m^{robot.nq}/rad^{robot.nq}"
+    unit = manipulability_unit(robot.joint_units.prismatic)
     app_summary = ApplicationSpaceSummary(
         attitude=cons.attitude, body_pitch_rad=cons.pitch_rad,
         wall_normal_body=cons.wall_normal_body, area_m2=float(region.area_m2),

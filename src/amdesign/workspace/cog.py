@@ -134,6 +134,20 @@ def shift_independent_joints(robot: Robot, q: np.ndarray, points: int = 7,
     return free
 
 
+def manipulability_unit(prismatic: tuple[bool, ...]) -> str:
+    """The unit of :func:`manipulability` for joints that are ``prismatic`` (m/m columns)
+    or revolute (m/rad): ``m^r/rad^r`` with r revolute joints when nq <= 3 (a prismatic
+    column is dimensionless; ``""`` when none is revolute); for nq > 3, ``m^3/rad^3`` when
+    all are revolute, ``""`` when none is, and ``mixed`` otherwise (det(J Jᵀ) then adds
+    products of columns of different units: the number has no one unit)."""
+    nq, r = len(prismatic), sum(1 for p in prismatic if not p)
+    if nq > 3:
+        return "m^3/rad^3" if r == nq else "" if r == 0 else "mixed (rad and m joints)"
+    if r == 0:
+        return ""
+    return "m/rad" if r == 1 else f"m^{r}/rad^{r}"
+
+
 def manipulability(J: np.ndarray) -> np.ndarray:
     """Yoshikawa translational manipulability of Jacobians (N,3,nq): sqrt(det(J Jᵀ)) for
     nq >= 3, sqrt(det(Jᵀ J)) for nq < 3 (m³/rad³, m²/rad² or m/rad)."""

@@ -56,7 +56,7 @@ def statics_section(ctx: ReportContext) -> Part:
                     f"before {st['limiting']}. Model: M = {cell(params.mass_kg)} kg, I_yy = "
                     f"{cell(params.inertia_yy_kgm2)} kg·m², l_H = "
                     f"{cell(params.contact_height_m)} m at the contact configuration "
-                    f"{angles(params.config_rad)}. At the task's "
+                    f"{angles(params.config_rad, units=ctx.robot.joint_units)}. At the task's "
                     f"{cell(eq.force_N)} N the body pitches {angle(eq.pitch_rad)} (T1 = "
                     f"{cell(eq.T1_N)} N, T2 = {cell(eq.T2_N)} N)."],
         figures=[Figure("fig-statics", "figures/statics.png",

@@ -25,7 +25,8 @@ def _side_view(robot: Robot, q, path: Path) -> None:
     aspect = (z1 - z0) / max(x1 - x0, 1e-9)
     rows = (robot.model.njoints + 3) // 2
     fig.set_size_inches(7.5, min(max(6.5 * aspect, 2.0), 7.0) + 1.0 + 0.18 * rows)
-    ax.set_title(f"{robot.name} at the contact pose q = {angles(q)}", fontsize=11)
+    ax.set_title(f"{robot.name} at the contact pose q = {angles(q, units=robot.joint_units)}",
+                 fontsize=11)
     fig.legend(loc="outside lower center", ncol=2, fontsize=8, frameon=False,
                handlelength=1.2)
     path.write_bytes(tight_png(fig, 120))
@@ -91,7 +92,8 @@ def design_section(ctx: ReportContext) -> Part:
                f" Source: {prov.design_file}" + (f"; the figures it leaves out are borrowed "
                                                  f"from {prov.lender} (listed below)."
                                                  if prov.borrowed else ".")),
-            f"Side view at the contact pose {angles(ctx.a.contact.config_rad)} "
+            f"Side view at the contact pose "
+            f"{angles(ctx.a.contact.config_rad, units=robot.joint_units)} "
             f"({ctx.pose_rule}), drawn from the URDF's visual geometry; "
             "red arrows are joint-frame x axes, blue z axes.",
         ] + ([dh_note] if dh_note else []),

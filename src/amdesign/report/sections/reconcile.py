@@ -178,17 +178,22 @@ def reconcile_part(a: Assessment, fullsystem: dict | None, runs: bool = True) ->
     contact pose and the task's force, and why they differ."""
     rows = reconcile_rows(a, fullsystem, runs)
     names = list(a.vehicle.joint_names)
-    header = ["model", "pitch", *[f"{n} [N·m]" for n in names], "arm configuration",
+    units = a.vehicle.joint_units
+    header = ["model", "pitch", *[f"{n} [{units.effort(i)}]" for i, n in enumerate(names)],
+              "arm configuration",
               "largest thrust", "holds at rest", "why it differs from the sizing row"]
     cells = [[r.model, angle(r.pitch_rad),
               *([torque(t) for t in r.torques_Nm] if r.torques_Nm is not None
                 else ["— (rigid arm)"] * len(names)),
-              angles(r.config_rad), r.thrust or "—", r.holds or "—", r.why] for r in rows]
-    text = (f"The contact pose is {angles(a.contact.config_rad)} everywhere in this report "
-            f"({a.contact.description}); the task presses {cell(a.task.force_N)} N. Angles "
-            "are in rad throughout. The models below answer the same question with "
-            "different assumptions, so their pitch and servo torques differ; the sizing row "
-            "is what the servo checks use.")
+              angles(r.config_rad, units=units), r.thrust or "—", r.holds or "—", r.why]
+             for r in rows]
+    lengths = (f" ({', '.join(units.sliding)}: a prismatic joint, its value in m and its "
+               "load a force in N)" if units.sliding else "")
+    text = (f"The contact pose is {angles(a.contact.config_rad, units=units)} everywhere in "
+            f"this report ({a.contact.description}); the task presses "
+            f"{cell(a.task.force_N)} N. Angles are in rad throughout{lengths}. The models "
+            "below answer the same question with different assumptions, so their pitch and "
+            "servo torques differ; the sizing row is what the servo checks use.")
     if not any(r.key.startswith("3d") for r in rows):
         text += (" The 3-D models did not run for this report (see the full-system section)."
                  if runs else " The 3-D models did not run for this report (see the "

@@ -57,7 +57,8 @@ def workspace_section(ctx: ReportContext) -> Part:
             f"along the wall normal at that attitude the propeller tips reach "
             f"{cell(a.propeller_tip_x_m)} m and the tool tip must reach "
             f"{cell(a.tool_tip_x_min_m)} m); the "
-            f"figures draw the contact pose {angles(ctx.a.contact.config_rad)}. Area: "
+            f"figures draw the contact pose "
+            f"{angles(ctx.a.contact.config_rad, units=ctx.robot.joint_units)}. Area: "
             f"{a.section_method}.",
             f"Of {d.samples} samples, {d.orientation_failed} had the tool outside the cone, "
             f"{d.clearance_failed} more were not ahead of the propeller tips, "
@@ -79,7 +80,8 @@ def workspace_section(ctx: ReportContext) -> Part:
         ])],
         figures=[Figure("fig-workspace", "figures/workspace_xz.png",
                         "X-Z workspace, application space, the vehicle and the contact pose "
-                        f"{angles(ctx.a.contact.config_rad)}, to scale."),
+                        f"{angles(ctx.a.contact.config_rad, units=ctx.robot.joint_units)}, "
+                        "to scale."),
                  Figure("fig-workspace-3d", "figures/workspace_3d.png",
                         f"The 3-D workspace, {cell(s.volume_m3)} m³"
                         + ("" if s.volume_m3 else f": {FLAT_WORKSPACE}")
@@ -108,7 +110,8 @@ def cog_section(ctx: ReportContext) -> Part:
         paragraphs=[
             f"Largest horizontal distance of the whole-vehicle CoM from the vertical through "
             f"the platform's own CoM: {cell(cog_max * 1000)} mm at q = "
-            f"{angles(_list(s.cog_shift_config_rad), free=free)} (the paper: at most 20 mm)."
+            f"{angles(_list(s.cog_shift_config_rad), free=free, units=ctx.robot.joint_units)}"
+            " (the paper: at most 20 mm)."
             f"{independent} Over the application space: "
             + (f"{cell(cog_app * 1000)} mm." if math.isfinite(cog_app)
                else "none (the application space is empty)."),
