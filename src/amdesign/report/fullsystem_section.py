@@ -115,9 +115,11 @@ def _models_table(a: Assessment, res3d):
                  f"{_joints(res3d.servo_torque_peak_Nm)} / RMS "
                  f"{_joints(res3d.servo_torque_rms_Nm)}",
                  _verdict_3d(res3d)])
+    units = a.vehicle.joint_units
+    servos = (f"servo peak / RMS applied ({units.efforts})" if units.sliding
+              else "servo peak / RMS N·m (applied)")
     header = ["case", "model", "peak thrust demand N", "min thrust demand N", "limit N",
-              "height error m", f"servo peak / RMS {a.vehicle.joint_units.efforts} (applied)",
-              "verdict"]
+              "height error m", servos, "verdict"]
     return Table("Paper cases under the three models (3-D: demand per rotor, servos "
                  "saturating at their peak ratings)", header, rows), data, runs
 

@@ -187,8 +187,8 @@ def reconcile_part(a: Assessment, fullsystem: dict | None, runs: bool = True) ->
                 else ["— (rigid arm)"] * len(names)),
               angles(r.config_rad, units=units), r.thrust or "—", r.holds or "—", r.why]
              for r in rows]
-    lengths = (f" ({', '.join(units.sliding)}: a prismatic joint, its value in m and its "
-               "load a force in N)" if units.sliding else "")
+    lengths = (f"; lengths in m ({', '.join(units.sliding)} is prismatic: its value is a "
+               "length, its load a force in N)" if units.sliding else "")
     text = (f"The contact pose is {angles(a.contact.config_rad, units=units)} everywhere in "
             f"this report ({a.contact.description}); the task presses "
             f"{cell(a.task.force_N)} N. Angles are in rad throughout{lengths}. The models "
