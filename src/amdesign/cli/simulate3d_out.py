@@ -19,7 +19,7 @@ from amdesign.cli.sweep_args import parse_ranges
 from amdesign.cli.tables import table
 from amdesign.cli.verdict_out import finish, print_findings
 from amdesign.errors import AmdesignError, UsageError
-from amdesign.formatting import number
+from amdesign.formatting import JointUnits, number
 from amdesign.fullsystem.cases import InitialState
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, causes_in_words, run_verdict_text
 from amdesign.fullsystem.planar.control import check_controller
@@ -91,7 +91,8 @@ def simulate_3d(a: Assessment, start: str, controller: str | None, state: Initia
         print_json(doc)
         finish(items, strict)
         return
-    console.print(table_of(f"{title} — {robot.name} ({res.rotor_source})", rows_3d(res)))
+    console.print(table_of(f"{title} — {robot.name} ({res.rotor_source})",
+                           rows_3d(res, robot.joint_units)))
     for path in written:
         console.print(f"wrote {escape(path)}", highlight=False, soft_wrap=True)
     print_findings(items)
@@ -102,8 +103,11 @@ def _joints(values) -> str:
     return ", ".join(f"{v:.3f}" for v in values) or "none"
 
 
-def rows_3d(res) -> dict:
-    """The table of a 3-D run: every number the plant applied, its demand beside it."""
+def rows_3d(res, units: JointUnits | None = None) -> dict:
+    """The table of a 3-D run: every number the plant applied, its demand beside it (servo
+    loads in N·m, N at a joint ``units`` names prismatic)."""
+    u = "N·m" if units is None else units.efforts
+    load = "torque" if units is None or not units.sliding else "load"
     static = res.static_equilibrium or {}
     conv = ("" if not static else
             f"; statics converged in {static['iterations']} steps to "
@@ -124,10 +128,10 @@ def rows_3d(res) -> dict:
             f"{res.rotor_thrust_limit_N:.3f}",
         "final normal force / desired [N]":
             f"{res.final_normal_force_N:.3f} / {res.desired_force_N:.3f}",
-        "servo torque applied peak [N·m]": _joints(res.servo_torque_peak_Nm),
-        "servo torque applied RMS [N·m]": _joints(res.servo_torque_rms_Nm),
-        "servo torque demand peak [N·m]": _joints(res.servo_torque_demand_peak_Nm),
-        "servo peak rating [N·m]": _joints(res.servo_peak_rating_Nm),
+        f"servo {load} applied peak [{u}]": _joints(res.servo_torque_peak_Nm),
+        f"servo {load} applied RMS [{u}]": _joints(res.servo_torque_rms_Nm),
+        f"servo {load} demand peak [{u}]": _joints(res.servo_torque_demand_peak_Nm),
+        f"servo peak rating [{u}]": _joints(res.servo_peak_rating_Nm),
         "collisions": "; ".join(f"{c['body']} at {c['time_s']:.3f} s" for c in
                                 res.collisions) or "none",
         "slip distance / tolerance [m]":
