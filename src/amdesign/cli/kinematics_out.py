@@ -2,7 +2,8 @@
 
 :mod:`amdesign.cli.kinematics_cmd` registers them on the typer application, and the fast
 path (:mod:`amdesign.cli.fast`) calls them directly; both run them inside the same error
-edge (:func:`amdesign.cli.edge.guard`), so the output is the same. Units: m, rad.
+edge (:func:`amdesign.cli.edge.guard`), so the output is the same. Units: m, rad (a
+prismatic joint's value in m).
 """
 
 from __future__ import annotations
@@ -33,21 +34,29 @@ def dh_output(design: Path | None, lengths: str | None, urdf: Path | None,
               ee_frame: str | None, json_output: bool) -> None:
     """Print the standard DH table with the base and tool transforms (``--json``: one
     document)."""
-    from amdesign.kinematics.dh import dh_table  # lazy: start-up, `fk` does not need it
+    from amdesign.kinematics.dh import (  # lazy: start-up, `fk` does not need it
+        DH_VARIABLE,
+        dh_table,
+    )
 
     robot = build_robot(design, lengths, urdf, ee_frame, vehicle=False)
     table_ = dh_table(robot)
     if json_output:
         print_json(table_.to_dict())
         return
-    out = table(f"DH table of {robot.name}: A = Rz(q + offset)·Tz(d)·Tx(a)·Rx(α); the link "
-                "length a is the 'r' of the JSON", ("i", "joint", "a (r) [m]", "d [m]", "α [rad]",
-                                                    "α [deg]", "θ offset [rad]"),
+    slides = any(row.variable == "d" for row in table_.rows)
+    rule = ("θ = q + θ offset (q in rad) at a revolute joint, d = q + d (q in m) at a "
+            "prismatic one" if slides else "θ = q + θ offset")
+    out = table(f"DH table of {robot.name}: A = Rz(θ)·Tz(d)·Tx(a)·Rx(α), {rule}; the link "
+                "length a is the 'r' of the JSON", ("i", "joint", "variable", "a (r) [m]",
+                                                    "d [m]", "α [rad]", "α [deg]",
+                                                    "θ offset [rad]"),
                 left=("joint",))
     for i, row in enumerate(table_.rows, start=1):
         out.add_row(
-            str(i), escape(row.joint), number(row.r, 6), number(row.d, 6), fixed(row.alpha, 6),
-            fixed(math.degrees(row.alpha), 3), fixed(row.theta_offset, 6),
+            str(i), escape(row.joint), DH_VARIABLE[row.variable], number(row.r, 6),
+            number(row.d, 6), fixed(row.alpha, 6), fixed(math.degrees(row.alpha), 3),
+            fixed(row.theta_offset, 6),
         )
     console.print(out)
     console.print(_matrix_table("base: body → DH frame 0", table_.base))
@@ -79,9 +88,12 @@ def fk_output(config: str, degrees: bool, design: Path | None, lengths: str | No
             )
         )
         return
-    pos = table(f"{robot.ee_frame} in the body frame", ("joint", "q [rad]", "q [deg]"))
-    for name, v in zip(robot.joint_names, q, strict=True):
-        pos.add_row(escape(name), fixed(v, 6), fixed(math.degrees(v), 3))
+    units = robot.joint_units
+    pos = table(f"{robot.ee_frame} in the body frame",
+                ("joint", f"q [{units.values}]", "q [deg]"))
+    for i, (name, v) in enumerate(zip(robot.joint_names, q, strict=True)):
+        deg = "—" if units.prismatic[i] else fixed(math.degrees(v), 3)  # a length: no degrees
+        pos.add_row(escape(name), fixed(v, 6), deg)
     console.print(pos)
     if not within:
         console.print("[yellow]warning:[/] the configuration is outside the joint limits")
@@ -89,8 +101,9 @@ def fk_output(config: str, degrees: bool, design: Path | None, lengths: str | No
     console.print(escape(f"position [m]: x = {fixed(x, 6)}, y = {fixed(y, 6)}, "
                          f"z = {fixed(z, 6)}"), highlight=False)
     console.print(_matrix_table("rotation R_ee_body", np.array(M.rotation)))
-    jt = table("Jacobian J_ee_world (LOCAL_WORLD_ALIGNED): rows vx vy vz [m/rad], "
-               "wx wy wz [rad/rad]", ("row", *robot.joint_names))
+    jt = table(f"Jacobian J_ee_world (LOCAL_WORLD_ALIGNED): rows vx vy vz "
+               f"[{units.mixed('m/rad', 'm/m')}], wx wy wz [{units.mixed('rad/rad', 'rad/m')}]",
+               ("row", *robot.joint_names))
     for label, row in zip(("vx", "vy", "vz", "wx", "wy", "wz"), J, strict=True):
         jt.add_row(label, *(fixed(v, 6) for v in row))
     console.print(jt)
@@ -117,7 +130,9 @@ def ik_output(target: str, method: str, seed: int, design: Path | None, lengths:
         print_json(doc)
         return
     where = ", ".join(f"{v:g}" for v in result.target_m)
-    t = table(f"IK of ({where}) m, {result.method}; joint angles [rad]",
+    values = ("joint angles" if not robot.joint_units.sliding else "joint values") + \
+        f" [{robot.joint_units.values}]"
+    t = table(f"IK of ({where}) m, {result.method}; {values}",
               ("#", "branch", *robot.joint_names, "residual [m]"), left=("branch",))
     for i, sol in enumerate(result.solutions, start=1):
         label = sol.branch if result.method == "numeric" else f"yaw {sol.yaw_index}, {sol.branch}"

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from amdesign.formatting import JointUnits
 from amdesign.fullsystem.causes import (
     DESCRIPTIONS,
     ENERGY_RESIDUAL_LIMIT,
@@ -146,12 +147,13 @@ def _unresolved(res, head: str) -> str:
             + ". Its servo peaks are not judged.")
 
 
-def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
-                    ) -> list[Finding]:
+def run_3d_findings(res, safety_factor: float, run: str, joints: list[str],
+                    units: JointUnits | None = None) -> list[Finding]:
     """The verdict of a 3-D run ``res`` (a Scenario3DResult) named ``run`` (words,
     :func:`run_3d_words`): its feasibility (``simulation_3d``) and, per arm joint (names
     ``joints``), its dynamic peak against the peak rating (``servo_peak_dynamic``): the
-    largest applied servo torque, N·m (the plant saturates it at the peak rating)."""
+    largest applied servo torque, N·m (the plant saturates it at the peak rating); a force,
+    N, at a joint ``units`` names prismatic."""
     level = _run_level(res)
     if Cause.NOT_RESOLVED in res.causes:
         head = run[0].upper() + run[1:]
@@ -191,18 +193,20 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
             joints, res.servo_torque_peak_Nm, res.servo_peak_rating_Nm,
             res.servo_torque_demand_peak_Nm, sat, strict=True):
         dyn = safety_factor * peak
+        u = "N·m" if units is None else units.effort_of(str(name))
+        load = "force" if u == "N" else "torque"
         if t_sat is not None:
-            lv, text = FAIL, (f"saturated: it reached its peak rating {rating:.2f} N·m first "
-                              f"at {t_sat:.2f} s (asked for up to {demand:.2f} N·m)")
+            lv, text = FAIL, (f"saturated: it reached its peak rating {rating:.2f} {u} first "
+                              f"at {t_sat:.2f} s (asked for up to {demand:.2f} {u})")
         else:
             lv = WARN if dyn > rating else OK
-            text = (f"× safety factor {safety_factor:g} = {dyn:.2f} N·m "
-                    f"{'>' if dyn > rating else '≤'} its peak rating {rating:.2f} N·m"
+            text = (f"× safety factor {safety_factor:g} = {dyn:.2f} {u} "
+                    f"{'>' if dyn > rating else '≤'} its peak rating {rating:.2f} {u}"
                     + (" (it did not saturate)" if dyn > rating else ""))
         out.append(Finding(lv, "servo_peak_dynamic", str(name), float(peak), float(rating),
-                           "N·m", "fig-scenario3d",
-                           f"{name}: dynamic peak in {run}: largest applied torque "
-                           f"{peak:.2f} N·m {text}{own}"))
+                           u, "fig-scenario3d",
+                           f"{name}: dynamic peak in {run}: largest applied {load} "
+                           f"{peak:.2f} {u} {text}{own}"))
     return out
 
 

@@ -61,7 +61,7 @@ def statics_section(ctx: ReportContext) -> Part:
                     + ("" if params.urdf_rotor_separation_m is None
                        else f" ({separation_note(params)})")
                     + " at the contact configuration "
-                    f"{angles(params.config_rad)}. At the task's "
+                    f"{angles(params.config_rad, units=ctx.robot.joint_units)}. At the task's "
                     f"{cell(eq.force_N)} N the body pitches {angle(eq.pitch_rad)} (T1 = "
                     f"{cell(eq.T1_N)} N, T2 = {cell(eq.T2_N)} N)."],
         figures=[Figure("fig-statics", "figures/statics.png",
