@@ -22,8 +22,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
      "amdesign.formatting", "amdesign.data", "amdesign.threads", "amdesign.stop",
      "amdesign.io", "amdesign.gravity", "amdesign.figfiles"),
     # what a user writes: the catalogue, the task, the design file
-    ("amdesign.servos", "amdesign.task", "amdesign.urdf_read", "amdesign.robot_source",
-     "amdesign.optimize_ranges", "amdesign.platform", "amdesign.design"),
+    ("amdesign.servos", "amdesign.task", "amdesign.urdf_tree", "amdesign.urdf_read",
+     "amdesign.robot_source", "amdesign.optimize_ranges", "amdesign.platform", "amdesign.design"),
     # the vehicle: layout, model, URDF, Robot
     ("amdesign.inertia", "amdesign.layout", "amdesign.model", "amdesign.urdf",
      "amdesign.compose", "amdesign.urdf_cache", "amdesign.robot",

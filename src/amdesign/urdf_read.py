@@ -5,7 +5,8 @@ Used by :mod:`amdesign.robot`; nothing here builds a Robot. :func:`check_urdf_fi
 the gate every URDF from a user passes before any parser that expands declarations or runs
 unbounded native code (yourdfpy, urdfdom, Pinocchio, coal) sees it: no entity declarations
 or external DTD, at most :data:`MAX_URDF_BYTES`, :data:`MAX_URDF_ELEMENTS` elements,
-:data:`MAX_URDF_LINKS` links and as many joints, names of at most :data:`MAX_NAME_CHARS`.
+:data:`MAX_URDF_LINKS` links and as many joints, names of at most :data:`MAX_NAME_CHARS`,
+links and joints that form one tree (:mod:`amdesign.urdf_tree`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from amdesign.errors import FrameNotFound, UrdfError
+from amdesign.urdf_tree import check_tree
 
 MAX_URDF_BYTES = 4 << 20
 """Largest URDF file read, bytes (4 MiB; example-robot-data's largest, tiago_dual, is
@@ -85,6 +87,7 @@ def check_urdf_file(path: Path) -> None:
                 raise UrdfError(f"URDF '{path}': a <{element.tag}> {attr} of {len(value)} "
                                 f"characters; at most {MAX_NAME_CHARS}")
     _check_values(root, path)
+    check_tree(root, path)  # urdfdom crashes on some malformed trees (a link of two parents)
 
 
 MAX_LINK_MASS_KG = 1e4
