@@ -7,7 +7,7 @@ beyond the design and URDF it is given. Everything but the errors is imported on
 (Pinocchio, pydantic included), so ``import amdesign`` and ``amdesign --help`` stay quick.
 """
 
-from amdesign._lazy import lazy_getattr
+from amdesign._lazy import lazy_dir, lazy_getattr
 from amdesign.errors import AmdesignError
 
 _LAZY = {
@@ -41,5 +41,6 @@ _LAZY = {
 }
 
 __getattr__ = lazy_getattr(__name__, _LAZY)
+__dir__ = lazy_dir(globals(), _LAZY)
 
 __all__ = ["AmdesignError", *_LAZY]

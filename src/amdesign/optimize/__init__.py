@@ -20,7 +20,7 @@ Modules (one concept each):
 - :mod:`.figures`: Pareto front, map, CSV and the design file.
 """
 
-from amdesign._lazy import lazy_getattr
+from amdesign._lazy import lazy_dir, lazy_getattr
 
 _LAZY = {
     "run_optimize": "amdesign.optimize.execution",
@@ -29,4 +29,5 @@ _LAZY = {
     "evaluate_design": "amdesign.optimize.evaluation",
 }
 __getattr__ = lazy_getattr(__name__, _LAZY)
+__dir__ = lazy_dir(globals(), _LAZY)
 __all__ = list(_LAZY)

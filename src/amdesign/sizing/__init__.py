@@ -14,7 +14,7 @@ Modules (one concept each):
 The servo catalogue itself is core data (:mod:`amdesign.servos`): designs name servos.
 """
 
-from amdesign._lazy import lazy_getattr
+from amdesign._lazy import lazy_dir, lazy_getattr
 
 _LAZY = {
     "size_robot": "amdesign.sizing.analysis",
@@ -24,4 +24,5 @@ _LAZY = {
     "select_servos": "amdesign.sizing.selection",
 }
 __getattr__ = lazy_getattr(__name__, _LAZY)
+__dir__ = lazy_dir(globals(), _LAZY)
 __all__ = list(_LAZY)

@@ -13,7 +13,7 @@ Modules (one concept each):
 - :mod:`.figures`: the X-Z and CoG figures, mesh and sample files.
 """
 
-from amdesign._lazy import lazy_getattr
+from amdesign._lazy import lazy_dir, lazy_getattr
 
 _LAZY = {
     "analyse_workspace": "amdesign.workspace.analysis",
@@ -22,4 +22,5 @@ _LAZY = {
     "ApplicationSpace": "amdesign.workspace.application",
 }
 __getattr__ = lazy_getattr(__name__, _LAZY)
+__dir__ = lazy_dir(globals(), _LAZY)
 __all__ = list(_LAZY)
