@@ -8,6 +8,7 @@ changes (from :mod:`amdesign.sizing.fixes`). Nothing is judged here.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from amdesign.results import dataclass_dict
@@ -108,13 +109,23 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
                    src("--mu", "friction_coefficient"),
                    break_even=_break_even(fixes, "friction_coefficient", "", made)),
     ]
+    unrated = [n for n, p in zip(robot.joint_names, r.peak_Nm, strict=True)
+               if not math.isfinite(p)]
+    rated_by = ("peak = the URDF's effort limits; continuous = "
+                f"{r.continuous_rule:g} × effort" + (
+                    f" (none for {', '.join(repr(n) for n in unrated)}: effort 0 or missing, "
+                    "not checked)" if unrated else "")
+                if all(s is None for s in r.servo) else
+                "peak = the stall torque; continuous = the maker's continuous torque where "
+                f"published, else {r.continuous_rule:g} × stall")
+    # a design file with [robot] has no [arm]: its safety factor is the default design's
+    sf_borrowed = not robot.from_design and (
+        d.robot is None or "arm.safety_factor" in d.robot.borrowed)
     rating_rows = [
-        Assumption("servo ratings", "peak = the stall torque; continuous = the maker's "
-                   f"continuous torque where published, else {r.continuous_rule:g} × stall",
-                   r.rule_source),
+        Assumption("servo ratings", rated_by, r.rule_source),
         Assumption("safety factor", f"{r.safety_factor:g} on the peak check",
-                   "the design's arm.safety_factor" if robot.from_design or d.robot
-                   else "borrowed from the default design",
+                   "borrowed from the default design" if sf_borrowed
+                   else "the design's arm.safety_factor",
                    break_even=_break_even(fixes, "safety_factor", "", made)),
     ]
     out += rating_rows if servos or heat else []

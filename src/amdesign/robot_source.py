@@ -16,9 +16,10 @@ tool_axis = [1.0, 0.0, 0.0]
 found through the installed ``example-robot-data`` distribution (its
 ``cmeel.prefix/share/example-robot-data`` folder), so no path depends on the machine.
 
-A design with ``[robot]`` takes its arm from the URDF (no ``[arm]`` section). Every
-``[platform]``, ``[end_effector]`` and ``[task]`` field it does not give is borrowed
-from the default design and listed in :attr:`RobotSource.borrowed`; ``platform.mass_kg``
+A design with ``[robot]`` takes its arm from the URDF (no ``[arm]`` section: the peak
+check's ``arm.safety_factor`` is borrowed). Every ``[platform]``, ``[end_effector]`` and
+``[task]`` field it does not give is borrowed from the default design and listed in
+:attr:`RobotSource.borrowed`, ``arm.safety_factor`` with them; ``platform.mass_kg``
 comes from the URDF's root link when not given. Lengths in m, masses in kg.
 """
 
@@ -146,7 +147,8 @@ def fill_from_default(data: dict, default: dict, base_dir: Path, source: str) ->
         borrowed += [f"{section}.{k}" for k in default[section]
                      if k not in given and f"{section}.{k}" not in from_urdf]
         out[section] = merged
-    out["arm"] = default["arm"]
+    out["arm"] = default["arm"]  # the URDF is the arm; of [arm] only the safety factor counts
+    borrowed.append("arm.safety_factor")
     robot["borrowed"], robot["from_urdf"] = borrowed, from_urdf
     out["robot"] = robot
     return out

@@ -19,6 +19,9 @@ SECTIONS = ("platform", "end_effector", "task")
 """The design sections a vehicle may borrow from."""
 OWN = {"platform.name", "platform.mass_kg"}
 """What a bare URDF does not borrow: its name and its body's mass come from the URDF."""
+ARM_BORROWED = "arm.safety_factor"
+"""What a URDF's arm borrows of ``[arm]`` (its joints, limits and ratings are the URDF's):
+the peak check's safety factor."""
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,7 @@ def provenance(robot: Robot, design_file: str | None = None) -> Provenance:
         return Provenance(name, where, tuple((f, _value(robot, f)) for f in fields),
                           "the default design")
     fields = tuple(f"{s}.{k}" for s in SECTIONS for k in type(getattr(design, s)).model_fields
-                   if f"{s}.{k}" not in OWN)
+                   if f"{s}.{k}" not in OWN) + (ARM_BORROWED,)
     lender = (f"design file {design_file}" if design_file
               else f"the default design '{design.name}'")
     return Provenance(f"{robot.root_link} (the root link of {urdf})", "no design file",
