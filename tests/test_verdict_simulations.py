@@ -195,3 +195,18 @@ def test_the_cli_shows_the_verdicts_3d_findings(tmp_path):
     assert codes == ["servo_peak_dynamic"] * 3 + ["simulation_3d"]
     assert all("3-D scenario (hover 0.1 s" in f["message"] for f in doc["findings"]
                if f["code"] == "servo_peak_dynamic")
+
+
+def test_a_joint_without_a_peak_rating_is_not_checked_in_a_run_and_says_so(a, short_run):
+    """servo_peak_limits gives a joint without an effort rating an unlimited servo (inf):
+    its dynamic peak was an OK '≤ its peak rating inf N·m'; it is a WARN saying it is not
+    checked, with no limit in the JSON."""
+    names = list(a.vehicle.joint_names)
+    ratings = [float("inf")] + [float(v) for v in short_run.servo_peak_rating_Nm[1:]]
+    probe = replace(short_run, servo_peak_rating_Nm=ratings,
+                    servo_saturation_time_s=[None] * len(names))
+    sf = float(a.vehicle.design.arm.safety_factor)
+    (f,) = [f for f in run_3d_findings(probe, sf, "a run", names) if f.subject == names[0]]
+    assert f.level == WARN and f.limit is None and "inf" not in f.message
+    assert "no effort rating" in f.message and "not checked" in f.message
+    assert f"{short_run.servo_torque_peak_Nm[0]:.2f} N·m" in f.message

@@ -15,6 +15,8 @@ Codes (subject, value, limit, unit):
 - ``servo_margin_application``: with a given contact pose (``servo_margin`` is then that
   pose's check), the worst case over the application space that the default pose's
   sizing judges; WARN below the safety factor (the given pose decides).
+- ``servo_unrated``: a joint without a peak rating (a URDF joint whose effort limit is 0
+  or missing): none of its servo checks runs; WARN, and the headline names it.
 - ``servo_heat``: the heat check: continuous rating / RMS torque over the task's duty
   cycle (value; limit 1); FAIL below 1.
 - ``force_capacity``: the smallest normal force the servos hold within the peak check
@@ -39,7 +41,8 @@ Codes (subject, value, limit, unit):
   only a touch-down from a fixed state shows causes during its run.
 - ``servo_peak_dynamic``: a 3-D run's largest applied torque of a joint against its peak
   rating, N·m: FAIL when the servo saturated (with the time), WARN when the peak × the
-  safety factor exceeds the rating without saturating.
+  safety factor exceeds the rating without saturating, or when the joint has no rating
+  (the plant gave it any torque asked: not checked).
 - ``envelope_3d``: the 3-D touch-down envelope; WARN when nothing on its grid survives.
 - ``fullsystem_not_run``: the full-system models refused the task (e.g. its wall); WARN.
 
@@ -67,6 +70,7 @@ from amdesign.verdict.stages import (
     servo_findings,
     sizing_findings,
     statics_findings,
+    unrated_findings,
     workspace_findings,
 )
 from amdesign.verdict.summary import (
@@ -112,6 +116,7 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
         out += sizing_findings(sizing, tool_limit_N)
     if contact_servos is not None:
         joints, sf = contact_servos
+        out += unrated_findings(joints)
         out += servo_findings(joints, "servo_margin_contact", "at the contact pose",
                               float(sf), FAIL)
     if statics is not None:

@@ -21,6 +21,7 @@ Levels (the codes in :mod:`amdesign.verdict`):
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from amdesign.fullsystem.causes import DESCRIPTIONS, Cause, sentence
@@ -28,6 +29,7 @@ from amdesign.fullsystem.planar.params import model_notes
 from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
 from amdesign.verdict.finding import get as _get
+from amdesign.verdict.stages import UNRATED
 
 
 def _cause_words(code: str, d) -> str:
@@ -159,6 +161,12 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str]
             joints, res.servo_torque_peak_Nm, res.servo_peak_rating_Nm,
             res.servo_torque_demand_peak_Nm, sat, strict=True):
         dyn = safety_factor * peak
+        if not math.isfinite(rating):  # no effort rating: the plant did not limit it
+            out.append(Finding(WARN, "servo_peak_dynamic", str(name), float(peak), None,
+                               "N·m", "fig-scenario3d",
+                               f"{name}: dynamic peak in {run}: largest applied torque "
+                               f"{peak:.2f} N·m; {UNRATED}"))
+            continue
         if t_sat is not None:
             lv, text = FAIL, (f"saturated: it reached its peak rating {rating:.2f} N·m first "
                               f"at {t_sat:.2f} s (asked for up to {demand:.2f} N·m)")

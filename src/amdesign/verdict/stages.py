@@ -41,6 +41,21 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str) -> list[
     return out
 
 
+UNRATED = ("no effort rating (its URDF <limit effort> is 0 or missing): not checked — the "
+           "peak and heat checks and the force capacity leave it out, and the 3-D runs let it "
+           "give any torque")
+"""What an unrated joint's finding says (``servo_unrated``)."""
+
+
+def unrated_findings(joints) -> list[Finding]:
+    """A WARN per joint without a peak rating (a URDF joint whose effort limit is 0 or
+    missing: :func:`amdesign.sizing.rating.ratings` gives it NaN), so that a verdict that
+    passes without checking it says so."""
+    return [Finding(WARN, "servo_unrated", str(_get(j, "name")), None, None, "", None,
+                    f"{_get(j, 'name')}: {UNRATED}")
+            for j in joints or [] if _get(j, "peak_rating_Nm") is None]
+
+
 def _heat(heat, duty) -> list[Finding]:
     """The heat check of each joint: continuous rating / RMS over the duty cycle, FAIL < 1."""
     if not heat:  # no heat check (no duty cycle given): nothing to judge
@@ -92,7 +107,8 @@ def sizing_findings(sz, tool_limit_N: float | None = None) -> list[Finding]:
                     "contact": "at the contact pose"}.get(_get(sz, "mode"),
                                                           "at the given configuration")
     code = "servo_margin_contact" if _get(sz, "mode") == "contact" else "servo_margin"
-    out = servo_findings(_get(sz, "joints"), code, where_joints, sf, FAIL)
+    out = unrated_findings(_get(sz, "joints"))
+    out += servo_findings(_get(sz, "joints"), code, where_joints, sf, FAIL)
     if _get(sz, "mode") == "worst_case":
         out += servo_findings(_get(sz, "contact_joints"), "servo_margin_contact",
                       "at the contact pose", sf, FAIL)

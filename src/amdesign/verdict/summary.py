@@ -254,6 +254,12 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
                 warned = "" if not w else f" (no FAIL; {w} warning{'' if w == 1 else 's'})"
                 headline += (" With " + " / ".join(servo_fix.servos)
                              + f" it would: {every}{warned}.")
+    unrated = list(dict.fromkeys(f.subject for f in items if f.code == "servo_unrated"))
+    if unrated:  # "every check passes" must not be read as covering them
+        many = len(unrated) > 1
+        headline += (f" Joint{'s' if many else ''} " + _listed(tuple(f"'{n}'" for n in unrated))
+                     + f" {'have' if many else 'has'} no effort rating and "
+                     f"{'are' if many else 'is'} not checked.")
     return Verdict(ok, headline, [Block(k, v) for k, v in blocks.items()], items,
                    list(assumptions), fixes, servo_fix, tuple(unchecked))
 

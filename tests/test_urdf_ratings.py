@@ -1,0 +1,116 @@
+"""A URDF-rated arm's labels and its unrated joints (the new-user pass on a 2-joint pitch
+arm): a joint whose ``effort`` is 0 has no peak rating, so no servo check runs on it; the
+verdict says so (a ``servo_unrated`` WARN and its headline) instead of dropping it. The
+assumptions say the ratings are the URDF's effort limits, as the header does; a design
+file with ``[robot]`` borrows its safety factor and says so."""
+
+from __future__ import annotations
+
+import json
+
+import helpers
+import pytest
+from chains import BODY
+from helpers import joint_xml, link_xml
+
+import amdesign
+import amdesign.optimize
+import amdesign.sizing
+import amdesign.workspace
+from amdesign.design import load_design
+from amdesign.report.provenance import provenance
+from amdesign.robot import robot_from_design
+
+LIMIT = '<limit lower="-2.0" upper="2.0" effort="5" velocity="3"/>'
+
+
+def arm_urdf(elbow_effort: float = 5.0) -> str:
+    """A body with a fixed arm mount, joints ``shoulder`` and ``elbow`` (effort 5 N·m, the
+    elbow's ``elbow_effort``), a fixed ``tip``."""
+    links = BODY + "".join(link_xml(n, m) for n, m in (("arm_mount", 0.05), ("upper", 0.1),
+                                                        ("fore", 0.1))) + link_xml("tip", None)
+    elbow = joint_xml("elbow", "revolute", "upper", "fore", "0.2 0 0", "0 0 0", "0 1 0",
+                      -2.0, 2.0).replace('effort="5"', f'effort="{elbow_effort:g}"')
+    joints = (joint_xml("mount", "fixed", "body", "arm_mount", "0.1 0 -0.05", "0 0 0")
+              + joint_xml("shoulder", "revolute", "arm_mount", "upper", "0 0 0", "0 0 0",
+                          "0 1 0", -1.5, 1.5)
+              + elbow + joint_xml("tip_fixed", "fixed", "fore", "tip", "0.15 0 0", "0 0 0"))
+    return f'<robot name="a2">{links}{joints}</robot>'
+
+
+@pytest.fixture(scope="module")
+def unrated_path(tmp_path_factory):
+    path = tmp_path_factory.mktemp("unrated") / "arm.urdf"
+    path.write_text(arm_urdf(elbow_effort=0.0))
+    return path
+
+
+def _verdict(command: list[str]) -> dict:
+    code, out, err = helpers.invoke_main(["-q", *command, "--json"])
+    assert code == 0, err
+    return json.loads(out)["verdict"]
+
+
+@pytest.mark.parametrize("command", [["size", "--samples", "3000"], ["statics"]])
+def test_a_joint_of_effort_0_is_named_unchecked_in_the_findings_and_headline(unrated_path,
+                                                                             command):
+    v = _verdict([*command, "--urdf", str(unrated_path), "--ee-frame", "tip"])
+    unrated = [f for f in v["findings"] if f["code"] == "servo_unrated"]
+    assert [(f["level"], f["subject"]) for f in unrated] == [("WARN", "elbow")]
+    assert "no effort rating" in unrated[0]["message"] and "not checked" in \
+        unrated[0]["message"]
+    # the elbow has no other servo finding: the one above is all that is said of it
+    assert not [f for f in v["findings"] if f["subject"] == "elbow"
+                and f["code"] != "servo_unrated"]
+    assert "Joint 'elbow' has no effort rating and is not checked." in v["headline"]
+    (rating,) = [a for a in v["assumptions"] if a["name"] == "servo ratings"]
+    assert "(none for 'elbow': effort 0 or missing, not checked)" in rating["value"]
+
+
+def test_a_rated_urdf_arm_has_no_unrated_finding_and_the_urdfs_ratings(tmp_path):
+    """The assumption said 'peak = the stall torque; continuous = the maker's continuous
+    torque where published' for a URDF arm whose header says the effort limits."""
+    path = tmp_path / "arm.urdf"
+    path.write_text(arm_urdf())
+    v = _verdict(["size", "--samples", "3000", "--urdf", str(path), "--ee-frame", "tip"])
+    assert not [f for f in v["findings"] if f["code"] == "servo_unrated"]
+    assert "no effort rating" not in v["headline"]
+    (rating,) = [a for a in v["assumptions"] if a["name"] == "servo ratings"]
+    assert rating["value"] == "peak = the URDF's effort limits; continuous = 0.2 × effort"
+    assert "stall" not in rating["value"]
+    (sf,) = [a for a in v["assumptions"] if a["name"] == "safety factor"]
+    assert sf["source"] == "borrowed from the default design"
+
+
+def test_the_default_design_keeps_its_servos_ratings_and_its_own_safety_factor():
+    v = _verdict(["statics"])
+    (rating,) = [a for a in v["assumptions"] if a["name"] == "servo ratings"]
+    assert rating["value"].startswith("peak = the stall torque; continuous = the maker's")
+    (sf,) = [a for a in v["assumptions"] if a["name"] == "safety factor"]
+    assert sf["source"] == "the design's arm.safety_factor"
+
+
+def test_a_robot_design_borrows_its_safety_factor_and_lists_it(tmp_path):
+    """A design file with [robot] has no [arm] (it is refused): the safety factor is the
+    default design's, so it is listed with the borrowed figures and its source says so
+    (before: 'the design's arm.safety_factor', and missing from the borrowed table)."""
+    (tmp_path / "arm.urdf").write_text(arm_urdf())
+    toml = tmp_path / "mine.toml"
+    toml.write_text('name = "mine"\n[robot]\nurdf = "arm.urdf"\nee_frame = "tip"\n')
+    d = load_design(toml)
+    assert "arm.safety_factor" in d.robot.borrowed
+    p = provenance(robot_from_design(d), str(toml))
+    assert ("arm.safety_factor", d.arm.safety_factor) in p.borrowed
+    v = _verdict(["statics", "--design", str(toml)])
+    (sf,) = [a for a in v["assumptions"] if a["name"] == "safety factor"]
+    assert sf["source"] == "borrowed from the default design"
+
+
+def test_dir_lists_the_lazy_api_and_every_name_resolves():
+    names = dir(amdesign)
+    assert {"assess", "Robot", "Assessment", "load_design", "AmdesignError"} <= set(names)
+    assert set(amdesign.__all__) <= set(names)
+    for name in names:
+        getattr(amdesign, name)  # AttributeError if dir() lists a name that is not there
+    for package in (amdesign.sizing, amdesign.workspace, amdesign.optimize):
+        assert set(package.__all__) <= set(dir(package))
