@@ -21,6 +21,7 @@ Levels (the codes in :mod:`amdesign.verdict`):
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from amdesign.formatting import JointUnits
@@ -35,6 +36,7 @@ from amdesign.fullsystem.planar.params import model_notes
 from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
 from amdesign.verdict.finding import get as _get
+from amdesign.verdict.stages import UNRATED
 
 
 def _cause_words(code: str, d) -> str:
@@ -195,6 +197,12 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str],
         dyn = safety_factor * peak
         u = "N·m" if units is None else units.effort_of(str(name))
         load = "force" if u == "N" else "torque"
+        if not math.isfinite(rating):  # no effort rating: the plant did not limit it
+            out.append(Finding(WARN, "servo_peak_dynamic", str(name), float(peak), None,
+                               u, "fig-scenario3d",
+                               f"{name}: dynamic peak in {run}: largest applied {load} "
+                               f"{peak:.2f} {u}; {UNRATED}"))
+            continue
         if t_sat is not None:
             lv, text = FAIL, (f"saturated: it reached its peak rating {rating:.2f} {u} first "
                               f"at {t_sat:.2f} s (asked for up to {demand:.2f} {u})")
