@@ -112,5 +112,6 @@ def test_dir_lists_the_lazy_api_and_every_name_resolves():
     assert set(amdesign.__all__) <= set(names)
     for name in names:
         getattr(amdesign, name)  # AttributeError if dir() lists a name that is not there
-    for package in (amdesign.sizing, amdesign.workspace, amdesign.optimize):
+    for package in (amdesign.sizing, amdesign.workspace, amdesign.optimize,
+                    amdesign.fullsystem, amdesign.kinematics):
         assert set(package.__all__) <= set(dir(package))

@@ -21,7 +21,7 @@ x0 = −0.1 m -> x_d = 0 moves the tool 0.125 m into the wall while the force go
 2.5 N trigger to 8.5 N.
 """
 
-from amdesign._lazy import lazy_getattr
+from amdesign._lazy import lazy_dir, lazy_getattr
 
 _LAZY = {
     "CASE_A": "amdesign.fullsystem.cases",
@@ -47,4 +47,5 @@ _LAZY = {
     "run_touchdown": "amdesign.fullsystem.wholebody.touchdown",
 }
 __getattr__ = lazy_getattr(__name__, _LAZY)
+__dir__ = lazy_dir(globals(), _LAZY)
 __all__ = list(_LAZY)

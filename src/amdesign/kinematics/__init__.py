@@ -12,7 +12,7 @@ Modules (one concept each):
   plans shared by chains that differ only in lengths and masses).
 """
 
-from amdesign._lazy import lazy_getattr
+from amdesign._lazy import lazy_dir, lazy_getattr
 
 _LAZY = {
     "fk": "amdesign.kinematics.fk",
@@ -24,4 +24,5 @@ _LAZY = {
     "BatchKinematics": "amdesign.kinematics.batch",
 }
 __getattr__ = lazy_getattr(__name__, _LAZY)
+__dir__ = lazy_dir(globals(), _LAZY)
 __all__ = list(_LAZY)
