@@ -14,7 +14,9 @@ from typer.testing import CliRunner
 from amdesign.cli.app import app
 from amdesign.design import load_design
 from amdesign.errors import DesignError
-from amdesign.robot import example_robot_urdf, robot_from_design
+from amdesign.report.provenance import provenance
+from amdesign.robot import example_robot_urdf, load_robot, robot_from_design
+from amdesign.robot_source import unread_with_urdf
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 runner = CliRunner()
@@ -36,6 +38,11 @@ def test_relative_urdf_mass_from_the_root_link_and_borrowed_fields(tmp_path):
     assert "platform.max_takeoff_mass_kg" not in d.robot.borrowed
     assert "platform.thrust_limit_N" in d.robot.borrowed
     assert "task.force_N" in d.robot.borrowed
+    # what no analysis reads of a URDF vehicle is not said to be borrowed (before: the
+    # generated body's box and motors, the design-built tool's length and mass were listed)
+    assert not {"platform.body_size_m", "platform.body_com_m", "platform.motor_mass_kg",
+                "end_effector.length_m", "end_effector.mass_kg"} & set(d.robot.borrowed)
+    assert "end_effector.stiffness_N_per_m" in d.robot.borrowed  # the spring is read
     robot = robot_from_design(d)
     assert robot.name == "mine" and robot.nq == 6 and not robot.from_design
     assert robot.platform_mass_kg == 2.0 and robot.design.platform.name == "Mine"
@@ -88,6 +95,11 @@ def test_bare_urdf_says_what_it_borrowed(tmp_path):
     assert res.exit_code == 0, res.output
     notes = [ln for ln in res.stderr.splitlines() if ln.startswith("note:")]
     assert len(notes) == 1 and "borrowed from the default design 'm100-rrr'" in notes[0]
+    # the report's one list of borrowed figures: what the analyses read, not what only the
+    # design-built vehicle and tool read
+    listed = provenance(load_robot(tmp_path / "six.urdf", "tip")).fields
+    assert "platform.thrust_limit_N" in listed and "end_effector.travel_m" in listed
+    assert not unread_with_urdf(whole=True) & listed
     # the borrowed task's figures to 3 significant digits, as every other printed number
     # (the default friction is 3.5 / 6 N: 0.583333 with :g)
     assert "(force 8.5 N, friction 0.583, clearance 0.05 m)" in notes[0], notes[0]
@@ -96,6 +108,12 @@ def test_bare_urdf_says_what_it_borrowed(tmp_path):
 
 def test_composed_arm_on_a_generated_body():
     d = load_design(EXAMPLES / "z1_m600.toml")
+    # the generated body reads its box and motors (borrowed where a file leaves them out);
+    # the arm URDF brings its own tool, whose length and mass nothing reads
+    assert unread_with_urdf(whole=False) == {"end_effector.length_m", "end_effector.mass_kg"}
+    assert unread_with_urdf(whole=True) == unread_with_urdf(whole=False) | {
+        "platform.body_size_m", "platform.body_com_m", "platform.motor_mass_kg"}
+    assert not unread_with_urdf(whole=False) & set(d.robot.borrowed)
     robot = robot_from_design(d)
     assert robot.nq == 6 and robot.root_link == "body"
     assert robot.platform_mass_kg == pytest.approx(d.platform.mass_kg)

@@ -113,6 +113,21 @@ def urdf_root_mass_kg(path: Path, source: str) -> float:
     return value
 
 
+BODY_ONLY = ("platform.body_size_m", "platform.body_com_m", "platform.motor_mass_kg")
+"""Platform fields only the generated body reads (its box, its CoM, its motors): a
+whole-vehicle URDF has its own body, so they are not borrowed (nothing reads them)."""
+
+TOOL_ONLY = ("end_effector.length_m", "end_effector.mass_kg")
+"""End-effector fields only the design-built arm reads (its tool's cylinder): a URDF arm
+has its own tool; its spring (stiffness, preload, damping, travel) is still the design's."""
+
+
+def unread_with_urdf(whole: bool) -> frozenset[str]:
+    """The default design's fields no analysis reads for a URDF arm (``whole``: a URDF of
+    the whole vehicle, else an arm URDF on the generated body): not listed as borrowed."""
+    return frozenset(TOOL_ONLY + (BODY_ONLY if whole else ()))
+
+
 def fill_from_default(data: dict, default: dict, base_dir: Path, source: str) -> dict:
     """The design dict of a file with ``[robot]``: its URDF resolved, every missing
     platform/end-effector/task field from ``default`` (named in ``robot.borrowed``),
@@ -145,7 +160,8 @@ def fill_from_default(data: dict, default: dict, base_dir: Path, source: str) ->
             merged["mass_kg"] = urdf_root_mass_kg(path, source)
             from_urdf.append("platform.mass_kg")
         borrowed += [f"{section}.{k}" for k in default[section]
-                     if k not in given and f"{section}.{k}" not in from_urdf]
+                     if k not in given and f"{section}.{k}" not in from_urdf
+                     and f"{section}.{k}" not in unread_with_urdf(whole)]
         out[section] = merged
     out["arm"] = default["arm"]  # the URDF is the arm; of [arm] only the safety factor counts
     borrowed.append("arm.safety_factor")

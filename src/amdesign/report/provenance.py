@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from amdesign.robot import Robot
+from amdesign.robot_source import unread_with_urdf
 
 SECTIONS = ("platform", "end_effector", "task")
 """The design sections a vehicle may borrow from."""
@@ -67,8 +68,9 @@ def provenance(robot: Robot, design_file: str | None = None) -> Provenance:
                 else f"{robot.root_link} (the root link of {urdf}; no platform name given)")
         return Provenance(name, where, tuple((f, _value(robot, f)) for f in fields),
                           "the default design")
+    unread = unread_with_urdf(whole=True)
     fields = tuple(f"{s}.{k}" for s in SECTIONS for k in type(getattr(design, s)).model_fields
-                   if f"{s}.{k}" not in OWN) + (ARM_BORROWED,)
+                   if f"{s}.{k}" not in OWN and f"{s}.{k}" not in unread) + (ARM_BORROWED,)
     lender = (f"design file {design_file}" if design_file
               else f"the default design '{design.name}'")
     return Provenance(f"{robot.root_link} (the root link of {urdf})", "no design file",
