@@ -149,7 +149,9 @@ def test_the_step_follows_the_coupled_modes_and_the_energy_balance_shows_why(rob
     # the unresolved run says so: its numbers are not the design's (before: its FAILs read
     # as physics); the resolved ones do not
     assert "not_resolved" in runs[0.004].causes and not runs[0.004].feasible
-    assert runs[0.004].cause_details["not_resolved"]["value"] == bad["relative_residual"]
+    assert runs[0.004].cause_details["not_resolved"]["where"] == (
+        f"energy balance off by {bad['relative_residual']:.2g} of its largest term at a 4 ms "
+        "step")
     assert all("not_resolved" not in runs[h].causes for h in (0.002, 0.001))
     # and its verdict says so first, judging none of its physics (no servo peak findings)
     from amdesign.verdict.simulations import run_3d_findings
@@ -159,6 +161,18 @@ def test_the_step_follows_the_coupled_modes_and_the_energy_balance_shows_why(rob
                                    "4 ms leaves its energy balance off by ")
     assert only.level == ("FAIL" if runs[0.004].static_causes else "WARN")
     assert len(run_3d_findings(runs[0.002], 1.5, "x", list(robot.joint_names))) > 1
+    # the table's verdict and an envelope's point lead with it too (review: a map coloured
+    # the point by its physical cause and the approach search could pick it)
+    from amdesign.fullsystem.causes import run_verdict_text
+    from amdesign.fullsystem.wholebody.envelope import UNRESOLVED_MARGIN, outcome_of
+
+    r = runs[0.004]
+    assert run_verdict_text(r.feasible, r.causes, r.run_causes, r.static_causes).startswith(
+        "not resolved (its energy does not balance): shown, not judged: ")
+    point = outcome_of(robot, CASE_A, r, robot.design.task)
+    assert point.first_cause == "not_resolved" and point.margin == UNRESOLVED_MARGIN
+    resolved = outcome_of(robot, CASE_A, runs[0.002], robot.design.task)
+    assert resolved.first_cause != "not_resolved" and UNRESOLVED_MARGIN < resolved.margin
     assert runs[0.002].final_normal_force_N == pytest.approx(runs[0.001].final_normal_force_N,
                                                              rel=2e-3)
 

@@ -123,8 +123,10 @@ SENTENCES: dict[Cause, str] = {
 }
 """One sentence for each cause, for people (the JSON keeps the code)."""
 
-ORDER: tuple[Cause, ...] = tuple(Cause)
-"""Priority when one cause must stand for a point (first listed wins)."""
+ORDER: tuple[Cause, ...] = (Cause.NOT_RESOLVED,
+                            *(c for c in Cause if c != Cause.NOT_RESOLVED))
+"""Priority when one cause must stand for a point (first listed wins): an unresolved run
+first (what else it shows is no result), then the enum's order."""
 
 
 def cause_list(flags: dict[Cause, bool]) -> list[str]:
@@ -147,6 +149,12 @@ def run_verdict_text(feasible: bool, causes: list, run_causes: list,
     """A 3-D run's verdict in words, its causes split by where they were found: in the run,
     or only in the statics at rest (which take the task's full friction downward; a run's
     hold carries only the friction it needs, so its peak demand can be inside the limit)."""
+    if Cause.NOT_RESOLVED in causes:  # the run says nothing: that first, the rest as shown
+        shown = [c for c in run_causes if c != Cause.NOT_RESOLVED]
+        static = [c for c in static_causes if c not in run_causes]
+        return ("not resolved (its energy does not balance): "
+                + (f"shown, not judged: {causes_in_words(shown)}" if shown else "no result")
+                + (f"; in the statics at rest: {causes_in_words(static)}" if static else ""))
     parts = ["in the run: " + causes_in_words(run_causes)] if run_causes else []
     static = [c for c in static_causes if c not in run_causes]
     if static:

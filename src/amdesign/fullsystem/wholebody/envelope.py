@@ -86,6 +86,13 @@ class TouchdownOutcome:
         return dataclass_dict(self)
 
 
+UNRESOLVED_MARGIN = -1.0e6
+"""The margin of a run the integration did not resolve (cause ``not_resolved``): far below
+any resolved run's (each margin is a fraction of its limit: −12 for a 0.6 s touch-down short
+of its force; a map prints "—" below −10), so that neither the envelope's best point nor the
+approach search picks it; finite, for the JSON."""
+
+
 def margins(res: Scenario3DResult, clearance_m: float, spring_bottom_N: float) -> dict:
     """Normalised margins of a run (1 is far, 0 at the limit, negative past it): rotor
     thrust below its limit and above zero (fractions of T_max), each servo under its peak
@@ -141,6 +148,9 @@ def outcome_of(robot: Robot, state: InitialState, res: Scenario3DResult, task: T
     timed = [(res.cause_details.get(c, {}).get("time_s", math.inf), ORDER.index(Cause(c)), c)
              for c in causes]  # first in time; at one instant, first in ORDER
     first = min(timed)[2] if timed else None
+    if Cause.NOT_RESOLVED in causes:  # no physics to rank: the point is unresolved
+        first = str(Cause.NOT_RESOLVED)
+        m["resolution"] = UNRESOLVED_MARGIN
     t_first = res.cause_details.get(first, {}).get("time_s") if first else None
     return TouchdownOutcome(
         xdot0=float(state.xdot0), theta0=float(state.theta0),

@@ -211,10 +211,14 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
                  limit=tol, unit="m")
     if diverged:
         run.flag(Cause.DIVERGED, float(s["t"][-1]))
+    # over the rows recorded (a diverged run's too: a blow-up of the integration leaves the
+    # balance off by the order of every term, a physical tumble closes it)
     balance = energy_balance(s)
-    if not diverged and balance["relative_residual"] > ENERGY_RESIDUAL_LIMIT:
-        run.flag(Cause.NOT_RESOLVED, float(s["t"][-1]), value=balance["relative_residual"],
-                 limit=ENERGY_RESIDUAL_LIMIT, unit="of the largest energy term")
+    if balance["relative_residual"] > ENERGY_RESIDUAL_LIMIT:
+        run.flags[Cause.NOT_RESOLVED] = True
+        run.details[Cause.NOT_RESOLVED] = {
+            "where": f"energy balance off by {balance['relative_residual']:.2g} of its "
+                     f"largest term at a {run.step * 1000:g} ms step"}
     hold = s["phase"] == 3
     final_force = float(s["normal_force"][hold][-1]) if hold.any() else 0.0
     if (run.judge_force and sc.hold_s > 0.0 and not diverged and not run.stopped
