@@ -10,7 +10,7 @@ import pytest
 from helpers import runner
 
 from amdesign.cli.app import app
-from amdesign.report.compare import KEY_NUMBERS, _key_cell, _slugs
+from amdesign.report.compare import KEY_NUMBERS, _generic, _key_cell, _peak_torque, _slugs
 
 
 class _Page(HTMLParser):
@@ -287,3 +287,19 @@ def test_a_number_over_an_empty_application_space_says_so():
     assert _key_cell(label, read, held) == "2.12"
     arm, read_arm = KEY_NUMBERS[0]
     assert _key_cell(arm, read_arm, empty) == "—"  # not a number over the application space
+
+
+def test_a_slide_is_no_torque_and_its_pose_no_heading():
+    """A prismatic joint's load is a force: the key numbers' peak joint torque is over the
+    revolute joints (review: 7.19 N of a slide read as 7.19 N·m); a pose printed with mixed
+    units is the design's own number, left out of the side-by-side heading (review: the
+    heading kept the first design's pose, cut at its ';')."""
+    data = {"design": {"dh": {"rows": [{"joint": "shoulder", "variable": "theta"},
+                                       {"joint": "extend", "variable": "d"}]}},
+            "sizing": {"joints": [{"name": "shoulder", "torque_total_Nm": 2.22},
+                                  {"name": "extend", "torque_total_Nm": 7.19}]}}
+    assert _peak_torque(data) == 2.22
+    assert _peak_torque({"sizing": data["sizing"]}) == 7.19  # no DH rows: every joint
+    caption = "X-Z workspace at the contact pose (-0.320, 0.000, 0.157) (rad; m for extend), 0.3 m³"
+    assert _generic(caption) == "X-Z workspace at the contact pose"
+    assert _generic("at the pose (0.000, 0.611, -0.262) rad.") == "at the pose."

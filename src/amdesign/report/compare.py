@@ -42,9 +42,19 @@ def _get(d: dict, *keys, scale: float = 1.0):
     return d * scale if isinstance(d, int | float) and not isinstance(d, bool) else d
 
 
+def _sliding(data: dict) -> set[str]:
+    """The prismatic joints of a report (their DH rows' variable is d): their load is a
+    force in N, not a torque."""
+    rows = _get(data, "design", "dh", "rows") or []
+    return {r.get("joint") for r in rows if r.get("variable") == "d"}
+
+
 def _peak_torque(data: dict):
+    """The largest torque over the revolute joints, N·m (a slide's force is no torque)."""
     joints = _get(data, "sizing", "joints") or []
-    values = [j.get("torque_total_Nm") for j in joints if j.get("torque_total_Nm") is not None]
+    slides = _sliding(data)
+    values = [j.get("torque_total_Nm") for j in joints
+              if j.get("torque_total_Nm") is not None and j.get("name") not in slides]
     return max(values) if values else None
 
 
@@ -121,7 +131,8 @@ def _write_pages(folder: Path, doc: ReportDocument) -> None:
                                         + "\n", encoding="utf-8")
 
 
-_OWN_NUMBERS = (re.compile(r" \((?:[-−]?\d+\.\d+, )+[-−]?\d+\.\d+\) rad"),  # a pose
+_OWN_NUMBERS = (re.compile(r" \((?:[-−]?\d+\.\d+, )+[-−]?\d+\.\d+\) "  # a pose, its units
+                           r"(?:rad|m|\(rad; m for [^)]*\))"),
                 re.compile(r", [-−]?\d+(?:\.\d+)? m³"))  # a volume
 """A design's own numbers in a figure's caption (its contact pose, its workspace volume):
 the side-by-side heading leaves them out, each figure's own caption keeps them."""
