@@ -7,6 +7,7 @@ import helpers
 import numpy as np
 import pytest
 
+from amdesign.assessment import NOT_FIX
 from amdesign.assumptions import _break_even
 from amdesign.robot import load_robot
 from amdesign.sizing.fixes import BISECTIONS, CONTACT_PEAK, HELD, BreakEven, Fixes, JointFix
@@ -100,7 +101,8 @@ def test_the_servo_fix_is_the_full_reassessment_of_the_built_design(default_robo
     assert b.sizing.workspace_joints is not None and b.sizing.capacity.agree is not None
     again = b.findings(("workspace", "contact", "sizing", "statics"))
     assert sf.remaining_fails == [f.message for f in again if f.level == FAIL]
-    assert sf.remaining_warnings == [f.message for f in again if f.level == WARN]
+    assert sf.remaining_warnings == [f.message for f in again if f.level == WARN
+                                     and f.code not in NOT_FIX]
     assert sf.arm_mass_kg == built.arm_mass_kg
     assert sf.cog_shift_max_m == b.workspace.summary.cog_shift_max_m
     assert sf.application_area_m2 == b.workspace.summary.application_space.area_m2
@@ -274,3 +276,20 @@ def test_at_a_given_pose_the_force_values_are_exact_and_say_nothing_held(default
     at = helpers.assessment(default_robot, helpers.task_of(default_robot, force_N=value * 0.999),
                             samples=2000, config_rad=q)
     assert next(j for j in at.sizing.joints if j.name == "joint1").ok
+
+
+def test_the_fix_s_warnings_leave_out_the_input_caveats(tmp_path):
+    """A bare URDF's re-check carries the contact-model notes (the platform borrowed, its
+    levers' L): caveats of the inputs, there with or without the fix, not warnings of the
+    fix (review: '(no FAIL; 4 warnings)', two of them these notes)."""
+    from test_prismatic_arm import arm_urdf  # its quad, every joint made revolute
+
+    path = tmp_path / "quad.urdf"
+    path.write_text(arm_urdf().replace('type="prismatic"', 'type="revolute"'))
+    a = helpers.assessment(load_robot(path, "tool_tip"), samples=2000)
+    notes = [f for f in a.findings() if f.code == "contact_model"]
+    assert notes, "the bare URDF's findings carry the contact-model notes"
+    sf = a.servo_fix
+    assert sf.servos, sf.message
+    assert not {f.message for f in notes} & set(sf.remaining_warnings)
+    assert "planar model" not in sf.warning_subjects

@@ -297,7 +297,7 @@ def test_the_servo_fix_headline_says_what_it_did_not_recheck():
                        "arm: another"], ["arm", "joint1", "arm"])
     assert warned.passes
     v = verdict([servo], [], None, warned)
-    assert v.headline.endswith("it would: every check passes (no FAIL; 3 warnings).")
+    assert v.headline.endswith("it would: every check passes (re-checked: no FAIL; 3 warnings).")
     assert v.servo_fix_text.endswith("statics pass with 3 warnings, on arm, joint1)")
     assert "warning" not in verdict([servo], [], None, fix).servo_fix_text
 

@@ -66,6 +66,10 @@ CASES: dict[str, InitialState] = {"a": CASE_A, "b": CASE_B}
 FIXABLE = ("servo_margin", "servo_margin_contact", "servo_heat", "force_capacity")
 """The finding codes whose FAIL gets computed fixes."""
 
+NOT_FIX = frozenset({"contact_model"})
+"""WARN codes a servo fix's re-check leaves out of its warnings: caveats of the inputs (where
+the planar model's numbers come from), there with or without the fix."""
+
 SCOPES = ("workspace", "contact", "servos", "sizing", "statics", "simulations")
 """What a view can ask the verdict about (a command its own analyses, the report all);
 "servos" is the servo check at the contact pose alone, for the views that do not size."""
@@ -281,8 +285,8 @@ class Assessment(WholeBodyStages):
         return ServoFix(list(sel.servos), float(built.arm_mass_kg), ws.cog_shift_max_m,
                         ws.application_space.area_m2,
                         [f.message for f in again if f.level == FAIL], sel.message,
-                        [f.message for f in again if f.level == WARN],
-                        [f.subject for f in again if f.level == WARN])
+                        [f.message for f in again if f.level == WARN and f.code not in NOT_FIX],
+                        [f.subject for f in again if f.level == WARN and f.code not in NOT_FIX])
 
     # --- the verdict ----------------------------------------------------------------
 

@@ -251,7 +251,8 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
                              + ", ".join(runs) + ") were not repeated with them.")
             else:
                 w = len(servo_fix.remaining_warnings)
-                warned = "" if not w else f" (no FAIL; {w} warning{'' if w == 1 else 's'})"
+                warned = ("" if not w else
+                          f" (re-checked: no FAIL; {w} warning{'' if w == 1 else 's'})")
                 headline += (" With " + " / ".join(servo_fix.servos)
                              + f" it would: {every}{warned}.")
     unrated = list(dict.fromkeys(f.subject for f in items if f.code == "servo_unrated"))
