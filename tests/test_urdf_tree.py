@@ -63,6 +63,16 @@ CASES = {
                            ["prismatic joint 'j0' has no <limit>"]),
     "no-effort": (arm().replace(LIMIT, '<limit lower="-2" upper="2" velocity="3"/>', 1),
                   ["revolute joint 'j0' <limit> has no effort"]),
+    # urdfdom reads a <limit> on any joint (review: a continuous joint's <limit velocity>
+    # alone and a fixed joint's <limit lower upper> reached its unnamed refusal)
+    "continuous-limit-no-effort": (
+        arm(first="continuous").replace('<limit effort="5" velocity="3"/>',
+                                        '<limit velocity="5.0"/>', 1),
+        ["continuous joint 'j0' <limit> has no effort", "a <limit> on any joint needs"]),
+    "fixed-limit": (
+        arm().replace('type="fixed"><parent link="body"/>',
+                      'type="fixed"><parent link="body"/><limit lower="0" upper="0"/>', 1),
+        ["fixed joint 'mount' <limit> has no effort or velocity"]),
     "duplicate-link": (arm(link_xml("l0", 0.1)), ["link 'l0' is defined twice"]),
     "unknown-type": (arm().replace('type="revolute"', 'type="hinge"', 1),
                      ["joint 'j0' has type 'hinge'", "revolute, continuous, prismatic"]),

@@ -12,9 +12,9 @@ line naming the elements, what urdfdom refuses or dies on:
 - a link that is the child of two joints (the crash);
 - a cycle of joints;
 - more than one root link (a link that is no joint's child);
-- a revolute or prismatic joint without ``<limit>``, or a ``<limit>`` without ``effort``
-  or ``velocity`` (urdfdom's rule: ``lower`` and ``upper`` default to 0, a continuous
-  joint needs no ``<limit>``).
+- a revolute or prismatic joint without ``<limit>``, or a ``<limit>`` on any joint without
+  ``effort`` or ``velocity`` (urdfdom's rule: ``lower`` and ``upper`` default to 0, a
+  continuous joint needs no ``<limit>``, any joint's ``<limit>`` is read).
 """
 
 from __future__ import annotations
@@ -72,11 +72,14 @@ def _check_limit(joint, kind: str, path: Path) -> None:
             "velocity=\"…\"> (rad or m; N·m or N; rad/s or m/s; a continuous joint needs none)")
     limit = joint.find("limit")
     if limit is None:
-        raise UrdfError(f"URDF '{path}': {kind} joint '{name}' has no <limit>; {need}")
+        if kind in LIMITED_TYPES:
+            raise UrdfError(f"URDF '{path}': {kind} joint '{name}' has no <limit>; {need}")
+        return
     missing = [a for a in ("effort", "velocity") if limit.get(a) is None]
-    if missing:
+    if missing:  # urdfdom reads any joint's <limit>, and refuses one without these
         raise UrdfError(f"URDF '{path}': {kind} joint '{name}' <limit> has no "
-                        f"{' or '.join(missing)}; {need}")
+                        f"{' or '.join(missing)}; {need}; a <limit> on any joint needs "
+                        "effort and velocity")
 
 
 def _cycle(start: str, parent_of: dict[str, tuple[str, str]]) -> list[str]:
@@ -114,8 +117,7 @@ def check_tree(root, path: Path) -> None:
                             f"'{parent_of[child][0]}' and '{name}'; {TREE}")
         parent_of[child] = (name, parent)
         children.setdefault(parent, []).append(child)
-        if kind in LIMITED_TYPES:
-            _check_limit(joint, kind, path)
+        _check_limit(joint, kind, path)
     roots = [n for n in link_names if n not in parent_of]
     size: dict[str, int] = {}  # links of each root's tree
     reached: set[str] = set()
