@@ -102,8 +102,11 @@ def test_the_planar_levers_say_when_the_urdf_rotors_are_elsewhere(urdf):
     assert params.rotor_separation_m == pytest.approx(plat.rotor_pair_separation_m)
     assert params.urdf_rotor_separation_m == pytest.approx(2 * S)
     notes = model_notes(params, runs=False)
-    assert any("L = 0.460 m of the design's platform; the URDF's rotor links are 0.400 m"
-               in n for n in notes)
+    assert any("L = 0.460 m of the default design's platform (its wheelbase borrowed); the "
+               "3-D model's rotors are 0.400 m apart" in n for n in notes)
+    assert planar_params(robot_from_design(default_design()), default_design().task,
+                         np.radians([0, 35, -15]), True).rotor_separation_source == \
+        "the design's platform"
     default = robot_from_design(default_design())
     assert planar_params(default, default.design.task, np.radians([0, 35, -15]),
                          True).urdf_rotor_separation_m is None

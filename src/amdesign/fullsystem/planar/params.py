@@ -27,7 +27,7 @@ import numpy as np
 
 from amdesign.equilibrium import GRAVITY_M_S2
 from amdesign.errors import AmdesignError
-from amdesign.fullsystem.wholebody.rotors import design_gives_rotors, rotors_from_urdf
+from amdesign.fullsystem.wholebody.rotors import design_gives_rotors, robot_rotors
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
 from amdesign.task import Task
@@ -62,6 +62,8 @@ class PlanarParams:
         urdf_rotor_separation_m: the same L of the URDF's own rotor links (m) when they
             are not where the design's platform puts them (L is the platform's: the
             statics use it too; the 3-D model uses the links), else None.
+        rotor_separation_source: where L comes from, in words (the design's platform, or
+            the default design's when the file borrowed its wheelbase).
         altitude_tolerance_m: largest height change allowed in contact (x–z–θ model), m.
         contact_in_application_space: the contact configuration meets the application-space
             constraints (tool along the wall normal, ahead of the propeller tips by the
@@ -92,6 +94,7 @@ class PlanarParams:
     contact_in_application_space: bool = True
     altitude_tolerance_m: float = 0.10
     urdf_rotor_separation_m: float | None = None
+    rotor_separation_source: str = "the design's platform"
 
     def to_dict(self) -> dict:
         return dataclass_dict(self)
@@ -171,17 +174,27 @@ def planar_params(robot: Robot, task: Task, q, in_application_space: bool) -> Pl
         contact_in_application_space=bool(in_application_space),
         altitude_tolerance_m=float(plat.altitude_tolerance_m),
         urdf_rotor_separation_m=_urdf_separation(robot, L),
+        rotor_separation_source=_separation_source(robot),
     )
 
 
+def _separation_source(robot: Robot) -> str:
+    """Where the platform's L comes from: the design's own platform, or the default
+    design's for a URDF vehicle whose file does not give ``platform.wheelbase_m``."""
+    src = robot.design.robot
+    borrowed = (not robot.from_design and src is None) or (
+        src is not None and "platform.wheelbase_m" in src.borrowed)
+    return ("the default design's platform (its wheelbase borrowed)" if borrowed
+            else "the design's platform")
+
+
 def _urdf_separation(robot: Robot, L: float) -> float | None:
-    """L of the URDF's rotor links (m) where a URDF's own rotors are the 3-D model's
-    (:func:`~amdesign.fullsystem.wholebody.rotors.robot_rotors`) and lie more than 1 mm
-    from the platform's L, else None."""
+    """L of the 3-D model's rotors (m: a URDF's rotor links, or the upstream layout of a
+    known URDF, :func:`~amdesign.fullsystem.wholebody.rotors.robot_rotors`) where they are
+    not the platform's and lie more than 1 mm from its L, else None."""
     if robot.from_design or design_gives_rotors(robot.design):
         return None
-    rotors = rotors_from_urdf(robot.urdf_file(), robot.design.platform)
-    own = None if rotors is None else rotors.pair_separation_m
+    own = robot_rotors(robot).pair_separation_m
     return own if own is not None and abs(own - L) > 1e-3 else None
 
 
@@ -205,6 +218,6 @@ def model_notes(params: PlanarParams, runs: bool = True) -> list[str]:
 def separation_note(params: PlanarParams) -> str:
     """Where the thrust levers' L comes from when the URDF's rotor links differ from it."""
     return (f"the front and rear thrusts' levers use the rotor pair separation L = "
-            f"{params.rotor_separation_m:.3f} m of the design's platform; the URDF's rotor "
-            f"links are {params.urdf_rotor_separation_m:.3f} m apart (the 3-D model uses "
-            "them; the statics and the planar models do not)")
+            f"{params.rotor_separation_m:.3f} m of {params.rotor_separation_source}; the "
+            f"3-D model's rotors are {params.urdf_rotor_separation_m:.3f} m apart "
+            "(the statics and the planar models do not use them)")
