@@ -348,6 +348,9 @@ def test_case14_markdown_escapes_what_opens_html_and_nothing_else():
                               "<!-- c --> </i> &amp; &#60;"))
     assert ("T1 > T_max; 2.12 N < the task's 8.5 N; a&lt;b; x & y; &lt;!-- c --> &lt;/i> "
             "&amp;amp; &amp;#60;") in md
+    # a '>' opening a line would start a block quote (review): escaped there only
+    quoted = render_markdown(_doc("first line\n> not a quote\n  > nor this; a > b"))
+    assert "\n\\> not a quote\n  \\> nor this; a > b" in quoted
 
 
 def test_case14_json_error_document_and_one_line(tmp_path):

@@ -41,13 +41,17 @@ a processing instruction): CommonMark reads nothing else as HTML."""
 _ENTITY_START = re.compile(r"&(?=#?[A-Za-z0-9]+;)")
 """An '&' that a Markdown renderer would read as the start of an entity (``&lt;``)."""
 
+_QUOTE_START = re.compile(r"(?m)^( {0,3})>")
+"""A '>' that opens a block quote (at a line's start, up to three spaces in)."""
+
 
 def markdown_text(value: object) -> object:
     """Text for Markdown with what a renderer would read as raw HTML escaped (``<script>``
     in a design description is shown, never run) and nothing else: 'T1 > T_max' and '< the
     task's 8.5 N' stay as written, readable as plain text (before: '&gt;', '&lt;')."""
     if isinstance(value, str):
-        return _TAG_START.sub("&lt;", _ENTITY_START.sub("&amp;", value))
+        value = _TAG_START.sub("&lt;", _ENTITY_START.sub("&amp;", value))
+        return _QUOTE_START.sub(r"\1\\>", value)
     return value
 
 

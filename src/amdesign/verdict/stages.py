@@ -52,7 +52,7 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str,
 
 UNRATED = ("no effort rating (its URDF <limit effort> is 0 or missing): not checked — the "
            "peak and heat checks and the force capacity leave it out, and the 3-D runs let it "
-           "give any torque")
+           "give any torque (any force at a prismatic joint)")
 """What an unrated joint's finding says (``servo_unrated``)."""
 
 
