@@ -13,11 +13,19 @@ import math
 import re
 
 import numpy as np
+import pinocchio as pin
 import pytest
-from helpers import invoke, joint_xml, link_xml, ok_json, random_configs
+from helpers import invoke, joint_xml, link_xml, ok_json, q_contact, random_configs
 
 from amdesign.cli.edge import console
 from amdesign.formatting import JointUnits, angles
+from amdesign.fullsystem.cases import CASE_A
+from amdesign.fullsystem.wholebody.plant import (
+    SERVO_FULL_FORCE_ERROR_M,
+    SERVO_FULL_TORQUE_ERROR_RAD,
+    SERVO_MAX_BANDWIDTH_RAD_S,
+)
+from amdesign.fullsystem.wholebody.touchdown import touchdown_start
 from amdesign.kinematics.dh import dh_table, dh_transform
 from amdesign.kinematics.fk import fk
 from amdesign.robot import load_robot
@@ -240,3 +248,23 @@ def test_report_runs_with_a_prismatic_joint(urdf, tmp_path, wide):
     assert [r["variable"] for r in doc["design"]["dh"]["rows"]] == ["theta", "d", "theta"]
     assert "| extend | d |" in md  # the DH table's variable column
     assert f"{SLIDE} [N]" in md  # the models' table: the slide's load column in N
+
+
+def test_the_3d_servo_of_a_slide_has_a_linear_band(urdf):
+    """The 3-D plant's servo reaches its peak at 2 mm of error on a prismatic joint
+    (SERVO_FULL_FORCE_ERROR_M), 2° on a revolute one, both capped by the servo bandwidth
+    (review: the 2° band read as 35 mm let the 20 N slide give 15 mm under 8.5 N)."""
+    robot = load_robot(urdf, "tool_tip")
+    plant = touchdown_start(robot, CASE_A, 0.4, q_contact=q_contact(robot),
+                            task=robot.design.task).plant
+    i = list(robot.joint_names).index(SLIDE)
+    M = pin.crba(plant.wb.model, plant.wb.data, plant.wb.configuration(
+        np.zeros(3), [0.0, 0.0, 0.0, 1.0], plant.q_ref))
+    M = np.triu(M) + np.triu(M, 1).T
+    m_eff = 1.0 / np.diag(np.linalg.inv(M))[6:]
+    cap = m_eff * SERVO_MAX_BANDWIDTH_RAD_S ** 2
+    band = [SERVO_FULL_FORCE_ERROR_M if j == i else SERVO_FULL_TORQUE_ERROR_RAD
+            for j in range(robot.nq)]
+    expected = np.minimum(plant.servo_limit / np.array(band), cap)
+    np.testing.assert_allclose(plant.kp, expected, rtol=1e-12)
+    assert plant.kp[i] > 5 * plant.servo_limit[i] / SERVO_FULL_TORQUE_ERROR_RAD  # not 571 N/m

@@ -9,8 +9,9 @@ servo torques on the arm rows, the tool's wall force and each colliding body's
 (:mod:`.collision`) as external forces at their points.
 
 Servos: position loops on the arm joints, τ = sat(K_p (q_ref − q) − K_d q̇, ±τ_peak), with
-K_p = τ_peak / 2° (the servo reaches its peak rating at a 2° error; at most m_eff · (200
-rad/s)², :data:`SERVO_MAX_BANDWIDTH_RAD_S`) and K_d = 2 sqrt(K_p m_i) (critically damped
+K_p = τ_peak / 2° (the servo reaches its peak rating at a 2° error; a prismatic joint's at
+2 mm, :data:`SERVO_FULL_FORCE_ERROR_M`; at most m_eff · (200 rad/s)²,
+:data:`SERVO_MAX_BANDWIDTH_RAD_S`) and K_d = 2 sqrt(K_p m_i) (critically damped
 for the joint's own inertia m_i, the diagonal of the mass matrix at the reference pose);
 τ_peak the peak rating (:func:`.servos.servo_peak_limits`: a catalogue servo's stall
 torque, a URDF's effort limit; K_p = m_i ω_s² where neither exists). Joint limits: end
@@ -48,6 +49,11 @@ SERVO_FULL_TORQUE_ERROR_RAD = 0.035
 """Position error at which a servo delivers its peak torque, rad (2°: a digital hobby
 servo's proportional band)."""
 
+SERVO_FULL_FORCE_ERROR_M = 0.002
+"""Position error at which a prismatic joint's actuator delivers its peak force, m (2 mm:
+a linear servo's proportional band, a few of its 0.1-0.3 mm steps; the 2° band taken as
+35 mm would let a 20 N slide give 15 mm under 8.5 N)."""
+
 SERVO_MAX_BANDWIDTH_RAD_S = 200.0
 """Largest servo bandwidth sqrt(K_p / m_eff), rad/s (m_eff the joint's inertia with the
 vehicle and the other joints free): the 2 ms RK4 step resolves it (ω h = 0.4); light
@@ -68,6 +74,16 @@ RK4_ACCURATE_OMEGA_H = 1.2
 SERVO_BANDWIDTH_RAD_S = 30.0
 """Servo bandwidth ω_s for joints without a torque rating (bare URDF without effort
 limits), rad/s."""
+
+
+PRISMATIC_JOINTS = frozenset({"JointModelPX", "JointModelPY", "JointModelPZ",
+                              "JointModelPrismaticUnaligned"})
+"""Pinocchio's sliding joint models (their ``shortname()``)."""
+
+
+def _prismatic(joint) -> bool:
+    """Whether a Pinocchio joint model slides (:data:`PRISMATIC_JOINTS`)."""
+    return joint.shortname() in PRISMATIC_JOINTS
 
 
 def _rk4_ok(z: np.ndarray, accurate: bool) -> bool:
@@ -108,7 +124,9 @@ class Plant3D:
         w = servo_bandwidth_rad_s
         finite = np.isfinite(self.servo_limit)
         rated = np.where(finite, self.servo_limit, 0.0)
-        kp = np.where(finite, rated / SERVO_FULL_TORQUE_ERROR_RAD, Mdiag * w * w)
+        band = np.array([SERVO_FULL_FORCE_ERROR_M if _prismatic(wb.model.joints[j])
+                         else SERVO_FULL_TORQUE_ERROR_RAD for j in range(2, wb.model.njoints)])
+        kp = np.where(finite, rated / band, Mdiag * w * w) if self.na else np.zeros(0)
         self.kp = np.minimum(kp, Meff * SERVO_MAX_BANDWIDTH_RAD_S ** 2)
         self.kd = 2.0 * np.sqrt(self.kp * Mdiag)
         # mechanical end stops at the joint limits: the stiffest spring the step resolves
