@@ -17,6 +17,7 @@ from typer.testing import CliRunner
 
 from amdesign.cli.app import app
 from amdesign.design import default_design
+from amdesign.errors import AmdesignError
 from amdesign.verdict import FAIL, OK, WARN, Finding, findings, has_fail
 
 runner = CliRunner()
@@ -366,3 +367,21 @@ def test_a_planar_run_s_subject_is_in_words():
     assert simulation_finding("case_a_force", d, "c").subject == "case A, force feedback"
     assert simulation_finding("transition", d, "c").subject == "free flight"
     assert simulation_finding("case_z_other", d, "c").subject == "case z other"
+
+
+def test_the_statics_verdict_does_not_fail_where_the_planar_model_does_not_apply(
+        default_robot, monkeypatch):
+    """The statics' findings carry the planar model's notes (where L and T_max come from)
+    when its parameters exist; where the planar model refuses the robot (its error is the
+    simulations' to report), the statics' verdict stands without them."""
+
+    def refuse(*args, **kwargs):
+        raise AmdesignError("robot 'x': the CoM x offset lies outside the rotor pair")
+
+    monkeypatch.setattr("amdesign.assessment.planar_params", refuse)
+    a = helpers.assessment(default_robot, samples=2000)
+    found = a.findings(("statics",))
+    assert any(f.code == "static_force" for f in found)
+    assert not any(f.code == "contact_model" for f in found)
+    with pytest.raises(AmdesignError, match="outside the rotor pair"):
+        a.findings(("simulations",))

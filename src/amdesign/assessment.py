@@ -202,6 +202,14 @@ class Assessment(WholeBodyStages):
         return planar_params(self.vehicle, self.task, self.contact_config,
                              self.contact.in_application_space)
 
+    def _planar_or_none(self) -> PlanarParams | None:
+        """The planar parameters for the statics' notes, or None where the planar model
+        does not apply (its own error is the simulations' to report, not the statics')."""
+        try:
+            return self.planar
+        except AmdesignError:
+            return None
+
     def simulation(self, initial: InitialState = CASE_A, controller: str = "paper",
                    model: str = "xz", duration_s: float = 3.0) -> SimulationResult:
         """A planar touch-down run from ``initial`` (the paper's :data:`CASES` or any
@@ -314,7 +322,8 @@ class Assessment(WholeBodyStages):
             statics=self.statics if "statics" in scope else None,
             simulations=simulations if "simulations" in scope else None,
             # the planar model's notes: where its numbers (the statics' too: L, T_max) come from
-            planar=self.planar if "simulations" in scope or "statics" in scope else None,
+            planar=self.planar if "simulations" in scope else
+            self._planar_or_none() if "statics" in scope else None,
             captions=captions,
             runs_3d=self.findings_3d(self.scenario_3d())
             if scenario_3d and "simulations" in scope and self.simulates_3d else None,
