@@ -7,6 +7,7 @@ file with ``[robot]`` borrows its safety factor and says so."""
 from __future__ import annotations
 
 import json
+from importlib import resources
 
 import helpers
 import pytest
@@ -20,6 +21,8 @@ import amdesign.workspace
 from amdesign.design import load_design
 from amdesign.report.provenance import provenance
 from amdesign.robot import robot_from_design
+
+DEFAULT_TOML = (resources.files("amdesign.data") / "default_design.toml").read_text()
 
 LIMIT = '<limit lower="-2.0" upper="2.0" effort="5" velocity="3"/>'
 
@@ -79,7 +82,17 @@ def test_a_rated_urdf_arm_has_no_unrated_finding_and_the_urdfs_ratings(tmp_path)
     assert rating["value"] == "peak = the URDF's effort limits; continuous = 0.2 × effort"
     assert "stall" not in rating["value"]
     (sf,) = [a for a in v["assumptions"] if a["name"] == "safety factor"]
-    assert sf["source"] == "borrowed from the default design"
+    assert sf["source"] == "borrowed from the design 'm100-rrr'"
+    # with --design the bare URDF borrows from that design, and the label says so (before:
+    # 'the default design' whatever lent it)
+    lender = tmp_path / "lender.toml"
+    lender.write_text(DEFAULT_TOML.replace('name = "m100-rrr"', 'name = "my-lender"', 1)
+                      .replace("safety_factor = 1.5", "safety_factor = 1.8", 1))
+    v = _verdict(["size", "--samples", "3000", "--urdf", str(path), "--ee-frame", "tip",
+                  "--design", str(lender)])
+    (sf,) = [a for a in v["assumptions"] if a["name"] == "safety factor"]
+    assert sf["source"] == "borrowed from the design 'my-lender'"
+    assert sf["value"] == "1.8 on the peak check"
 
 
 def test_the_default_design_keeps_its_servos_ratings_and_its_own_safety_factor():

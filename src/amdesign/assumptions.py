@@ -118,13 +118,15 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
                 if all(s is None for s in r.servo) else
                 "peak = the stall torque; continuous = the maker's continuous torque where "
                 f"published, else {r.continuous_rule:g} × stall")
-    # a design file with [robot] has no [arm]: its safety factor is the default design's
+    # a design file with [robot] has no [arm]: its safety factor is the default design's; a
+    # bare URDF's is that of the design it borrows from (--design's, or the default)
     sf_borrowed = not robot.from_design and (
         d.robot is None or "arm.safety_factor" in d.robot.borrowed)
+    lender = "the default design" if d.robot is not None else f"the design '{d.name}'"
     rating_rows = [
         Assumption("servo ratings", rated_by, r.rule_source),
         Assumption("safety factor", f"{r.safety_factor:g} on the peak check",
-                   "borrowed from the default design" if sf_borrowed
+                   f"borrowed from {lender}" if sf_borrowed
                    else "the design's arm.safety_factor",
                    break_even=_break_even(fixes, "safety_factor", "", made)),
     ]
