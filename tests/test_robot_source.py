@@ -208,3 +208,14 @@ def test_workspace_says_why_there_is_no_application_space():
                               "--samples", "1000"])
     assert res.exit_code == 0, res.output
     assert "no application space: the tool tip reaches" in " ".join(res.stdout.split())
+
+
+def test_simulate_states_a_bare_urdf_s_borrowing_once_in_its_findings(tmp_path):
+    """The planar model's notes are the verdict's contact-model findings: simulate prints
+    them there, not also as 'note:' lines above its table (before: a bare URDF read its
+    borrowing three times)."""
+    (tmp_path / "six.urdf").write_text(chain_urdf(SIX_DOF))
+    res = runner.invoke(app, ["simulate", "--urdf", str(tmp_path / "six.urdf"), "--ee-frame",
+                              "tip", "--config", "0,0.3,0.3,0,0,0", "--duration", "0.2"])
+    assert res.exit_code == 0, res.output
+    assert res.output.count("the URDF carries no platform limits") == 1

@@ -189,9 +189,8 @@ def simulate_command(
     base = {"robot": robot.name, "task": task.to_dict(),
             "contact_config_rad": pose.config_rad, "contact_pose": pose.to_dict(),
             "params": params.to_dict(), "notes": model_notes(params)}
-    if not json_output:
-        for note in base["notes"]:
-            console.print(f"note: {escape(note)}", highlight=False)
+    # the notes are the verdict's contact-model findings, printed with them below (before:
+    # here too, so a bare URDF read its borrowing three times)
 
     state = InitialState(x0, xdot0, theta0, thetadot0)
     if variables is not None:
