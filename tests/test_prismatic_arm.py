@@ -219,6 +219,10 @@ def test_ik_prints_joint_values_with_their_units(urdf, wide):
 def test_size_gives_the_slide_a_force(urdf, wide):
     args = ("size", "--urdf", urdf, "--ee-frame", "tool_tip", "--samples", 1000)
     doc = ok_json(invoke(*args, "--json"))
+    # the JSON says which keys hold m and N (its rows keep their _rad and _Nm names)
+    assert doc["joint_units"] == {"shoulder": {"value": "rad", "effort": "N·m"},
+                                  SLIDE: {"value": "m", "effort": "N"},
+                                  "wrist": {"value": "rad", "effort": "N·m"}}
     slide = [f for f in doc["findings"] if f["subject"] == SLIDE]
     assert slide and all(" N·m" not in f["message"] and " N " in f["message"] + " "
                          for f in slide), slide

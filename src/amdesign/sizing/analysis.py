@@ -9,7 +9,7 @@ torques, the contact pose (:mod:`amdesign.contact`) and the whole workspace's sa
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -169,7 +169,9 @@ class SizingReport:
     check (None otherwise: in mode "worst_case" it is ``joints``). Margins are peak
     rating / required (no safety factor); a joint passes the peak check when its margin >=
     ``safety_factor``. ``heat`` is each joint's heat check over ``duty`` (RMS torque within
-    the continuous rating).
+    the continuous rating). ``joint_units``: each joint's value and effort units
+    ({name: {"value": "rad" or "m", "effort": "N·m" or "N"}}): the ``_rad`` and ``_Nm``
+    keys of a prismatic joint's rows hold m and N.
     """
 
     robot: str
@@ -191,6 +193,7 @@ class SizingReport:
     heat: list[HeatSizing]
     duty: DutySummary
     application_joints: list[JointSizing] | None = None
+    joint_units: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         d = dataclass_dict(self)
@@ -259,6 +262,7 @@ def size_robot(robot: Robot, task: Task, load: LoadCase, application: Applicatio
     capacity = force_capacity(robot, contact_q, load, configs=app if app.shape[0] else None,
                               engine=engine, cross_check=cross_check)
     budget = mass_budget(robot)
+    units = robot.joint_units
     selection = select_servos(robot, sel_set, load, engine=engine, duty=duty) if select \
         else None
     return SizingReport(
@@ -270,6 +274,8 @@ def size_robot(robot: Robot, task: Task, load: LoadCase, application: Applicatio
         application_space=AppSpaceSummary.of(application),
         capacity=capacity, mass_budget=budget, selection=selection, heat=heat,
         duty=duty_summary, application_joints=app_joints,
+        joint_units={n: {"value": units.value(i), "effort": units.effort(i)}
+                     for i, n in enumerate(robot.joint_names)},
     )
 
 
