@@ -40,8 +40,9 @@ def test_relative_urdf_mass_from_the_root_link_and_borrowed_fields(tmp_path):
     assert "task.force_N" in d.robot.borrowed
     # what no analysis reads of a URDF vehicle is not said to be borrowed (before: the
     # generated body's box and motors, the design-built tool's length and mass were listed)
-    assert not {"platform.body_size_m", "platform.body_com_m", "platform.motor_mass_kg",
+    assert not {"platform.body_size_m", "platform.body_com_m",
                 "end_effector.length_m", "end_effector.mass_kg"} & set(d.robot.borrowed)
+    assert "platform.motor_mass_kg" in d.robot.borrowed  # the platform's check reads it
     assert "end_effector.stiffness_N_per_m" in d.robot.borrowed  # the spring is read
     robot = robot_from_design(d)
     assert robot.name == "mine" and robot.nq == 6 and not robot.from_design
@@ -112,7 +113,7 @@ def test_composed_arm_on_a_generated_body():
     # the arm URDF brings its own tool, whose length and mass nothing reads
     assert unread_with_urdf(whole=False) == {"end_effector.length_m", "end_effector.mass_kg"}
     assert unread_with_urdf(whole=True) == unread_with_urdf(whole=False) | {
-        "platform.body_size_m", "platform.body_com_m", "platform.motor_mass_kg"}
+        "platform.body_size_m", "platform.body_com_m"}
     assert not unread_with_urdf(whole=False) & set(d.robot.borrowed)
     robot = robot_from_design(d)
     assert robot.nq == 6 and robot.root_link == "body"

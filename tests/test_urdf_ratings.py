@@ -19,8 +19,10 @@ import amdesign.optimize
 import amdesign.sizing
 import amdesign.workspace
 from amdesign.design import load_design
+from amdesign.formatting import JointUnits
 from amdesign.report.provenance import provenance
 from amdesign.robot import robot_from_design
+from amdesign.verdict.stages import unrated_findings
 
 DEFAULT_TOML = (resources.files("amdesign.data") / "default_design.toml").read_text()
 
@@ -128,3 +130,15 @@ def test_dir_lists_the_lazy_api_and_every_name_resolves():
     for package in (amdesign.sizing, amdesign.workspace, amdesign.optimize,
                     amdesign.fullsystem, amdesign.kinematics):
         assert set(package.__all__) <= set(dir(package))
+
+
+def test_the_unrated_text_names_a_torque_or_a_force_by_the_joint():
+    """A slide gives a force, a revolute joint a torque (review: every unrated joint read
+    'any torque (any force at a prismatic joint)')."""
+
+    units = JointUnits(("shoulder", "extend"), (False, True))
+    rows = [{"name": "shoulder", "peak_rating_Nm": None}, {"name": "extend",
+                                                           "peak_rating_Nm": None}]
+    sh, ex = unrated_findings(rows, units)
+    assert sh.message.endswith("the 3-D runs let it give any torque")
+    assert ex.message.endswith("the 3-D runs let it give any force")

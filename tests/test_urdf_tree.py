@@ -68,7 +68,8 @@ CASES = {
     "continuous-limit-no-effort": (
         arm(first="continuous").replace('<limit effort="5" velocity="3"/>',
                                         '<limit velocity="5.0"/>', 1),
-        ["continuous joint 'j0' <limit> has no effort", "a <limit> on any joint needs"]),
+        ["continuous joint 'j0' <limit> has no effort",
+         "a continuous joint needs no <limit>: remove it, or give it effort and velocity"]),
     "fixed-limit": (
         arm().replace('type="fixed"><parent link="body"/>',
                       'type="fixed"><parent link="body"/><limit lower="0" upper="0"/>', 1),

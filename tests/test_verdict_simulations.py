@@ -217,3 +217,25 @@ def test_a_joint_without_a_peak_rating_is_not_checked_in_a_run_and_says_so(a, sh
     assert f.level == WARN and f.limit is None and "inf" not in f.message
     assert "no effort rating" in f.message and "not checked" in f.message
     assert f"{short_run.servo_torque_peak_Nm[0]:.2f} N·m" in f.message
+
+
+def test_an_envelope_counts_its_unresolved_points_and_calls_no_unresolved_approach_failed():
+    """Points the integration did not resolve are no result: the envelope's finding counts
+    them, and an unresolved recommended approach is 'not resolved', not 'fails with margin
+    -1000000.000' (review)."""
+    from types import SimpleNamespace
+
+    from amdesign.fullsystem.wholebody.envelope import UNRESOLVED_MARGIN
+    from amdesign.verdict.simulations import envelope_findings
+
+    env = SimpleNamespace(feasible=np.array([False, False, True]), feasible_fraction=1 / 3,
+                          first_cause=np.array(["not_resolved", "slip", ""], dtype=object))
+    ap = SimpleNamespace(feasible=False, causes=["not_resolved", "slip"],
+                         margin=UNRESOLVED_MARGIN)
+    (f,) = envelope_findings(env, ap)
+    assert "(1 not resolved by the integration, no result)" in f.message
+    assert f.message.endswith("the recommended approach is not resolved by the integration.")
+    assert "-1000000" not in f.message
+    ok = SimpleNamespace(feasible=True, causes=[], margin=0.25)
+    (g,) = envelope_findings(env, ok)
+    assert g.message.endswith("the recommended approach survives with margin 0.250.")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -15,6 +17,7 @@ from amdesign.fullsystem.wholebody.rotors import (
 from amdesign.robot import load_robot, robot_from_design
 
 S = 0.2  # rotor arm, m
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def _link(name: str, mass: float = 0.01) -> str:
@@ -102,8 +105,14 @@ def test_the_planar_levers_say_when_the_urdf_rotors_are_elsewhere(urdf):
     assert params.rotor_separation_m == pytest.approx(plat.rotor_pair_separation_m)
     assert params.urdf_rotor_separation_m == pytest.approx(2 * S)
     notes = model_notes(params, runs=False)
-    assert any("L = 0.460 m of the default design's platform (its wheelbase borrowed); the "
-               "3-D model's rotors are 0.400 m apart" in n for n in notes)
+    assert any("L = 0.460 m of design 'm100-rrr''s platform (the URDF gives no wheelbase); "
+               "the 3-D model's rotors are 0.400 m apart" in n for n in notes)
+    # a [robot] design that leaves the wheelbase out borrows the default design's; its
+    # 3-D rotors (borinot's upstream layout) lie elsewhere
+    bor = robot_from_design(load_design(EXAMPLES / "borinot.toml"))
+    p = planar_params(bor, bor.design.task, np.zeros(bor.nq), True)
+    assert p.rotor_separation_source == "the default design's platform (its wheelbase borrowed)"
+    assert p.urdf_rotor_separation_m == pytest.approx(0.3204, abs=1e-3)
     assert planar_params(robot_from_design(default_design()), default_design().task,
                          np.radians([0, 35, -15]), True).rotor_separation_source == \
         "the design's platform"

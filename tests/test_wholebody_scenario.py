@@ -248,3 +248,31 @@ def test_a_stiffer_arm_takes_a_smaller_step_and_balances(borinot):
     res = run_touchdown(borinot, CASE_A, duration_s=0.4, q_contact=q, task=borinot.design.task)
     assert res.step_s == 0.001
     assert res.energy_balance["relative_residual"] < 1e-3 and "not_resolved" not in res.causes
+
+
+def test_a_blow_up_that_diverges_is_not_resolved_and_says_so(robot):
+    """A step far outside RK4's region (40 ms) blows the run up until it diverges: the
+    energy balance over its recorded rows says the integration, not the design, did it
+    (review: the divergence skipped the balance check, and its rotor demands read as
+    physics); margins and the envelope's words say 'not resolved'."""
+    from amdesign.fullsystem.cases import CASE_A
+    from amdesign.fullsystem.wholebody import plant as plant3d
+    from amdesign.fullsystem.wholebody.envelope import (
+        UNRESOLVED_MARGIN,
+        margin_text,
+        outcome_of,
+    )
+    from amdesign.fullsystem.wholebody.touchdown import run_touchdown
+
+    original = plant3d.Plant3D.stable_step
+    try:
+        plant3d.Plant3D.stable_step = lambda self, steps=None: 0.04
+        res = run_touchdown(robot, CASE_A, duration_s=3.0, q_contact=helpers.q_contact(robot),
+                            task=robot.design.task)
+    finally:
+        plant3d.Plant3D.stable_step = original
+    assert "diverged" in res.causes and "not_resolved" in res.causes
+    assert res.causes[0] == "not_resolved"  # first in ORDER
+    point = outcome_of(robot, CASE_A, res, robot.design.task)
+    assert point.margin == UNRESOLVED_MARGIN and "resolution" not in point.margins
+    assert margin_text(point.margin) == "— (not resolved)" and margin_text(0.1234) == "0.123"

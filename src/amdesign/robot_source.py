@@ -113,9 +113,10 @@ def urdf_root_mass_kg(path: Path, source: str) -> float:
     return value
 
 
-BODY_ONLY = ("platform.body_size_m", "platform.body_com_m", "platform.motor_mass_kg")
-"""Platform fields only the generated body reads (its box, its CoM, its motors): a
-whole-vehicle URDF has its own body, so they are not borrowed (nothing reads them)."""
+BODY_ONLY = ("platform.body_size_m", "platform.body_com_m")
+"""Platform fields only the generated body reads (its box, its CoM): a whole-vehicle URDF
+has its own body, so they are not borrowed (nothing reads them). The motors' mass is: the
+platform's check (``rotor_count × motor_mass_kg < mass_kg``) reads it."""
 
 TOOL_ONLY = ("end_effector.length_m", "end_effector.mass_kg")
 """End-effector fields only the design-built arm reads (its tool's cylinder): a URDF arm

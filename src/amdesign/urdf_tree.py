@@ -77,9 +77,10 @@ def _check_limit(joint, kind: str, path: Path) -> None:
         return
     missing = [a for a in ("effort", "velocity") if limit.get(a) is None]
     if missing:  # urdfdom reads any joint's <limit>, and refuses one without these
+        fix = (need if kind in LIMITED_TYPES else
+               f"a {kind} joint needs no <limit>: remove it, or give it effort and velocity")
         raise UrdfError(f"URDF '{path}': {kind} joint '{name}' <limit> has no "
-                        f"{' or '.join(missing)}; {need}; a <limit> on any joint needs "
-                        "effort and velocity")
+                        f"{' or '.join(missing)}; {fix}")
 
 
 def _cycle(start: str, parent_of: dict[str, tuple[str, str]]) -> list[str]:

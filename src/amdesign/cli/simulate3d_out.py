@@ -29,6 +29,7 @@ from amdesign.fullsystem.wholebody.envelope import (
     DEFAULT_GRID,
     ENVELOPE_DURATION_S,
     ENVELOPE_VARIABLES,
+    margin_text,
 )
 from amdesign.fullsystem.wholebody.figures import envelope_figure, scenario_figure
 from amdesign.fullsystem.wholebody.keyframes import animation_gif, keyframes_figure
@@ -228,7 +229,7 @@ def _envelope_rows(env, ap) -> dict:
         "ruled out by the statics at rest": causes_in_words(env.static_causes) or "nothing",
         "largest margin at (ẋ0, θ0, θ̇0)":
             f"{best.xdot0:.3g} m/s, {best.theta0:.3g} rad, {best.thetadot0:.3g} rad/s: "
-            f"{best.margin:.3f}",
+            f"{margin_text(best.margin)}",
         "run time": f"{env.wall_time_s:.1f} s on {env.executor} ({env.workers} worker(s)), "
                     f"{env.duration_s:g} s simulated per touch-down",
     }
@@ -239,7 +240,7 @@ def _envelope_rows(env, ap) -> dict:
             "recommended arm pose [rad] / trigger [N]":
                 f"{', '.join(f'{v:.4f}' for v in ap.contact_config_rad)} / "
                 f"{ap.trigger_force_N:.3f}",
-            "recommended margin": f"{ap.margin:.3f} (" + ", ".join(
+            "recommended margin": f"{margin_text(ap.margin)} (" + ", ".join(
                 f"{k} {v:.2f}" for k, v in ap.margins.items()) + ")",
             "search": f"{ap.method}; {ap.evaluations} runs",
         })

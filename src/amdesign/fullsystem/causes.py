@@ -151,7 +151,7 @@ def run_verdict_text(feasible: bool, causes: list, run_causes: list,
     hold carries only the friction it needs, so its peak demand can be inside the limit)."""
     if Cause.NOT_RESOLVED in causes:  # the run says nothing: that first, the rest as shown
         shown = [c for c in run_causes if c != Cause.NOT_RESOLVED]
-        static = [c for c in static_causes if c not in run_causes]
+        static = list(static_causes)  # the statics at rest stand, whatever the run showed
         return ("not resolved (its energy does not balance): "
                 + (f"shown, not judged: {causes_in_words(shown)}" if shown else "no result")
                 + (f"; in the statics at rest: {causes_in_words(static)}" if static else ""))

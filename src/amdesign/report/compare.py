@@ -43,8 +43,11 @@ def _get(d: dict, *keys, scale: float = 1.0):
 
 
 def _sliding(data: dict) -> set[str]:
-    """The prismatic joints of a report (their DH rows' variable is d): their load is a
-    force in N, not a torque."""
+    """The prismatic joints of a report (the sizing's joint units, else the DH rows whose
+    variable is d): their load is a force in N, not a torque."""
+    units = _get(data, "sizing", "joint_units")
+    if units:
+        return {name for name, u in units.items() if u.get("effort") == "N"}
     rows = _get(data, "design", "dh", "rows") or []
     return {r.get("joint") for r in rows if r.get("variable") == "d"}
 

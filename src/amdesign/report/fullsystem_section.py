@@ -27,6 +27,7 @@ from amdesign.fullsystem.causes import (
     verdict_text,
 )
 from amdesign.fullsystem.wholebody.contact import check_wall_normal
+from amdesign.fullsystem.wholebody.envelope import margin_text
 from amdesign.fullsystem.wholebody.figures import envelope_figure, scenario_figure
 from amdesign.fullsystem.wholebody.keyframes import animation_gif, keyframes_figure
 from amdesign.fullsystem.wholebody.scenario import Scenario
@@ -213,7 +214,7 @@ def _approach_table(ap, env, units: JointUnits) -> Table:
             [f"arm pose {units.values}", "/".join(cell(v, 4) for v in env.contact_config_rad),
              "/".join(cell(v, 4) for v in ap.contact_config_rad)],
             ["trigger force N", cell(ap.start["trigger_force_N"]), cell(ap.trigger_force_N)],
-            ["margin (smallest)", cell(ap.start_margin, 3), cell(ap.margin, 3)]]
+            ["margin (smallest)", margin_text(ap.start_margin), margin_text(ap.margin)]]
     rows += [[f"margin: {k.replace('_', ' ')}", "", cell(v, 3)] for k, v in ap.margins.items()]
     return Table(f"Recommended approach ({ap.method}; {ap.evaluations} runs): the envelope's "
                  "best point and the search's", ["quantity", "envelope best", "recommended"],
@@ -248,7 +249,7 @@ def _envelope_part(a: Assessment, sweep_grid: int, pool) -> dict:
            "(beside the map, not in it). " if env.static_causes else "")
         + f"Recommended approach: ẋ0 {ap.xdot0:.3f} m/s, θ0 {ap.theta0:.3f} rad, θ̇0 "
         f"{ap.thetadot0:.3f} rad/s, trigger {ap.trigger_force_N:.2f} N, margin "
-        f"{ap.margin:.3f} ({'survived' if ap.feasible else causes_in_words(ap.causes)}).")
+        f"{margin_text(ap.margin)} ({'survived' if ap.feasible else causes_in_words(ap.causes)}).")
     figures = [("fig-envelope3d", "envelope3d.png", "3-D touch-down envelope: the first "
                 "cause of each touch-down (green: survived), its margin in the cell, the "
                 "recommended approach starred."),

@@ -119,7 +119,7 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
         out += sizing_findings(sizing, tool_limit_N, units)
     if contact_servos is not None:
         joints, sf = contact_servos
-        out += unrated_findings(joints)
+        out += unrated_findings(joints, units)
         out += servo_findings(joints, "servo_margin_contact", "at the contact pose",
                               float(sf), FAIL, units)
     if statics is not None:

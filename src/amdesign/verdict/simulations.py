@@ -24,6 +24,8 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import numpy as np
+
 from amdesign.formatting import JointUnits
 from amdesign.fullsystem.causes import (
     DESCRIPTIONS,
@@ -36,7 +38,7 @@ from amdesign.fullsystem.planar.params import model_notes
 from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
 from amdesign.verdict.finding import get as _get
-from amdesign.verdict.stages import UNRATED
+from amdesign.verdict.stages import unrated
 
 
 def _cause_words(code: str, d) -> str:
@@ -201,7 +203,7 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str],
             out.append(Finding(WARN, "servo_peak_dynamic", str(name), float(peak), None,
                                u, "fig-scenario3d",
                                f"{name}: dynamic peak in {run}: largest applied {load} "
-                               f"{peak:.2f} {u}; {UNRATED}"))
+                               f"{peak:.2f} {u}; {unrated(u)}"))
             continue
         if t_sat is not None:
             lv, text = FAIL, (f"saturated: it reached its peak rating {rating:.2f} {u} first "
@@ -224,9 +226,14 @@ def envelope_findings(env, approach=None) -> list[Finding]:
     WARN (the states are approaches; the static and servo checks judge the task's force).
     Value: the surviving fraction."""
     survived = bool(env.feasible.any()) or (approach is not None and approach.feasible)
-    tail = "" if approach is None else (
-        f"; the recommended approach {'survives' if approach.feasible else 'fails'} with "
-        f"margin {approach.margin:.3f}")
+    unresolved = int(np.sum(env.first_cause == "not_resolved"))
+    tail = (f" ({unresolved} not resolved by the integration, no result)" if unresolved
+            else "")
+    if approach is not None:
+        tail += ("; the recommended approach is not resolved by the integration"
+                 if Cause.NOT_RESOLVED in approach.causes else
+                 f"; the recommended approach {'survives' if approach.feasible else 'fails'} "
+                 f"with margin {approach.margin:.3f}")
     return [Finding(OK if survived else WARN, "envelope_3d", "3-D touch-down envelope",
                     float(env.feasible_fraction), None, "", "fig-envelope3d",
                     f"3-D touch-down envelope: {100 * env.feasible_fraction:.0f} % of "

@@ -50,18 +50,22 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str,
     return out
 
 
-UNRATED = ("no effort rating (its URDF <limit effort> is 0 or missing): not checked — the "
-           "peak and heat checks and the force capacity leave it out, and the 3-D runs let it "
-           "give any torque (any force at a prismatic joint)")
-"""What an unrated joint's finding says (``servo_unrated``)."""
+def unrated(effort_unit: str = "N·m") -> str:
+    """What an unrated joint's finding says (``servo_unrated``), for a joint whose effort is
+    in ``effort_unit`` (N·m: a torque; N: a prismatic joint's force)."""
+    load = "force" if effort_unit == "N" else "torque"
+    return ("no effort rating (its URDF <limit effort> is 0 or missing): not checked — the "
+            "peak and heat checks and the force capacity leave it out, and the 3-D runs let "
+            f"it give any {load}")
 
 
-def unrated_findings(joints) -> list[Finding]:
+def unrated_findings(joints, units: JointUnits | None = None) -> list[Finding]:
     """A WARN per joint without a peak rating (a URDF joint whose effort limit is 0 or
     missing: :func:`amdesign.sizing.rating.ratings` gives it NaN), so that a verdict that
-    passes without checking it says so."""
+    passes without checking it says so; ``units`` names the prismatic joints."""
     return [Finding(WARN, "servo_unrated", str(_get(j, "name")), None, None, "", None,
-                    f"{_get(j, 'name')}: {UNRATED}")
+                    f"{_get(j, 'name')}: "
+                    + unrated("N·m" if units is None else units.effort_of(str(_get(j, "name")))))
             for j in joints or [] if _get(j, "peak_rating_Nm") is None]
 
 
@@ -121,7 +125,7 @@ def sizing_findings(sz, tool_limit_N: float | None = None,
                     "contact": "at the contact pose"}.get(_get(sz, "mode"),
                                                           "at the given configuration")
     code = "servo_margin_contact" if _get(sz, "mode") == "contact" else "servo_margin"
-    out = unrated_findings(_get(sz, "joints"))
+    out = unrated_findings(_get(sz, "joints"), units)
     out += servo_findings(_get(sz, "joints"), code, where_joints, sf, FAIL, units)
     if _get(sz, "mode") == "worst_case":
         out += servo_findings(_get(sz, "contact_joints"), "servo_margin_contact",

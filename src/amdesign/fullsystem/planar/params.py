@@ -179,13 +179,15 @@ def planar_params(robot: Robot, task: Task, q, in_application_space: bool) -> Pl
 
 
 def _separation_source(robot: Robot) -> str:
-    """Where the platform's L comes from: the design's own platform, or the default
-    design's for a URDF vehicle whose file does not give ``platform.wheelbase_m``."""
-    src = robot.design.robot
-    borrowed = (not robot.from_design and src is None) or (
-        src is not None and "platform.wheelbase_m" in src.borrowed)
-    return ("the default design's platform (its wheelbase borrowed)" if borrowed
-            else "the design's platform")
+    """Where the platform's L comes from: the design's own platform; for a bare URDF the
+    platform of the design it borrows from (``--design``'s, or the default); for a file with
+    ``[robot]`` that does not give ``platform.wheelbase_m``, the default design's."""
+    design = robot.design
+    if not robot.from_design and design.robot is None:
+        return f"design '{design.name}''s platform (the URDF gives no wheelbase)"
+    if design.robot is not None and "platform.wheelbase_m" in design.robot.borrowed:
+        return "the default design's platform (its wheelbase borrowed)"
+    return "the design's platform"
 
 
 def _urdf_separation(robot: Robot, L: float) -> float | None:

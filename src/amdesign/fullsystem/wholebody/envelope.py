@@ -93,6 +93,12 @@ of its force; a map prints "—" below −10), so that neither the envelope's be
 approach search picks it; finite, for the JSON."""
 
 
+def margin_text(margin: float, digits: int = 3) -> str:
+    """A touch-down's margin in words: the number, or '— (not resolved)' for a run the
+    integration did not resolve (:data:`UNRESOLVED_MARGIN`, no physics to rank)."""
+    return "— (not resolved)" if margin <= UNRESOLVED_MARGIN else f"{margin:.{digits}f}"
+
+
 def margins(res: Scenario3DResult, clearance_m: float, spring_bottom_N: float) -> dict:
     """Normalised margins of a run (1 is far, 0 at the limit, negative past it): rotor
     thrust below its limit and above zero (fractions of T_max), each servo under its peak
@@ -148,14 +154,15 @@ def outcome_of(robot: Robot, state: InitialState, res: Scenario3DResult, task: T
     timed = [(res.cause_details.get(c, {}).get("time_s", math.inf), ORDER.index(Cause(c)), c)
              for c in causes]  # first in time; at one instant, first in ORDER
     first = min(timed)[2] if timed else None
-    if Cause.NOT_RESOLVED in causes:  # no physics to rank: the point is unresolved
+    unresolved = Cause.NOT_RESOLVED in causes
+    if unresolved:  # no physics to rank: the point is unresolved
         first = str(Cause.NOT_RESOLVED)
-        m["resolution"] = UNRESOLVED_MARGIN
     t_first = res.cause_details.get(first, {}).get("time_s") if first else None
     return TouchdownOutcome(
         xdot0=float(state.xdot0), theta0=float(state.theta0),
         thetadot0=float(state.thetadot0), feasible=not causes, causes=causes,
-        first_cause=first, first_cause_time_s=t_first, margin=float(min(m.values())),
+        first_cause=first, first_cause_time_s=t_first,
+        margin=UNRESOLVED_MARGIN if unresolved else float(min(m.values())),
         margins={k: float(v) for k, v in m.items()},
         rotor_thrust_demand_max_N=res.rotor_thrust_demand_max_N,
         rotor_thrust_demand_min_N=res.rotor_thrust_demand_min_N,

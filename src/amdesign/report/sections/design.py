@@ -86,9 +86,10 @@ def design_section(ctx: ReportContext) -> Part:
             _task_text(ctx.a.task, prov),
             ("Overrides from the command line: " + "; ".join(ctx.overrides) + "."
              if ctx.overrides else "No overrides from the command line.")
-            + (f" No design file: every platform, end-effector and task figure but the "
-               f"body's mass is borrowed from {prov.lender} (marked 'borrowed' where used, "
-               "listed below)." if prov.design_file == "no design file" else
+            + (f" No design file: the platform, end-effector and task figures (but the "
+               f"body's mass) are borrowed from {prov.lender}; those an analysis reads are "
+               "marked 'borrowed' where used and listed below." if prov.design_file ==
+               "no design file" else
                f" Source: {prov.design_file}" + (f"; the figures it leaves out are borrowed "
                                                  f"from {prov.lender} (listed below)."
                                                  if prov.borrowed else ".")),
