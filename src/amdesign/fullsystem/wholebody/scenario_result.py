@@ -211,8 +211,9 @@ def summarise(robot, sc, run, diverged, F_d, q_c, rotors, plant, wall, plat
                  limit=tol, unit="m")
     if diverged:
         run.flag(Cause.DIVERGED, float(s["t"][-1]))
-    # over the rows recorded (a diverged run's too: a blow-up of the integration leaves the
-    # balance off by the order of every term, a physical tumble closes it)
+    # over the rows recorded (a diverged run's too: a blow-up of the integration that lasts a
+    # control period or more leaves the balance off by the order of every term, a physical
+    # tumble closes it; a blow-up within the last period before the stop is not recorded)
     balance = energy_balance(s)
     if balance["relative_residual"] > ENERGY_RESIDUAL_LIMIT:
         run.flags[Cause.NOT_RESOLVED] = True
