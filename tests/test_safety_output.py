@@ -353,6 +353,32 @@ def test_case14_markdown_escapes_what_opens_html_and_nothing_else():
     assert "\n\\> not a quote\n  \\> nor this; a > b" in quoted
 
 
+@pytest.mark.parametrize("text", [
+    "# big", "- x", "+ x", "* x", "1. one", "2) two", "---", "***", "___", "```", "~~~",
+    "line\n===", "line\n---", "*mine*", "_mine_", "**bold**", "a*b*c", "__init__",
+])
+def test_case14_markdown_shows_markup_in_a_description_as_written(text):
+    """A design's name or description is text: what CommonMark would read as a heading, a
+    list, a rule, a fence or emphasis is escaped (review: '# big' became a heading, '*x*'
+    italics). Read back through a CommonMark renderer (markdown-it-py, rich's): the
+    paragraph is the text as written and no element comes of it."""
+    from markdown_it import MarkdownIt
+
+    html = MarkdownIt("commonmark").render(render_markdown(_doc(f"{text}\nend")))
+    section = html.split("<h2>S {#s}</h2>")[1].split("<h2>")[0]
+    assert section.strip() == "<p>" + text.replace("\n", "\n") + "\nend</p>", section
+    for tag in ("<h1", "<h3", "<ul", "<ol", "<hr", "<em", "<strong", "<pre", "<code"):
+        assert tag not in section, (text, section)
+
+
+def test_case14_markdown_keeps_plain_text_plain():
+    """What no renderer reads as markup stays as written in report.md: an intraword '_'
+    ('T_max', 'joint_units', a URDF's 'arm_2__j_link1', in a link's anchor too), a '*'
+    between spaces, a number that opens no list."""
+    text = "T_max and joint_units; arm_2__j_link1; Stall Torque * 0.20; 0.06 m; 3.5"
+    assert text in render_markdown(_doc(text))
+
+
 def test_case14_json_error_document_and_one_line(tmp_path):
     res = run("fk", "--config", "0,0", "--json")
     line = one_line_error(res, "--config")

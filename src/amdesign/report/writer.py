@@ -45,12 +45,50 @@ _QUOTE_START = re.compile(r"(?m)^( {0,3})>")
 """A '>' that opens a block quote (at a line's start, up to three spaces in)."""
 
 
+_BLOCK_START = re.compile(
+    r"(?m)^( {0,3})(#{1,6}(?=[ \t]|$)|[-+*=_~`](?=[ \t]|$|[-+*=_~`])|\d{1,9}(?=[.)](?:[ \t]|$)))")
+"""What opens a block at a line's start (up to three spaces in): a heading's '#', a list's
+'-', '+' or '*', a rule or a setext underline ('---', '==='), a fence ('```', '~~~'), and
+an ordered list's number (the '.' or ')' after it is what :func:`_block_escape` escapes)."""
+
+_EMPHASIS = re.compile(r"\*+|_+")
+"""A run of '*' or '_', which can open or close emphasis unless the characters on both of
+its sides say otherwise (:func:`_emphasis_escape`)."""
+
+
+def _block_escape(m: re.Match) -> str:
+    marker = m.group(2)
+    if marker[0].isdigit():  # '1.' / '1)': the delimiter after the number
+        return m.group(1) + marker + "\\"
+    return m.group(1) + "\\" + marker
+
+
+def _emphasis_escape(m: re.Match) -> str:
+    """Each character of the run escaped, unless no CommonMark renderer reads it as
+    emphasis: spaces (or the text's ends) on both sides ('a * b'), or, for '_', a letter
+    or digit on both sides ('T_max', 'arm_2__j_link1')."""
+    run, s = m.group(0), m.string
+    before = s[m.start() - 1] if m.start() else " "
+    after = s[m.end()] if m.end() < len(s) else " "
+    if before.isspace() and after.isspace():
+        return run
+    if run[0] == "_" and before.isalnum() and after.isalnum():
+        return run
+    return "".join("\\" + c for c in run)
+
+
 def markdown_text(value: object) -> object:
-    """Text for Markdown with what a renderer would read as raw HTML escaped (``<script>``
-    in a design description is shown, never run) and nothing else: 'T1 > T_max' and '< the
-    task's 8.5 N' stay as written, readable as plain text (before: '&gt;', '&lt;')."""
+    """Text for Markdown with what a renderer would read as markup escaped and nothing else:
+    raw HTML (``<script>`` in a design description is shown, never run), a block opened at
+    a line's start (a design named '# big' or a description line '- x' is text, not a
+    heading or a list), a block quote's '>' and emphasis ('*mine*' keeps its asterisks).
+    'T1 > T_max', '< the task's 8.5 N' and 'Stall Torque * 0.20' stay as written, readable
+    as plain text (before: '&gt;', '&lt;'). A backtick is kept: the sections' own text
+    marks code with it."""
     if isinstance(value, str):
         value = _TAG_START.sub("&lt;", _ENTITY_START.sub("&amp;", value))
+        value = _EMPHASIS.sub(_emphasis_escape, value)
+        value = _BLOCK_START.sub(_block_escape, value)
         return _QUOTE_START.sub(r"\1\\>", value)
     return value
 
