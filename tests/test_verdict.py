@@ -373,7 +373,8 @@ def test_the_statics_verdict_does_not_fail_where_the_planar_model_does_not_apply
         default_robot, monkeypatch):
     """The statics' findings carry the planar model's notes (where L and T_max come from)
     when its parameters exist; where the planar model refuses the robot (its error is the
-    simulations' to report), the statics' verdict stands without them."""
+    simulations' to report), the statics' verdict stands (the default robot has no such
+    notes; a robot with some keeps them, from the robot alone: test_wholebody_rotors)."""
 
     def refuse(*args, **kwargs):
         raise AmdesignError("robot 'x': the CoM x offset lies outside the rotor pair")

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from amdesign.design import default_design, load_design
-from amdesign.fullsystem.planar.params import model_notes, planar_params
+from amdesign.errors import AmdesignError
+from amdesign.fullsystem.planar.params import model_notes, planar_params, statics_notes
 from amdesign.fullsystem.wholebody.rotors import (
     robot_rotors,
     rotors_from_platform,
@@ -119,3 +120,33 @@ def test_the_planar_levers_say_when_the_urdf_rotors_are_elsewhere(urdf):
     default = robot_from_design(default_design())
     assert planar_params(default, default.design.task, np.radians([0, 35, -15]),
                          True).urdf_rotor_separation_m is None
+
+
+def test_the_statics_keep_their_notes_where_the_planar_model_refuses_the_robot(
+        urdf, monkeypatch):
+    """The notes the statics share (the platform's, the levers' L) come from the robot
+    alone, the same as the planar parameters' (``model_notes(params, runs=False)``); where
+    the planar model refuses the robot (its CoM outside the rotor pair), the statics'
+    verdict keeps them (review: they were dropped with the model) and the simulations
+    still report the model's error."""
+    import helpers
+
+    robot = load_robot(urdf, "tool")
+    bor = robot_from_design(load_design(EXAMPLES / "borinot.toml"))
+    default = robot_from_design(default_design())
+    for r, q in ((robot, np.zeros(1)), (bor, np.zeros(bor.nq)),
+                 (default, np.radians([0, 35, -15]))):
+        assert statics_notes(r) == model_notes(planar_params(r, r.design.task, q, True),
+                                               runs=False)
+    assert len(statics_notes(robot)) == 2  # the platform's source and the levers' L
+    assert len(statics_notes(bor)) == 1  # the levers' L (borinot's rotors lie elsewhere)
+
+    def refuse(*args, **kwargs):
+        raise AmdesignError("robot 'x': the CoM x offset lies outside the rotor pair")
+
+    monkeypatch.setattr("amdesign.assessment.planar_params", refuse)
+    a = helpers.assessment(bor, samples=2000)
+    notes = [f.message for f in a.findings(("statics",)) if f.code == "contact_model"]
+    assert notes == [f"Contact model: {n}." for n in statics_notes(bor)]
+    with pytest.raises(AmdesignError, match="outside the rotor pair"):
+        a.findings(("simulations",))

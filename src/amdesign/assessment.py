@@ -28,7 +28,7 @@ from amdesign.contact import ContactPose, contact_pose
 from amdesign.equilibrium import Equilibrium, contact_attitude, contact_equilibrium
 from amdesign.errors import AmdesignError, DesignError
 from amdesign.fullsystem.cases import CASE_A, CASE_B, InitialState
-from amdesign.fullsystem.planar.params import PlanarParams, planar_params
+from amdesign.fullsystem.planar.params import PlanarParams, planar_params, statics_notes
 from amdesign.fullsystem.planar.simulate import simulate
 from amdesign.fullsystem.planar.summary import SimulationResult
 from amdesign.fullsystem.planar.sweep import SweepResult, run_sweep
@@ -202,14 +202,6 @@ class Assessment(WholeBodyStages):
         return planar_params(self.vehicle, self.task, self.contact_config,
                              self.contact.in_application_space)
 
-    def _planar_or_none(self) -> PlanarParams | None:
-        """The planar parameters for the statics' notes, or None where the planar model
-        does not apply (its own error is the simulations' to report, not the statics')."""
-        try:
-            return self.planar
-        except AmdesignError:
-            return None
-
     def simulation(self, initial: InitialState = CASE_A, controller: str = "paper",
                    model: str = "xz", duration_s: float = 3.0) -> SimulationResult:
         """A planar touch-down run from ``initial`` (the paper's :data:`CASES` or any
@@ -321,9 +313,12 @@ class Assessment(WholeBodyStages):
             if "servos" in scope and "sizing" not in scope else None,
             statics=self.statics if "statics" in scope else None,
             simulations=simulations if "simulations" in scope else None,
-            # the planar model's notes: where its numbers (the statics' too: L, T_max) come from
-            planar=self.planar if "simulations" in scope else
-            self._planar_or_none() if "statics" in scope else None,
+            # the planar model's notes: where its numbers (the statics' too: L, T_max) come
+            # from; the statics' share from the robot alone (a robot the planar model
+            # refuses keeps them; the model's own error is the simulations' to report)
+            planar=self.planar if "simulations" in scope else None,
+            statics_notes=statics_notes(self.vehicle)
+            if "statics" in scope and "simulations" not in scope else None,
             captions=captions,
             runs_3d=self.findings_3d(self.scenario_3d())
             if scenario_3d and "simulations" in scope and self.simulates_3d else None,

@@ -59,6 +59,7 @@ from amdesign.verdict.finding import FAIL, LEVELS, OK, WARN, Finding, has_fail, 
 from amdesign.verdict.simulations import (
     envelope_findings,
     not_run_finding,
+    note_findings,
     planar_findings,
     run_3d_findings,
     run_3d_words,
@@ -95,7 +96,8 @@ __all__ = ["ASSUMPTION_WORDS", "FAIL", "LEVELS", "OK", "PAPER_COG_SHIFT_M", "PEA
 def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=None,
              contact=None, contact_servos=None, planar=None, captions: dict | None = None,
              runs_3d: list | None = None, tool_limit_N: float | None = None,
-             units: JointUnits | None = None) -> list[Finding]:
+             units: JointUnits | None = None, statics_notes: list[str] | None = None
+             ) -> list[Finding]:
     """The verdict of whatever stages are given (results or their ``to_dict()``s) for
     ``task``.
 
@@ -104,6 +106,9 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
     ``contact_servos`` (joints, safety factor): the servo check at the contact pose alone
     (for the views that do not size); ``planar`` the planar model's PlanarParams (its
     caveats: all with ``simulations``, those the statics share with ``statics`` alone);
+    ``statics_notes`` the notes the statics share, for ``statics`` without ``planar``
+    (:func:`~amdesign.fullsystem.planar.params.statics_notes`: a robot the planar model
+    refuses keeps them);
     ``captions`` {key: words} for simulations; ``runs_3d`` the 3-D runs' findings
     (:func:`run_3d_findings`, already judged); ``tool_limit_N`` the force the tool's spring
     holds before its end stop, N (a force held above it is said to be beyond the tool);
@@ -130,5 +135,7 @@ def findings(task: Task, sizing=None, workspace=None, statics=None, simulations=
         out += switch_findings(key, d)
     if planar is not None and (simulations is not None or statics is not None):
         out += planar_findings(planar, runs=simulations is not None)
+    elif statics is not None and statics_notes:
+        out += note_findings(statics_notes)
     out += list(runs_3d or [])
     return sort_findings(out)

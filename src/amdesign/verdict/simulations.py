@@ -93,8 +93,14 @@ def simulation_finding(key: str, d, caption: str, fail_level: str = WARN) -> Fin
 def planar_findings(params, runs: bool = True) -> list[Finding]:
     """The planar contact model's caveats (where its numbers come from), WARN each;
     without ``runs`` (the statics alone) those the statics share."""
+    return note_findings(model_notes(params, runs))
+
+
+def note_findings(notes: list[str]) -> list[Finding]:
+    """The contact model's caveats ``notes`` (:func:`.planar.params.model_notes` or
+    :func:`.planar.params.statics_notes`), WARN each."""
     return [Finding(WARN, "contact_model", "planar model", None, None, "", "statics",
-                    f"Contact model: {note}.") for note in model_notes(params, runs)]
+                    f"Contact model: {note}.") for note in notes]
 
 
 def switch_findings(key: str, d) -> list[Finding]:

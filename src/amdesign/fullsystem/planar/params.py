@@ -167,15 +167,31 @@ def planar_params(robot: Robot, task: Task, q, in_application_space: bool) -> Pl
         trigger_force_N=float(task.trigger_force_N),
         friction_coefficient=float(task.friction_coefficient),
         config_rad=tuple(float(v) for v in q),
-        platform_source=(f"design '{design.name}'" if robot.from_design or
-                         design.robot is not None else
-                         f"design '{design.name}' ({plat.name}): the URDF carries no platform "
-                         "limits, spring or contact task"),
+        platform_source=_platform_source(robot),
         contact_in_application_space=bool(in_application_space),
         altitude_tolerance_m=float(plat.altitude_tolerance_m),
         urdf_rotor_separation_m=_urdf_separation(robot, L),
         rotor_separation_source=_separation_source(robot),
     )
+
+
+def statics_notes(robot: Robot) -> list[str]:
+    """The notes the statics share with the planar model (``model_notes(params,
+    runs=False)``: where the platform's figures and the levers' L come from), from the robot
+    alone: a robot the planar model refuses (its CoM outside the rotor pair, no inertia)
+    keeps them in the statics' verdict."""
+    L = float(robot.design.platform.rotor_pair_separation_m)
+    return _shared_notes(_platform_source(robot), L, _urdf_separation(robot, L),
+                         _separation_source(robot))
+
+
+def _platform_source(robot: Robot) -> str:
+    """Where the platform limits, spring and contact task come from."""
+    design = robot.design
+    if robot.from_design or design.robot is not None:
+        return f"design '{design.name}'"
+    return (f"design '{design.name}' ({design.platform.name}): the URDF carries no platform "
+            "limits, spring or contact task")
 
 
 def _separation_source(robot: Robot) -> str:
@@ -210,16 +226,29 @@ def model_notes(params: PlanarParams, runs: bool = True) -> list[str]:
             "wall normal, not ahead of the propeller tips by the clearance, or the arm hits "
             "the vehicle): the rotors or the arm would meet the wall first"
         )
-    if "URDF" in params.platform_source:
-        notes.append(f"platform limits, spring and contact task from {params.platform_source}")
-    if params.urdf_rotor_separation_m is not None:
-        notes.append(separation_note(params))
+    return notes + _shared_notes(params.platform_source, params.rotor_separation_m,
+                                 params.urdf_rotor_separation_m, params.rotor_separation_source)
+
+
+def _shared_notes(platform_source: str, L: float, urdf_L: float | None,
+                  L_source: str) -> list[str]:
+    """The platform's note and the levers' L note (:func:`separation_note`), as the
+    statics and the planar models share them."""
+    notes = []
+    if "URDF" in platform_source:
+        notes.append(f"platform limits, spring and contact task from {platform_source}")
+    if urdf_L is not None:
+        notes.append(_separation_text(L, urdf_L, L_source))
     return notes
 
 
 def separation_note(params: PlanarParams) -> str:
     """Where the thrust levers' L comes from when the URDF's rotor links differ from it."""
+    return _separation_text(params.rotor_separation_m, params.urdf_rotor_separation_m,
+                            params.rotor_separation_source)
+
+
+def _separation_text(L: float, urdf_L: float, L_source: str) -> str:
     return (f"the front and rear thrusts' levers use the rotor pair separation L = "
-            f"{params.rotor_separation_m:.3f} m of {params.rotor_separation_source}; the "
-            f"3-D model's rotors are {params.urdf_rotor_separation_m:.3f} m apart "
+            f"{L:.3f} m of {L_source}; the 3-D model's rotors are {urdf_L:.3f} m apart "
             "(the statics and the planar models do not use them)")
