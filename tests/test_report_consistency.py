@@ -196,13 +196,14 @@ def test_the_workspace_figures_draw_the_contact_pose(built):
 
 def test_every_link_in_the_markdown_has_its_anchor(built):
     """report.md's '(see [fig-…](#fig-…))' links land in report.md itself: each figure has
-    an anchor, each section its heading id (before: the figure anchors were index.html's)."""
+    an anchor, each section one before its heading (before: the figure anchors were
+    index.html's; then Pandoc's '{#id}' heading attributes, which GitHub shows as text)."""
     _, _, md, _ = built
     targets = set(re.findall(r"\]\(#([\w-]+)\)", md))
     assert any(t.startswith("fig-") for t in targets), "the findings link their figures"
-    anchors = set(re.findall(r'<a id="([\w-]+)"></a>', md)) | set(
-        re.findall(r"\{#([\w-]+)\}", md))
+    anchors = set(re.findall(r'<a id="([\w-]+)"></a>', md))
     assert targets <= anchors, sorted(targets - anchors)
+    assert "{#" not in md
 
 
 def test_the_verdict_says_what_already_passes(built):

@@ -365,7 +365,7 @@ def test_case14_markdown_shows_markup_in_a_description_as_written(text):
     from markdown_it import MarkdownIt
 
     html = MarkdownIt("commonmark").render(render_markdown(_doc(f"{text}\nend")))
-    section = html.split("<h2>S {#s}</h2>")[1].split("<h2>")[0]
+    section = html.split("<h2>S</h2>")[1].split("<p><a id=")[0]
     assert section.strip() == "<p>" + text.replace("\n", "\n") + "\nend</p>", section
     for tag in ("<h1", "<h3", "<ul", "<ol", "<hr", "<em", "<strong", "<pre", "<code"):
         assert tag not in section, (text, section)
