@@ -72,3 +72,41 @@ def test_default_design_area_against_a_finer_refinement():
     region = grid.region()
     assert region.area_m2 == a8.area_m2 and region.area_error_m2 == a8.error_m2
     assert "split 8 x 8" in region.method
+
+
+def test_a_folded_3d_grid_unites_as_every_cell_s_hull_does():
+    """The higher-grid union (cells paired along the last axis, then rows) and the outer
+    bound (the inner section with only the boundary cells united onto it) are the plain
+    union of every cell's convex hull, to rounding: a smooth map of [0, 1]^3 on the plane
+    that folds (the hulls overlap as a 3-joint chain's do), with a ball as the constraint."""
+    import shapely
+
+    from amdesign.workspace.cells import cell_mask, cells_union
+
+    n = 9
+    axes = [np.linspace(0.0, 1.0, n + 1)] * 3
+    G = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    x, y, z = G[..., 0], G[..., 1], G[..., 2]
+    P2 = np.stack([x + 0.3 * np.sin(3.0 * z), y + 0.3 * np.cos(2.0 * z) * x], axis=-1)
+    valid = np.linalg.norm(G - 0.5, axis=-1) <= 0.55
+
+    def hulls(mask):
+        corners = [P2[i:i + n, j:j + n, k:k + n] for i in (0, 1) for j in (0, 1)
+                   for k in (0, 1)]
+        C = np.stack(corners, axis=-2)[mask]
+        return shapely.union_all(shapely.convex_hull(shapely.multipoints(C)))
+
+    for any_corner in (False, True):
+        plain = hulls(cell_mask(valid, any_corner))
+        ours = cells_union(P2, valid, any_corner)
+        assert ours.area == pytest.approx(plain.area, rel=1e-12)
+        assert shapely.symmetric_difference(ours, plain).area < 1e-12 * plain.area
+    inner = cells_union(P2, valid)
+    boundary = cell_mask(valid, any_corner=True) & ~cell_mask(valid)
+    assert boundary.any() and cell_mask(valid).any()
+    outer = shapely.union_all([inner, cells_union(P2, cells=boundary)])
+    assert outer.area == pytest.approx(hulls(cell_mask(valid, True)).area, rel=1e-12)
+    grid = RegionGrid(((P2, valid),), np.zeros((0, 3)), np.zeros((0, 3)), "test grid")
+    a = region_area(grid)
+    assert a.area_m2 - a.error_m2 == pytest.approx(inner.area, rel=1e-12)
+    assert a.area_m2 + a.error_m2 == pytest.approx(outer.area, rel=1e-12)

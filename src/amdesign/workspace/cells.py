@@ -13,26 +13,46 @@ import numpy as np
 import shapely
 
 
-def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: bool = False):
+def _offsets(k: int) -> list[tuple[int, ...]]:
+    """A k-D grid cell's corner offsets (a 2-D cell's in ring order)."""
+    return [(0, 0), (1, 0), (1, 1), (0, 1)] if k == 2 else list(
+        itertools.product((0, 1), repeat=k))
+
+
+def cell_mask(valid: np.ndarray, any_corner: bool = False) -> np.ndarray:
+    """Which cells of the grid whose corners ``valid`` (*g,) marks have all their corners
+    valid (``any_corner``: at least one), (*g - 1,)."""
+    cell_shape = tuple(n - 1 for n in valid.shape)
+    ok = np.full(cell_shape, not any_corner, dtype=bool)
+    for off in _offsets(valid.ndim):
+        sl = tuple(slice(o, o + n) for o, n in zip(off, cell_shape, strict=True))
+        ok = (ok | valid[sl]) if any_corner else (ok & valid[sl])
+    return ok
+
+
+def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: bool = False,
+                cells: np.ndarray | None = None):
     """Union of the images of grid cells: ``P2`` (*g, 2) are the images of the grid corners.
 
     A 2-D grid gives quadrilaterals (corner order kept, folded ones repaired with
     make_valid); higher grids the convex hull of each cell's 2^k corners. ``valid``
     (*g,) keeps only cells whose corners are all valid (``any_corner``: cells with at
-    least one valid corner, an outer approximation). Returns a shapely geometry.
+    least one valid corner, an outer approximation); ``cells`` (*g - 1,), instead, the
+    cells it marks. Returns a shapely geometry.
     """
     g = P2.shape[:-1]
     k = len(g)
     cell_shape = tuple(n - 1 for n in g)
-    ok = np.full(cell_shape, not (any_corner and valid is not None), dtype=bool)
+    if cells is not None:
+        ok = np.asarray(cells, dtype=bool)
+    elif valid is not None:
+        ok = cell_mask(valid, any_corner)
+    else:
+        ok = np.ones(cell_shape, dtype=bool)
     corners = []
-    offsets = [(0, 0), (1, 0), (1, 1), (0, 1)] if k == 2 else list(
-        itertools.product((0, 1), repeat=k))
-    for off in offsets:
+    for off in _offsets(k):
         sl = tuple(slice(o, o + n) for o, n in zip(off, cell_shape, strict=True))
         corners.append(P2[sl])
-        if valid is not None:
-            ok = (ok | valid[sl]) if any_corner else (ok & valid[sl])
     C = np.stack(corners, axis=-2)  # (*cells, corners, 2)
     if not ok.any():
         return shapely.Polygon()
@@ -46,8 +66,13 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
     if k == 2:
         polys, bad = _quads(Cv)
         polys[bad] = shapely.make_valid(polys[bad])
-    else:
-        polys = shapely.convex_hull(shapely.multipoints(Cv))
+    else:  # each cell's corners one multipoint, built in bulk from one coordinate array
+        # (shapely.multipoints makes a point geometry per corner first: ~4 s of 5 for the
+        # 116 000 cells of a pitch band sheet over two free joints)
+        n, m = Cv.shape[0], Cv.shape[1]
+        polys = shapely.convex_hull(shapely.from_ragged_array(
+            shapely.GeometryType.MULTIPOINT, np.ascontiguousarray(Cv.reshape(-1, 2)),
+            (np.arange(0, n * m + 1, m),)))
     areas = shapely.area(polys)
     keep = areas > 0.0
     if k == 2 and not bad.any():
@@ -56,10 +81,30 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
             return fast
     every = np.full(valid_cells.size, None, dtype=object)
     every[valid_cells] = np.where(keep, polys, None)
+    every = every.reshape(ok.shape)
+    while every.ndim > 2 and every.shape[-1] > 1:
+        every = _pair_last_axis(every)
     polys = every.reshape(ok.shape[0], -1)
     # rows first, then the rows together: a cascaded union of neighbours is much faster
     rows = [shapely.union_all(row[row != None]) for row in polys]  # noqa: E711
     return shapely.make_valid(shapely.union_all(rows))
+
+
+def _pair_last_axis(cells: np.ndarray) -> np.ndarray:
+    """Neighbouring cells along the grid's last axis united in pairs, in one vectorised
+    GEOS call (an object array of geometries, None for no cell; the last axis halved,
+    rounded up): the cells of a higher grid overlap their neighbours, and these pairs
+    leave the rows' cascaded unions half the geometries (measured on a pitch band sheet
+    over two free joints, 116 000 cells: 2.3 s against 3.5 s for the same union)."""
+    if cells.shape[-1] % 2:
+        cells = np.concatenate([cells, np.full(cells.shape[:-1] + (1,), None, object)], -1)
+    a, b = cells[..., 0::2].reshape(-1), cells[..., 1::2].reshape(-1)
+    has_a, has_b = a != None, b != None  # noqa: E711
+    out = np.where(has_a, a, b)
+    both = has_a & has_b
+    if both.any():
+        out[both] = shapely.union(a[both], b[both])
+    return out.reshape(cells.shape[:-1] + (cells.shape[-1] // 2,))
 
 
 def _quads(quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from amdesign.workspace.cells import cells_union
+from amdesign.workspace.cells import cell_mask, cells_union
 
 SUBDIVISIONS = 8
 """Sub-cells per side of a boundary cell. Measured on the default design at the contact
@@ -111,8 +111,13 @@ def region_area(grid, subdivisions: int = SUBDIVISIONS) -> RegionArea:
     if not grid.sheets:
         return RegionArea(inner, float(inner.area), 0.0, "no region grid")
     if grid.sheets[0][1].ndim != 2:
-        outer = shapely.union_all([cells_union(P2, ok, any_corner=True)
-                                   for P2, ok in grid.sheets])
+        # the cells with any corner passing are the inner cells and the boundary cells
+        # (some corners passing): only the boundary's are united again, onto the inner
+        # section (the same union; one pitch band sheet over two free joints has ~116 000
+        # inner cells and a tenth of that on its boundary)
+        outer = shapely.union_all([inner] + [
+            cells_union(P2, cells=cell_mask(ok, any_corner=True) & ~cell_mask(ok))
+            for P2, ok in grid.sheets])
         lo, hi = float(inner.area), max(float(outer.area), float(inner.area))
         return RegionArea(inner, (lo + hi) / 2, (hi - lo) / 2,
                           "area between the cells whose corners all pass and those with any "
