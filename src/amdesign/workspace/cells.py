@@ -66,13 +66,8 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
     if k == 2:
         polys, bad = _quads(Cv)
         polys[bad] = shapely.make_valid(polys[bad])
-    else:  # each cell's corners one multipoint, built in bulk from one coordinate array
-        # (shapely.multipoints makes a point geometry per corner first: ~4 s of 5 for the
-        # 116 000 cells of a pitch band sheet over two free joints)
-        n, m = Cv.shape[0], Cv.shape[1]
-        polys = shapely.convex_hull(shapely.from_ragged_array(
-            shapely.GeometryType.MULTIPOINT, np.ascontiguousarray(Cv.reshape(-1, 2)),
-            (np.arange(0, n * m + 1, m),)))
+    else:  # (building them is ~40 % of a 3-D grid's union: a point geometry per corner)
+        polys = shapely.convex_hull(shapely.multipoints(Cv))
     areas = shapely.area(polys)
     keep = areas > 0.0
     if k == 2 and not bad.any():
