@@ -199,9 +199,9 @@ def test_every_link_in_the_markdown_has_its_anchor(built):
     an anchor, each section one before its heading (before: the figure anchors were
     index.html's; then Pandoc's '{#id}' heading attributes, which GitHub shows as text)."""
     _, _, md, _ = built
-    targets = set(re.findall(r"\]\(#([\w-]+)\)", md))
+    targets = set(re.findall(r"\]\(#([^)\s]+)\)", md))
     assert any(t.startswith("fig-") for t in targets), "the findings link their figures"
-    anchors = set(re.findall(r'<a id="([\w-]+)"></a>', md))
+    anchors = set(re.findall(r'<a id="([^"]+)"></a>', md))
     assert targets <= anchors, sorted(targets - anchors)
     assert "{#" not in md
 

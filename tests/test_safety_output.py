@@ -366,17 +366,40 @@ def test_case14_markdown_shows_markup_in_a_description_as_written(text):
 
     html = MarkdownIt("commonmark").render(render_markdown(_doc(f"{text}\nend")))
     section = html.split("<h2>S</h2>")[1].split("<p><a id=")[0]
-    assert section.strip() == "<p>" + text.replace("\n", "\n") + "\nend</p>", section
+    assert section.strip() == f"<p>{text}\nend</p>", section
     for tag in ("<h1", "<h3", "<ul", "<ol", "<hr", "<em", "<strong", "<pre", "<code"):
         assert tag not in section, (text, section)
 
 
 def test_case14_markdown_keeps_plain_text_plain():
     """What no renderer reads as markup stays as written in report.md: an intraword '_'
-    ('T_max', 'joint_units', a URDF's 'arm_2__j_link1', in a link's anchor too), a '*'
-    between spaces, a number that opens no list."""
+    ('T_max', 'joint_units', a URDF's 'arm_2__j_link1'), a '*' between spaces, a number
+    that opens no list."""
     text = "T_max and joint_units; arm_2__j_link1; Stall Torque * 0.20; 0.06 m; 3.5"
     assert text in render_markdown(_doc(text))
+
+
+def test_case14_markdown_keeps_identifiers_and_paths_as_they_are():
+    """An anchor, a link's target and a file name in a code span get no Markdown escape
+    (review: a joint 'joint1_' gave the anchor 'fig-torque_map_joint1\\_' that its link
+    missed, and a compare folder '_draft' showed as '\\_draft' in code): read back through
+    CommonMark, each anchor is the id its link names and the code span the path."""
+    from markdown_it import MarkdownIt
+
+    from amdesign.report.document import Figure
+
+    fig = Figure("fig-torque_map_joint1_", "_draft/figures/torque_map_joint1_.png", "*cap*")
+    doc = ReportDocument(
+        title="t", design="d", data={}, files=["_draft/data/sim_case_a_force.csv"],
+        sections=[Section(id="_s_", title="S", paragraphs=["p"], figures=[fig])],
+        findings=[Finding("OK", "test", "s", None, None, "", fig.id, "fine")])
+    html = MarkdownIt("commonmark").render(render_markdown(doc))
+    assert '<a id="_s_"></a>' in html and '<a id="fig-torque_map_joint1_"></a>' in html
+    assert 'href="#fig-torque_map_joint1_"' in html
+    assert 'src="_draft/figures/torque_map_joint1_.png"' in html
+    assert "<code>_draft/data/sim_case_a_force.csv</code>" in html
+    assert "<em>*cap*</em>" in html  # the caption as written, in the template's italics
+    assert "\\" not in html  # every escape read as one
 
 
 def test_case14_json_error_document_and_one_line(tmp_path):

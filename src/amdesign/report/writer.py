@@ -57,6 +57,8 @@ its sides say otherwise (:func:`_emphasis_escape`)."""
 
 
 def _block_escape(m: re.Match) -> str:
+    """A block marker (:data:`_BLOCK_START`) escaped: a backslash before it, or after an
+    ordered list's number."""
     marker = m.group(2)
     if marker[0].isdigit():  # '1.' / '1)': the delimiter after the number
         return m.group(1) + marker + "\\"
@@ -77,30 +79,42 @@ def _emphasis_escape(m: re.Match) -> str:
     return "".join("\\" + c for c in run)
 
 
+class Verbatim(str):
+    """A value report.md shows as an identifier or a path (an anchor, a link target, a
+    file name in a code span): :func:`markdown_text` escapes only its raw HTML, since a
+    backslash would show in a code span and become part of an anchor (``fig-x_`` and a
+    design folder ``_draft`` keep their '_'). The template's ``verbatim`` filter."""
+
+
 def markdown_text(value: object) -> object:
-    """Text for Markdown with what a renderer would read as markup escaped and nothing else:
-    raw HTML (``<script>`` in a design description is shown, never run), a block opened at
-    a line's start (a design named '# big' or a description line '- x' is text, not a
-    heading or a list), a block quote's '>' and emphasis ('*mine*' keeps its asterisks).
-    'T1 > T_max', '< the task's 8.5 N' and 'Stall Torque * 0.20' stay as written, readable
-    as plain text (before: '&gt;', '&lt;'). A backtick is kept: the sections' own text
-    marks code with it."""
+    """Text for Markdown with these escaped and nothing else: raw HTML and entities
+    (``<script>`` in a design description is shown, never run), a block opened at a line's
+    start (a design named '# big' or a description line '- x' is text, not a heading or a
+    list), a block quote's '>' and emphasis ('*mine*' keeps its asterisks). Not escaped:
+    links ('[a](b)'), GitHub's strikethrough and table pipes, an indented line, and a
+    backtick (the sections' own text marks code with it). 'T1 > T_max', '< the task's
+    8.5 N' and 'Stall Torque * 0.20' stay as written, readable as plain text (before:
+    '&gt;', '&lt;'). A :class:`Verbatim` value gets the raw-HTML escapes only."""
     if isinstance(value, str):
-        value = _TAG_START.sub("&lt;", _ENTITY_START.sub("&amp;", value))
-        value = _EMPHASIS.sub(_emphasis_escape, value)
-        value = _BLOCK_START.sub(_block_escape, value)
-        return _QUOTE_START.sub(r"\1\\>", value)
+        plain = _TAG_START.sub("&lt;", _ENTITY_START.sub("&amp;", value))
+        if isinstance(value, Verbatim):
+            return plain
+        plain = _EMPHASIS.sub(_emphasis_escape, plain)
+        plain = _BLOCK_START.sub(_block_escape, plain)
+        return _QUOTE_START.sub(r"\1\\>", plain)
     return value
 
 
 def _environment(markdown: bool = False) -> jinja2.Environment:
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.PackageLoader("amdesign.report", "templates"),
         autoescape=jinja2.select_autoescape(["html", "html.j2"]),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         finalize=markdown_text if markdown else None,
     )
+    env.filters["verbatim"] = Verbatim
+    return env
 
 
 def _version() -> str:
