@@ -384,5 +384,6 @@ def test_the_statics_verdict_does_not_fail_where_the_planar_model_does_not_apply
     found = a.findings(("statics",))
     assert any(f.code == "static_force" for f in found)
     assert not any(f.code == "contact_model" for f in found)
+    assert any(f.code == "static_force" for f in a.findings())  # no runs: not refused
     with pytest.raises(AmdesignError, match="outside the rotor pair"):
-        a.findings(("simulations",))
+        a.findings(("simulations",), simulations={})

@@ -128,7 +128,7 @@ def test_the_statics_keep_their_notes_where_the_planar_model_refuses_the_robot(
     alone, the same as the planar parameters' (``model_notes(params, runs=False)``); where
     the planar model refuses the robot (its CoM outside the rotor pair), the statics'
     verdict keeps them (review: they were dropped with the model) and the simulations
-    still report the model's error."""
+    still report the model's error; a verdict without runs is not refused with it."""
     import helpers
 
     robot = load_robot(urdf, "tool")
@@ -146,7 +146,11 @@ def test_the_statics_keep_their_notes_where_the_planar_model_refuses_the_robot(
 
     monkeypatch.setattr("amdesign.assessment.planar_params", refuse)
     a = helpers.assessment(bor, samples=2000)
+    want = [f"Contact model: {n}." for n in statics_notes(bor)]
     notes = [f.message for f in a.findings(("statics",)) if f.code == "contact_model"]
-    assert notes == [f"Contact model: {n}." for n in statics_notes(bor)]
+    assert notes == want
+    # every stage but no runs (a report that does not fly): not refused, the notes kept
+    # (review: the whole verdict was refused with the planar model)
+    assert [f.message for f in a.findings() if f.code == "contact_model"] == want
     with pytest.raises(AmdesignError, match="outside the rotor pair"):
-        a.findings(("simulations",))
+        a.findings(("simulations",), simulations={})

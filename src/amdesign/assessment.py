@@ -304,6 +304,7 @@ class Assessment(WholeBodyStages):
         if unknown:
             raise AmdesignError(f"scope {sorted(unknown)}: allowed are {', '.join(SCOPES)}")
         ee = self.vehicle.design.end_effector
+        runs = "simulations" in scope and simulations is not None
         return findings(
             task=self.task,
             workspace=self.workspace.summary if "workspace" in scope else None,
@@ -314,11 +315,12 @@ class Assessment(WholeBodyStages):
             statics=self.statics if "statics" in scope else None,
             simulations=simulations if "simulations" in scope else None,
             # the planar model's notes: where its numbers (the statics' too: L, T_max) come
-            # from; the statics' share from the robot alone (a robot the planar model
-            # refuses keeps them; the model's own error is the simulations' to report)
-            planar=self.planar if "simulations" in scope else None,
+            # from, read from the model only for the runs given; the statics' share from
+            # the robot alone (a robot the planar model refuses keeps them, and a verdict
+            # without runs, such as a report that does not fly, is not refused with it)
+            planar=self.planar if runs else None,
             statics_notes=statics_notes(self.vehicle)
-            if "statics" in scope and "simulations" not in scope else None,
+            if "statics" in scope and not runs else None,
             captions=captions,
             runs_3d=self.findings_3d(self.scenario_3d())
             if scenario_3d and "simulations" in scope and self.simulates_3d else None,
