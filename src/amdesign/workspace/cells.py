@@ -90,7 +90,8 @@ def _pair_last_axis(cells: np.ndarray) -> np.ndarray:
     GEOS call (an object array of geometries, None for no cell; the last axis halved,
     rounded up): the cells of a higher grid overlap their neighbours, and these pairs
     leave the rows' cascaded unions half the geometries (measured on a pitch band sheet
-    over two free joints, 116 000 cells: 2.3 s against 3.5 s for the same union)."""
+    over two free joints, its 116 000 passing cells: 2.3 s against 3.5 s for the same
+    union)."""
     if cells.shape[-1] % 2:
         cells = np.concatenate([cells, np.full(cells.shape[:-1] + (1,), None, object)], -1)
     a, b = cells[..., 0::2].reshape(-1), cells[..., 1::2].reshape(-1)

@@ -113,8 +113,9 @@ def region_area(grid, subdivisions: int = SUBDIVISIONS) -> RegionArea:
     if grid.sheets[0][1].ndim != 2:
         # the cells with any corner passing are the inner cells and the boundary cells
         # (some corners passing): only the boundary's are united again, onto the inner
-        # section (the same union; one pitch band sheet over two free joints has ~116 000
-        # inner cells and a tenth of that on its boundary)
+        # section (the same union; the two pitch band sheets of a three-pitch-joint arm
+        # over two free joints: 116 121 and 328 612 inner cells, 6 994 and 6 334 on the
+        # boundary)
         outer = shapely.union_all([inner] + [
             cells_union(P2, cells=cell_mask(ok, any_corner=True) & ~cell_mask(ok))
             for P2, ok in grid.sheets])
