@@ -63,6 +63,17 @@ def _package_dirs(urdf_path: Path) -> list[str]:
     return dirs
 
 
+PRISMATIC_JOINTS = frozenset({"JointModelPX", "JointModelPY", "JointModelPZ",
+                              "JointModelPrismaticUnaligned"})
+"""Pinocchio's sliding joint models (their ``shortname()``)."""
+
+
+def slides(joint) -> bool:
+    """Whether a Pinocchio joint model is prismatic (:data:`PRISMATIC_JOINTS`): its value
+    in m and its effort in N."""
+    return joint.shortname() in PRISMATIC_JOINTS
+
+
 @dataclass(frozen=True)
 class Robot:
     """A multirotor-with-arm model: Pinocchio model, data, collision geometry, frames.
@@ -154,10 +165,9 @@ class Robot:
     def joint_units(self) -> JointUnits:
         """Each arm joint's units: a prismatic joint's value is in m and its effort (load,
         rating) in N; a revolute (or continuous) joint's in rad and N·m."""
-        kinds = [self.model.joints[j].shortname() for j in range(1, self.model.njoints)]
         return JointUnits(tuple(self.joint_names),
-                          tuple(k.startswith("JointModelP") and "Planar" not in k
-                                for k in kinds))
+                          tuple(slides(self.model.joints[j])
+                                for j in range(1, self.model.njoints)))
 
     @property
     def nq(self) -> int:

@@ -38,6 +38,7 @@ from amdesign.fullsystem.wholebody.collision import WallCollisions
 from amdesign.fullsystem.wholebody.contact import ZERO3, Wall
 from amdesign.fullsystem.wholebody.freeflyer import WholeBody, quat_derivative
 from amdesign.fullsystem.wholebody.rotors import RotorSet
+from amdesign.robot import slides
 
 _EMPTY = np.zeros(0)
 
@@ -74,16 +75,6 @@ RK4_ACCURATE_OMEGA_H = 1.2
 SERVO_BANDWIDTH_RAD_S = 30.0
 """Servo bandwidth ω_s for joints without a torque rating (bare URDF without effort
 limits), rad/s."""
-
-
-PRISMATIC_JOINTS = frozenset({"JointModelPX", "JointModelPY", "JointModelPZ",
-                              "JointModelPrismaticUnaligned"})
-"""Pinocchio's sliding joint models (their ``shortname()``)."""
-
-
-def _prismatic(joint) -> bool:
-    """Whether a Pinocchio joint model slides (:data:`PRISMATIC_JOINTS`)."""
-    return joint.shortname() in PRISMATIC_JOINTS
 
 
 def _rk4_ok(z: np.ndarray, accurate: bool) -> bool:
@@ -124,7 +115,7 @@ class Plant3D:
         w = servo_bandwidth_rad_s
         finite = np.isfinite(self.servo_limit)
         rated = np.where(finite, self.servo_limit, 0.0)
-        band = np.array([SERVO_FULL_FORCE_ERROR_M if _prismatic(wb.model.joints[j])
+        band = np.array([SERVO_FULL_FORCE_ERROR_M if slides(wb.model.joints[j])
                          else SERVO_FULL_TORQUE_ERROR_RAD for j in range(2, wb.model.njoints)])
         kp = np.where(finite, rated / band, Mdiag * w * w) if self.na else np.zeros(0)
         self.kp = np.minimum(kp, Meff * SERVO_MAX_BANDWIDTH_RAD_S ** 2)
