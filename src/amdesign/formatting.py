@@ -120,6 +120,12 @@ def angle(x_rad: float | None) -> str:
     return MISSING if x_rad is None else f"{fixed(float(x_rad), ANGLE_DECIMALS)} rad"
 
 
+def load_word(effort_unit: str) -> str:
+    """What a joint's load is called for its effort unit: a ``force`` in N (a prismatic
+    joint's), else a ``torque``."""
+    return "force" if effort_unit == "N" else "torque"
+
+
 @dataclass(frozen=True)
 class JointUnits:
     """The units of each arm joint's value and effort: rad and N·m at a revolute joint,
@@ -145,6 +151,11 @@ class JointUnits:
     def effort(self, i: int) -> str:
         """Joint ``i``'s effort (torque or force) unit: ``N·m`` or ``N``."""
         return "N" if self.prismatic[i] else "N·m"
+
+    @property
+    def each_effort(self) -> list[str]:
+        """Every joint's effort unit, in order (:meth:`effort`)."""
+        return [self.effort(i) for i in range(len(self.names))]
 
     def effort_of(self, name: str) -> str:
         """The effort unit of the joint called ``name`` (``N·m`` for a name not listed)."""

@@ -230,7 +230,7 @@ def size_command(
         figures = [str(p) for p in write_file_set(out, lambda tmp: write_torque_maps(
             tmp, data.tip_m, data.base_m, data.total_Nm, robot.joint_names, data.peak_Nm,
             data.safety_factor,
-            [robot.joint_units.effort(i) for i in range(robot.nq)]))]
+            robot.joint_units.each_effort))]
     if json_output:
         doc = {"task": task.to_dict(), **report.to_dict(),
                "findings": [f.to_dict() for f in verdict], "verdict": v.to_dict()}

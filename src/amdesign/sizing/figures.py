@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from amdesign.figfiles import tight_png
+from amdesign.formatting import load_word
 from amdesign.io import atomic_write_bytes
 
 if TYPE_CHECKING:
@@ -80,7 +81,7 @@ def torque_map_figure(radial_m: np.ndarray, height_m: np.ndarray, torque_Nm: np.
     ax.plot(radial_m[k], height_m[k], marker="x", color="k", markersize=10, ls="none",
             label=f"worst: {torque_Nm[k]:.2f} {unit}")
     cb = fig.colorbar(sc, ax=ax)
-    load = "force" if unit == "N" else "torque"
+    load = load_word(unit)
     cb.set_label(f"total {load} |g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖ [{unit}]")
     if limit is not None:
         over = float(np.mean(torque_Nm > limit)) * 100

@@ -26,7 +26,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from amdesign.formatting import JointUnits
+from amdesign.formatting import JointUnits, load_word
 from amdesign.fullsystem.causes import (
     DESCRIPTIONS,
     ENERGY_RESIDUAL_LIMIT,
@@ -204,7 +204,7 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str],
             res.servo_torque_demand_peak_Nm, sat, strict=True):
         dyn = safety_factor * peak
         u = "N·m" if units is None else units.effort_of(str(name))
-        load = "force" if u == "N" else "torque"
+        load = load_word(u)
         if not math.isfinite(rating):  # no effort rating: the plant did not limit it
             out.append(Finding(WARN, "servo_peak_dynamic", str(name), float(peak), None,
                                u, "fig-scenario3d",

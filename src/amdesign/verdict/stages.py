@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from amdesign.formatting import NO_LOAD, JointUnits, angles, decimals_apart, torque
+from amdesign.formatting import NO_LOAD, JointUnits, angles, decimals_apart, load_word, torque
 from amdesign.formatting import margin as margin_text
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
 from amdesign.verdict.finding import get as _get
@@ -53,10 +53,9 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str,
 def unrated(effort_unit: str = "N·m") -> str:
     """What an unrated joint's finding says (``servo_unrated``), for a joint whose effort is
     in ``effort_unit`` (N·m: a torque; N: a prismatic joint's force)."""
-    load = "force" if effort_unit == "N" else "torque"
     return ("no effort rating (its URDF <limit effort> is 0 or missing): not checked — the "
             "peak and heat checks and the force capacity leave it out, and the 3-D runs let "
-            f"it give any {load}")
+            f"it give any {load_word(effort_unit)}")
 
 
 def unrated_findings(joints, units: JointUnits | None = None) -> list[Finding]:

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from amdesign.formatting import JointUnits, margin, torque
+from amdesign.formatting import JointUnits, load_word, margin, torque
 from amdesign.report.context import Part, ReportContext
 from amdesign.report.document import Figure, Section, Table, angle, angles, cell
-from amdesign.robot import Robot
 from amdesign.sizing.analysis import torque_map_data
 from amdesign.sizing.figures import write_torque_maps
 from amdesign.sizing.rating import GRAVITY_SHARE
@@ -19,11 +18,6 @@ def peak_header(units: JointUnits) -> list[str]:
     """:data:`PEAK_HEADER` in the arm's effort units (``N·m; N for extend`` with a
     prismatic joint)."""
     return [h.replace("N·m", units.efforts) for h in PEAK_HEADER]
-
-
-def _effort_units(robot: Robot) -> list[str]:
-    """Each joint's load unit: N·m, N at a prismatic joint."""
-    return [robot.joint_units.effort(i) for i in range(robot.nq)]
 
 
 def _peak_rows(joints: list[dict]) -> list[list[str]]:
@@ -105,11 +99,11 @@ def sizing_section(ctx: ReportContext) -> Part:
         tm = torque_map_data(robot, app.configs, load, a.statics_engine)
         paths = write_torque_maps(ctx.figures, tm.tip_m, tm.base_m, tm.total_Nm,
                                   robot.joint_names, tm.peak_Nm, tm.safety_factor,
-                                  _effort_units(robot))
+                                  robot.joint_units.each_effort)
         for name, p in zip(robot.joint_names, paths, strict=True):
             rel = f"figures/{p.name}"
             files.append(rel)
-            what = "force" if robot.joint_units.effort_of(name) == "N" else "torque"
+            what = load_word(robot.joint_units.effort_of(name))
             torque_figs.append(Figure(
                 f"fig-{p.stem}", rel,
                 f"{name}: the {what} it must deliver (|g + F_n Jᵀn| + F_f‖(I − nnᵀ)J‖: "
