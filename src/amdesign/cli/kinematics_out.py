@@ -44,10 +44,8 @@ def dh_output(design: Path | None, lengths: str | None, urdf: Path | None,
     if json_output:
         print_json(table_.to_dict())
         return
-    slides = any(row.variable == "d" for row in table_.rows)
-    rule = ("θ = q + θ offset (q in rad) at a revolute joint, d = q + d (q in m) at a "
-            "prismatic one" if slides else "θ = q + θ offset")
-    out = table(f"DH table of {robot.name}: A = Rz(θ)·Tz(d)·Tx(a)·Rx(α), {rule}; the link "
+    out = table(f"DH table of {robot.name}: A = Rz(θ)·Tz(d)·Tx(a)·Rx(α), "
+                f"{table_.variable_rule}; the link "
                 "length a is the 'r' of the JSON", ("i", "joint", "variable", "a (r) [m]",
                                                     "d [m]", "α [rad]", "α [deg]",
                                                     "θ offset [rad]"),

@@ -84,6 +84,16 @@ class DhTable:
             "tool": _clean(self.tool).tolist(),
         }
 
+    @property
+    def variable_rule(self) -> str:
+        """How each row's variable is the joint value q, in words: ``θ = q + θ offset``, and
+        the prismatic rows' ``d = q + d`` when the chain has one (the CLI's and the report's
+        DH tables print it)."""
+        if any(r.variable == "d" for r in self.rows):
+            return ("θ = q + θ offset at a revolute joint (q in rad), d = q + d at a prismatic "
+                    "one (q in m)")
+        return "θ = q + θ offset"
+
     def fk(self, q) -> np.ndarray:
         """``T_ee_body(q) = base · Π A_i(q_i) · tool`` (4x4); q in rad for a θ row, m for
         a d row."""

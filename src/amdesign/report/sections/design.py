@@ -116,13 +116,10 @@ def design_section(ctx: ReportContext) -> Part:
 def _dh_table(dh: DhTable) -> Table:
     """The DH table: each row's joint variable (θ, rad, at a revolute joint; d, m, at a
     prismatic one), r, d (at q = 0), α and the θ offset."""
-    slides = any(r.variable == "d" for r in dh.rows)
-    rule = ("θ = q + θ offset at a revolute joint (q in rad), d = q + d at a prismatic one "
-            "(q in m)" if slides else "θ = q + θ offset")
     rows = [[r.joint, DH_VARIABLE[r.variable], cell(r.r, 4), cell(r.d, 4), cell(r.alpha, 4),
              cell(r.theta_offset, 4)] for r in dh.rows]
-    return Table(f"DH table (standard convention, A = Rz(θ)·Tz(d)·Tx(a)·Rx(α), {rule}; the "
-                 "link length a is the 'r' of report.json)",
+    return Table("DH table (standard convention, A = Rz(θ)·Tz(d)·Tx(a)·Rx(α), "
+                 f"{dh.variable_rule}; the link length a is the 'r' of report.json)",
                  ["joint", "variable", "a (r) [m]", "d [m]", "α [rad]", "θ offset [rad]"], rows)
 
 
