@@ -38,7 +38,7 @@ from amdesign.fullsystem.planar.params import model_notes
 from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.verdict.finding import FAIL, OK, WARN, Finding
 from amdesign.verdict.finding import get as _get
-from amdesign.verdict.stages import unrated
+from amdesign.verdict.stages import effort_unit, unrated
 
 
 def _cause_words(code: str, d) -> str:
@@ -203,7 +203,7 @@ def run_3d_findings(res, safety_factor: float, run: str, joints: list[str],
             joints, res.servo_torque_peak_Nm, res.servo_peak_rating_Nm,
             res.servo_torque_demand_peak_Nm, sat, strict=True):
         dyn = safety_factor * peak
-        u = "N·m" if units is None else units.effort_of(str(name))
+        u = effort_unit(units, name)
         load = load_word(u)
         if not math.isfinite(rating):  # no effort rating: the plant did not limit it
             out.append(Finding(WARN, "servo_peak_dynamic", str(name), float(peak), None,

@@ -15,7 +15,7 @@ PAPER_COG_SHIFT_M = 0.02
 """The paper's bound on the CoG shift over the configuration space, m."""
 
 
-def _effort(units: JointUnits | None, name) -> str:
+def effort_unit(units: JointUnits | None, name) -> str:
     """The effort unit of joint ``name``: N·m, N at a prismatic joint of ``units``."""
     return "N·m" if units is None else units.effort_of(str(name))
 
@@ -38,7 +38,7 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str,
         m = decimals_apart(margin, sf)
         # equal to the last printed digit: at the limit, the margin's side decides
         sign = "≈" if f"{sf * req:.{d}f}" == f"{peak:.{d}f}" else "≤" if ok else ">"
-        u = _effort(units, name)
+        u = effort_unit(units, name)
         msg = (f"{name}: {servo} {where}: peak {req:.{d}f} {u} × safety factor {sf:g} = "
                f"{sf * req:.{d}f} {u} {sign} its peak rating {peak:.{d}f} {u} "
                f"(margin {margin_text(margin, req, m)})")
@@ -50,12 +50,12 @@ def servo_findings(joints, code: str, where: str, sf: float, fail: str,
     return out
 
 
-def unrated(effort_unit: str = "N·m") -> str:
+def unrated(unit: str = "N·m") -> str:
     """What an unrated joint's finding says (``servo_unrated``), for a joint whose effort is
-    in ``effort_unit`` (N·m: a torque; N: a prismatic joint's force)."""
+    in ``unit`` (N·m: a torque; N: a prismatic joint's force)."""
     return ("no effort rating (its URDF <limit effort> is 0 or missing): not checked — the "
             "peak and heat checks and the force capacity leave it out, and the 3-D runs let "
-            f"it give any {load_word(effort_unit)}")
+            f"it give any {load_word(unit)}")
 
 
 def unrated_findings(joints, units: JointUnits | None = None) -> list[Finding]:
@@ -64,7 +64,7 @@ def unrated_findings(joints, units: JointUnits | None = None) -> list[Finding]:
     passes without checking it says so; ``units`` names the prismatic joints."""
     return [Finding(WARN, "servo_unrated", str(_get(j, "name")), None, None, "", None,
                     f"{_get(j, 'name')}: "
-                    + unrated("N·m" if units is None else units.effort_of(str(_get(j, "name")))))
+                    + unrated(effort_unit(units, _get(j, "name"))))
             for j in joints or [] if _get(j, "peak_rating_Nm") is None]
 
 
@@ -89,7 +89,7 @@ def _heat(heat, duty, units: JointUnits | None = None) -> list[Finding]:
                   "no press length passes: the hold between touches alone is above its "
                   "continuous rating")
         d = decimals_apart(rms, cont)
-        u = _effort(units, name)
+        u = effort_unit(units, name)
         msg = (f"{name}: {servo} heat over the duty cycle ({press_s:g} s pressing of every "
                f"{cycle_s:g} s): RMS {rms:.{d}f} {u} {'≤' if ok else '>'} its continuous "
                f"rating {cont:.{d}f} {u} ({src}); {allows}")
