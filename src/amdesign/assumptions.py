@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
+from amdesign.robot_source import ARM_BORROWED
 from amdesign.sizing.fixes import CONTACT_PEAK, HELD, HELD_ASSUMPTIONS, Fixes
 from amdesign.sizing.rating import ratings
 from amdesign.task import Task
@@ -121,7 +122,7 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
     # a design file with [robot] has no [arm]: its safety factor is the default design's; a
     # bare URDF's is that of the design it borrows from (--design's, or the default)
     sf_borrowed = not robot.from_design and (
-        d.robot is None or "arm.safety_factor" in d.robot.borrowed)
+        d.robot is None or ARM_BORROWED in d.robot.borrowed)
     lender = "the default design" if d.robot is not None else f"the design '{d.name}'"
     rating_rows = [
         Assumption("servo ratings", rated_by, r.rule_source),

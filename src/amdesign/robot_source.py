@@ -113,6 +113,10 @@ def urdf_root_mass_kg(path: Path, source: str) -> float:
     return value
 
 
+ARM_BORROWED = "arm.safety_factor"
+"""What a URDF's arm borrows of ``[arm]`` (its joints, limits and ratings are the URDF's):
+the peak check's safety factor."""
+
 BODY_ONLY = ("platform.body_size_m", "platform.body_com_m")
 """Platform fields only the generated body reads (its box, its CoM): a whole-vehicle URDF
 has its own body, so they are not borrowed (nothing reads them). The motors' mass is: the
@@ -165,7 +169,7 @@ def fill_from_default(data: dict, default: dict, base_dir: Path, source: str) ->
                      and f"{section}.{k}" not in unread_with_urdf(whole)]
         out[section] = merged
     out["arm"] = default["arm"]  # the URDF is the arm; of [arm] only the safety factor counts
-    borrowed.append("arm.safety_factor")
+    borrowed.append(ARM_BORROWED)
     robot["borrowed"], robot["from_urdf"] = borrowed, from_urdf
     out["robot"] = robot
     return out

@@ -14,15 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from amdesign.robot import Robot
-from amdesign.robot_source import unread_with_urdf
+from amdesign.robot_source import ARM_BORROWED, unread_with_urdf
 
 SECTIONS = ("platform", "end_effector", "task")
 """The design sections a vehicle may borrow from."""
 OWN = {"platform.name", "platform.mass_kg"}
 """What a bare URDF does not borrow: its name and its body's mass come from the URDF."""
-ARM_BORROWED = "arm.safety_factor"
-"""What a URDF's arm borrows of ``[arm]`` (its joints, limits and ratings are the URDF's):
-the peak check's safety factor."""
 
 
 @dataclass(frozen=True)
