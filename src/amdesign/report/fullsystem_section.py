@@ -16,7 +16,7 @@ from pathlib import Path
 
 from amdesign.assessment import Assessment
 from amdesign.errors import InvalidValue
-from amdesign.formatting import JointUnits, torque
+from amdesign.formatting import JointUnits, load_word, torque
 from amdesign.fullsystem.cases import CASE_A, CASE_B
 from amdesign.fullsystem.causes import (
     DESCRIPTIONS,
@@ -149,8 +149,8 @@ def _steady_table(a: Assessment, res3d) -> tuple[Table, dict]:
     for j, (u, f, b) in enumerate(zip(eq.servo_torques_Nm, servos,
                                       res3d.steady_servo_torques_Nm or [None] * n_j,
                                       strict=True)):
-        load = "force N" if a.vehicle.joint_units.prismatic[j] else "torque N·m"
-        rows.append([f"servo {j + 1} {load}", torque(u, 4),
+        unit = a.vehicle.joint_units.effort(j)
+        rows.append([f"servo {j + 1} {load_word(unit)} {unit}", torque(u, 4),
                      "—" if f is None else torque(f, 4), torque(b, 4)])
     data = {"equilibrium": eq.to_dict(), "equilibrium_friction_down": full or None,
             "steady_pitch_rad": res3d.steady_pitch_rad,
