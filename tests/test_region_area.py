@@ -75,10 +75,10 @@ def test_default_design_area_against_a_finer_refinement():
 
 
 def test_a_folded_3d_grid_unites_as_every_cell_s_hull_does():
-    """The higher-grid union (cells paired along the last axis, then rows) and the outer
-    bound (the inner section with only the boundary cells united onto it) are the plain
-    union of every cell's convex hull, to rounding: a smooth map of [0, 1]^3 on the plane
-    that folds (the hulls overlap as a 3-joint chain's do), with a ball as the constraint."""
+    """The 3-D grid union (the cells' faces, cells.py's _faces_union) and the outer bound
+    (the inner section with only the boundary cells united onto it) are the plain union
+    of every cell's convex hull, to rounding: a smooth map of [0, 1]^3 on the plane that
+    folds (the hulls overlap as a 3-joint chain's do), with a ball as the constraint."""
     import shapely
 
     from amdesign.workspace.cells import cell_mask, cells_union
@@ -110,3 +110,24 @@ def test_a_folded_3d_grid_unites_as_every_cell_s_hull_does():
     a = region_area(grid)
     assert a.area_m2 - a.error_m2 == pytest.approx(inner.area, rel=1e-12)
     assert a.area_m2 + a.error_m2 == pytest.approx(outer.area, rel=1e-12)
+
+
+def test_a_3d_grid_whose_preimages_are_loops_unites_as_its_hulls():
+    """A planar arm of three pitch joints over a joint box of ±2.5 rad (12³ cells): most
+    tip points' preimages are closed loops inside the box (the arm turns about the tip),
+    so the faces on the box's boundary alone miss most of the region; the faces union
+    (every face across the first two axes) is the union of the cells' hulls."""
+    import shapely
+
+    from amdesign.workspace.cells import cells_union
+
+    n = 12
+    a = np.linspace(-2.5, 2.5, n + 1)
+    angles = np.cumsum(np.stack(np.meshgrid(a, a, a, indexing="ij"), axis=-1), axis=-1)
+    P2 = np.stack([0.2 + 0.15 * np.cos(angles).sum(-1), -0.15 * np.sin(angles).sum(-1)], -1)
+    corners = [P2[i:i + n, j:j + n, k:k + n] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+    hulls = shapely.union_all(shapely.convex_hull(shapely.multipoints(
+        np.stack(corners, axis=-2).reshape(-1, 8, 2))))
+    ours = cells_union(P2)
+    assert ours.area == pytest.approx(hulls.area, rel=1e-9) and hulls.area > 0.5
+    assert shapely.symmetric_difference(ours, hulls).area < 1e-9 * hulls.area

@@ -3,6 +3,10 @@
 Each cell's image is the polygon of its corner images, and the region is their union
 (shapely). When the cells tile without overlap the union is GEOS's coverage union (shared
 edges dropped), else the cascaded union; both give the same region.
+
+A 3-D grid's cells (the pitch band over two free joints, a joint box of three joints) are
+united through their faces (:func:`_faces_union`): each face is a cell of a 2-D grid, so
+the 2-D grids' fast unions apply.
 """
 
 from __future__ import annotations
@@ -35,10 +39,11 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
     """Union of the images of grid cells: ``P2`` (*g, 2) are the images of the grid corners.
 
     A 2-D grid gives quadrilaterals (corner order kept, folded ones repaired with
-    make_valid); higher grids the convex hull of each cell's 2^k corners. ``valid``
-    (*g,) keeps only cells whose corners are all valid (``any_corner``: cells with at
-    least one valid corner, an outer approximation); ``cells`` (*g - 1,), instead, the
-    cells it marks. Returns a shapely geometry.
+    make_valid); a 3-D grid the union of the cells' faces (:func:`_faces_union`: the
+    cells' hulls when the map is affine on each cell); higher grids the convex hull of
+    each cell's 2^k corners. ``valid`` (*g,) keeps only cells whose corners are all
+    valid (``any_corner``: cells with at least one valid corner, an outer
+    approximation); ``cells`` (*g - 1,), instead, the cells it marks. Returns a shapely geometry.
     """
     g = P2.shape[:-1]
     k = len(g)
@@ -49,13 +54,15 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
         ok = cell_mask(valid, any_corner)
     else:
         ok = np.ones(cell_shape, dtype=bool)
+    if not ok.any():
+        return shapely.Polygon()
+    if k == 3:
+        return _faces_union(P2, ok)
     corners = []
     for off in _offsets(k):
         sl = tuple(slice(o, o + n) for o, n in zip(off, cell_shape, strict=True))
         corners.append(P2[sl])
     C = np.stack(corners, axis=-2)  # (*cells, corners, 2)
-    if not ok.any():
-        return shapely.Polygon()
     if k == 2:
         fast = _strip_union(P2, C, ok)
         if fast is not None:
@@ -66,7 +73,7 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
     if k == 2:
         polys, bad = _quads(Cv)
         polys[bad] = shapely.make_valid(polys[bad])
-    else:  # (building them is ~40 % of a 3-D grid's union: a point geometry per corner)
+    else:
         polys = shapely.convex_hull(shapely.multipoints(Cv))
     areas = shapely.area(polys)
     keep = areas > 0.0
@@ -76,31 +83,44 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
             return fast
     every = np.full(valid_cells.size, None, dtype=object)
     every[valid_cells] = np.where(keep, polys, None)
-    every = every.reshape(ok.shape)
-    while every.ndim > 2 and every.shape[-1] > 1:
-        every = _pair_last_axis(every)
     polys = every.reshape(ok.shape[0], -1)
     # rows first, then the rows together: a cascaded union of neighbours is much faster
     rows = [shapely.union_all(row[row != None]) for row in polys]  # noqa: E711
     return shapely.make_valid(shapely.union_all(rows))
 
 
-def _pair_last_axis(cells: np.ndarray) -> np.ndarray:
-    """Neighbouring cells along the grid's last axis united in pairs, in one vectorised
-    GEOS call (an object array of geometries, None for no cell; the last axis halved,
-    rounded up): the cells of a higher grid overlap their neighbours, and these pairs
-    leave the rows' cascaded unions half the geometries (measured on a pitch band sheet
-    over two free joints, its 116 000 passing cells: 2.3 s against 3.5 s for the same
-    union)."""
-    if cells.shape[-1] % 2:
-        cells = np.concatenate([cells, np.full(cells.shape[:-1] + (1,), None, object)], -1)
-    a, b = cells[..., 0::2].reshape(-1), cells[..., 1::2].reshape(-1)
-    has_a, has_b = a != None, b != None  # noqa: E711
-    out = np.where(has_a, a, b)
-    both = has_a & has_b
-    if both.any():
-        out[both] = shapely.union(a[both], b[both])
-    return out.reshape(cells.shape[:-1] + (cells.shape[-1] // 2,))
+def _faces_union(P2: np.ndarray, cells: np.ndarray):
+    """The union of a 3-D grid's cells ``cells`` (n0, n1, n2) whose corner images are
+    ``P2`` (n0+1, n1+1, n2+1, 2), from their faces: every face of a cell of the set
+    across the first two axes, and across the last axis only the faces between a cell of
+    the set and one outside it (or the grid's edge). Each plane of faces is a 2-D grid,
+    united by :func:`cells_union` (its strips), then all the planes together.
+
+    Why it is the union of the cells, taking the map from joint space to the plane as
+    affine on each cell (a cell's image is then its corners' convex hull, and the union of
+    its faces): a point's preimage in a cell is a line segment (or a plane section) whose
+    ends lie on the cell's faces. An end on a face across the first two axes is drawn.
+    Otherwise the segment runs between the cell's two faces across the last axis; the
+    lower one is drawn if no cell of the set lies below it, else the point is in the
+    image of the cell below, whose segment from that face ends lower again or on a face
+    drawn; each column of cells along the last axis ends at a face drawn. Measured on a
+    pitch band sheet over two free joints of a three-pitch-joint arm (193 x 193 x 12
+    cells, 116 121 in the set, the last axis the pitch: 335 planes): the union of the
+    cells' hulls to 1e-15 relative in 1.2 s of CPU, where the hulls took 3.3 s
+    (tests/test_region_area.py holds it to the hulls on a folded grid)."""
+    parts = []
+    for axis in range(3):
+        pad = [(0, 0)] * 3
+        pad[axis] = (1, 1)
+        c = np.pad(cells, pad)
+        below = tuple(slice(0, -1) if d == axis else slice(None) for d in range(3))
+        above = tuple(slice(1, None) if d == axis else slice(None) for d in range(3))
+        faces = (c[below] != c[above]) if axis == 2 else (c[below] | c[above])
+        planes = np.moveaxis(faces, axis, 0).reshape(faces.shape[axis], -1).any(axis=1)
+        for t in np.flatnonzero(planes):
+            at = (slice(None),) * axis + (int(t),)
+            parts.append(cells_union(P2[at], cells=faces[at]))
+    return shapely.make_valid(shapely.union_all(parts))
 
 
 def _quads(quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -164,7 +184,9 @@ def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
     corners back. The strips of one orientation tile without overlap, so GEOS's coverage
     union joins them (tens of polygons instead of one per cell); each group is accepted
     only when every strip is valid and the union is a valid region of the group's cells'
-    total area. Folded (self-intersecting) cells, or any doubt, return None.
+    total area. A cell that is not strictly convex (where the map folds: it may cross
+    itself) joins no strip: such cells, made valid, are united onto the strips' union.
+    Any doubt returns None.
     """
     x, y = C[..., 0], C[..., 1]  # (n0, n1, 4): the cells' corners, in ring order
     cross = [x[..., k] * y[..., (k + 1) % 4] - x[..., (k + 1) % 4] * y[..., k]
@@ -175,9 +197,8 @@ def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
     turn = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
     convex = ((turn[0] > 0) & (turn[1] > 0) & (turn[2] > 0) & (turn[3] > 0)) \
         | ((turn[0] < 0) & (turn[1] < 0) & (turn[2] < 0) & (turn[3] < 0))
-    if np.any(ok & ~convex):
-        return None  # a non-convex cell may be folded: the cell-by-cell union
-    sign = np.where(ok, np.sign(area2), 0.0).astype(np.int8)
+    odd = ok & ~convex  # may be folded: united one by one at the end
+    sign = np.where(ok & convex, np.sign(area2), 0.0).astype(np.int8)
     n0, n1 = P2.shape[0], P2.shape[1]
     pad = np.zeros((1, sign.shape[1]), dtype=np.int8)
     j_edge, i_edge = np.nonzero(np.diff(np.concatenate([pad, sign, pad]), axis=0).T)
@@ -214,4 +235,8 @@ def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
         if not shapely.is_valid(out) or abs(out.area - total) > 1e-9 * total:
             return None
         parts.append(out)
+    if odd.any():
+        polys, bad = _quads(C[odd])
+        polys[bad] = shapely.make_valid(polys[bad])
+        parts.extend(polys[shapely.area(polys) > 0.0])
     return shapely.make_valid(parts[0] if len(parts) == 1 else shapely.union_all(parts))
