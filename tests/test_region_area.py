@@ -74,14 +74,20 @@ def test_default_design_area_against_a_finer_refinement():
     assert "split 8 x 8" in region.method
 
 
-def test_a_folded_3d_grid_unites_as_every_cell_s_hull_does():
-    """The 3-D grid union (the cells' faces, cells.py's _faces_union) and the outer bound
-    (the inner section with only the boundary cells united onto it) are the plain union
-    of every cell's convex hull, to rounding: a smooth map of [0, 1]^3 on the plane that
-    folds (the hulls overlap as a 3-joint chain's do), with a ball as the constraint."""
+@pytest.mark.parametrize("faces_above", [0, None])
+def test_a_folded_3d_grid_unites_as_every_cell_s_hull_does(faces_above, monkeypatch):
+    """The 3-D grid union, through the cells' faces (every grid: ``FACES_MIN_CELLS`` 0) or
+    their hulls (this small grid at the default), and the outer bound (the inner section
+    with only the boundary cells united onto it) are the plain union of every cell's
+    convex hull, to rounding: a smooth map of [0, 1]^3 on the plane that folds (the hulls
+    overlap as a 3-joint chain's do), with a ball as the constraint."""
     import shapely
 
+    import amdesign.workspace.cells as cells
     from amdesign.workspace.cells import cell_mask, cells_union
+
+    if faces_above is not None:
+        monkeypatch.setattr(cells, "FACES_MIN_CELLS", faces_above)
 
     n = 9
     axes = [np.linspace(0.0, 1.0, n + 1)] * 3
@@ -119,7 +125,7 @@ def test_a_3d_grid_whose_preimages_are_loops_unites_as_its_hulls():
     (every face across the first two axes) is the union of the cells' hulls."""
     import shapely
 
-    from amdesign.workspace.cells import cells_union
+    from amdesign.workspace.cells import _faces_union
 
     n = 12
     a = np.linspace(-2.5, 2.5, n + 1)
@@ -128,6 +134,6 @@ def test_a_3d_grid_whose_preimages_are_loops_unites_as_its_hulls():
     corners = [P2[i:i + n, j:j + n, k:k + n] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
     hulls = shapely.union_all(shapely.convex_hull(shapely.multipoints(
         np.stack(corners, axis=-2).reshape(-1, 8, 2))))
-    ours = cells_union(P2)
+    ours = _faces_union(P2, np.ones((n, n, n), dtype=bool))
     assert ours.area == pytest.approx(hulls.area, rel=1e-9) and hulls.area > 0.5
     assert shapely.symmetric_difference(ours, hulls).area < 1e-9 * hulls.area

@@ -4,9 +4,9 @@ Each cell's image is the polygon of its corner images, and the region is their u
 (shapely). When the cells tile without overlap the union is GEOS's coverage union (shared
 edges dropped), else the cascaded union; both give the same region.
 
-A 3-D grid's cells (the pitch band over two free joints, a joint box of three joints) are
-united through their faces (:func:`_faces_union`): each face is a cell of a 2-D grid, so
-the 2-D grids' fast unions apply.
+A large 3-D grid's cells (the pitch band over two free joints) are united through their
+faces (:func:`_faces_union`): each face is a cell of a 2-D grid, so the 2-D grids' fast
+unions apply.
 """
 
 from __future__ import annotations
@@ -15,6 +15,16 @@ import itertools
 
 import numpy as np
 import shapely
+
+FACES_MIN_CELLS = 20_000
+"""Above this many cells a 3-D grid's union is taken through the cells' faces
+(:func:`_faces_union`), at or below it from each cell's convex hull. The two agree where the
+cells are small (a pitch band sheet of a three-pitch-joint arm, 116 121 cells of 0.02 rad:
+to 1e-8 relative, the faces in 1.2 s of CPU against 3.3 s); where cells are large the
+hull follows a fold of the map better (a planar arm of three pitch joints over a 16³ joint
+box, cells of 0.25 rad, stretched at the reach: the faces leave a saw-tooth edge,
+0.5882 m² against 0.5890 m², and take 0.3 s against 0.1 s). The joint-box grids have at
+most 9 216 cells, a pitch band grid up to 500 000 corners a sheet."""
 
 
 def _offsets(k: int) -> list[tuple[int, ...]]:
@@ -39,11 +49,12 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
     """Union of the images of grid cells: ``P2`` (*g, 2) are the images of the grid corners.
 
     A 2-D grid gives quadrilaterals (corner order kept, folded ones repaired with
-    make_valid); a 3-D grid the union of the cells' faces (:func:`_faces_union`: the
-    cells' hulls when the map is affine on each cell); higher grids the convex hull of
-    each cell's 2^k corners. ``valid`` (*g,) keeps only cells whose corners are all
-    valid (``any_corner``: cells with at least one valid corner, an outer
-    approximation); ``cells`` (*g - 1,), instead, the cells it marks. Returns a shapely geometry.
+    make_valid); a 3-D grid of more than :data:`FACES_MIN_CELLS` cells the union of the
+    cells' faces (:func:`_faces_union`: the cells' hulls when the map is affine on each
+    cell); other grids the convex hull of each cell's 2^k corners. ``valid`` (*g,) keeps
+    only cells whose corners are all valid (``any_corner``: cells with at least one valid
+    corner, an outer approximation); ``cells`` (*g - 1,), instead, the cells it marks.
+    Returns a shapely geometry.
     """
     g = P2.shape[:-1]
     k = len(g)
@@ -56,7 +67,7 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
         ok = np.ones(cell_shape, dtype=bool)
     if not ok.any():
         return shapely.Polygon()
-    if k == 3:
+    if k == 3 and int(np.count_nonzero(ok)) > FACES_MIN_CELLS:
         return _faces_union(P2, ok)
     corners = []
     for off in _offsets(k):
