@@ -211,25 +211,36 @@ def test_strip_union_equals_the_cell_by_cell_union(lengths, monkeypatch):
     assert np.any(signed[cell_ok] > 0) and np.any(signed[cell_ok] < 0)  # both orientations
 
 
-@pytest.mark.parametrize("case", ["fold", "dent"])
+@pytest.mark.parametrize("case", ["fold", "dent", "geos"])
 def test_strip_union_unites_non_convex_cells_one_by_one(case, monkeypatch):
-    """A 2-D grid whose map folds inside it (cells across the fold cross themselves), and
-    a plain grid with a dent (one concave cell, the only one over its patch): the strips
-    take the strictly convex cells, the others are made valid and united onto them, and
-    the region is the one the cells give one by one."""
+    """A 2-D grid whose map folds inside it (cells across the fold cross themselves), a
+    plain grid with a dent (one concave cell, the only one over its patch), and a folded
+    grid with scattered holes where one GEOS union of the strips and the folded cells
+    together lost 2e-6 of the area (found by a review's 400 random grids): the strips
+    take the strictly convex cells, the others are made valid and united, and the region
+    is the one the cells give one by one."""
     import shapely
 
     import amdesign.workspace.cells as cells
 
-    u, v = np.meshgrid(np.linspace(0.0, 1.0, 31), np.linspace(0.0, 1.0, 24), indexing="ij")
-    if case == "fold":
-        P2 = np.stack([u + 0.2 * v, (v - 0.52) ** 2 + 0.3 * u * v], axis=-1)
+    if case == "geos":
+        u, v = np.meshgrid(np.linspace(0, 1, 23), np.linspace(0, 1, 19), indexing="ij")
+        P2 = np.stack([u + 0.2 * v, (v - 0.1917496752962684) ** 2 + 0.3 * u * v], -1)
+        ok = np.ones((22, 18), bool)
+        holes = [[1, 4], [1, 17], [2, 8], [6, 16], [7, 8], [7, 17], [8, 7], [10, 0],
+                 [11, 3], [12, 0], [13, 6], [13, 12], [14, 1], [14, 11], [15, 10],
+                 [15, 13], [15, 14]]
+        ok[tuple(np.array(holes).T)] = False
     else:
-        P2 = np.stack([u + 0.2 * v, 0.5 * v + 0.1 * u * u], axis=-1)
-        P2[10, 5] += 0.8 * (P2[11, 6] - P2[10, 5])  # cell (10, 5) a dart
-    valid = np.hypot(u - 0.5, v - 0.5) <= 0.45
+        u, v = np.meshgrid(np.linspace(0.0, 1.0, 31), np.linspace(0.0, 1.0, 24),
+                           indexing="ij")
+        if case == "fold":
+            P2 = np.stack([u + 0.2 * v, (v - 0.52) ** 2 + 0.3 * u * v], axis=-1)
+        else:
+            P2 = np.stack([u + 0.2 * v, 0.5 * v + 0.1 * u * u], axis=-1)
+            P2[10, 5] += 0.8 * (P2[11, 6] - P2[10, 5])  # cell (10, 5) a dart
+        ok = cells.cell_mask(np.hypot(u - 0.5, v - 0.5) <= 0.45)
     C = np.stack([P2[:-1, :-1], P2[1:, :-1], P2[1:, 1:], P2[:-1, 1:]], axis=-2)
-    ok = cells.cell_mask(valid)
     e = np.roll(C, -1, axis=-2) - C
     f = np.roll(e, -1, axis=-2)
     turn = e[..., 0] * f[..., 1] - e[..., 1] * f[..., 0]
@@ -237,7 +248,7 @@ def test_strip_union_unites_non_convex_cells_one_by_one(case, monkeypatch):
     assert np.any(ok & ~convex) and np.any(ok & convex)  # non-convex cells among the valid
     fast = cells._strip_union(P2, C, ok)
     monkeypatch.setattr(cells, "_strip_union", lambda *a: None)
-    slow = cells.cells_union(P2, valid)
+    slow = cells.cells_union(P2, cells=ok)
     assert fast is not None and slow.area > 0.05
     assert fast.area == pytest.approx(slow.area, rel=1e-12)
     assert shapely.symmetric_difference(fast, slow).area < 1e-12 * slow.area

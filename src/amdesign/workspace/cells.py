@@ -110,15 +110,19 @@ def _faces_union(P2: np.ndarray, cells: np.ndarray):
     Why it is the union of the cells, taking the map from joint space to the plane as
     affine on each cell (a cell's image is then its corners' convex hull, and the union of
     its faces): a point's preimage in a cell is a line segment (or a plane section) whose
-    ends lie on the cell's faces. An end on a face across the first two axes is drawn.
-    Otherwise the segment runs between the cell's two faces across the last axis; the
-    lower one is drawn if no cell of the set lies below it, else the point is in the
-    image of the cell below, whose segment from that face ends lower again or on a face
-    drawn; each column of cells along the last axis ends at a face drawn. Measured on a
-    pitch band sheet over two free joints of a three-pitch-joint arm (193 x 193 x 12
-    cells, 116 121 in the set, the last axis the pitch: 335 planes): the union of the
-    cells' hulls to 1e-15 relative in 1.2 s of CPU, where the hulls took 3.3 s
-    (tests/test_region_area.py holds it to the hulls on a folded grid)."""
+    ends lie on the cell's faces. An end on a face across the first two axes is drawn (a
+    segment within a face across the last axis ends on such faces too). Otherwise the
+    segment runs between the cell's two faces across the last axis; the lower one is
+    drawn if no cell of the set lies below it, else the point is in the image of the cell
+    below, whose segment from that face ends lower again or on a face drawn; each column
+    of cells along the last axis ends at a face drawn. Where the map is curved the faces
+    lie inside the hulls and fall short of them by the curvature's order (a folded face
+    is a bow-tie): about 1e-3 relative on 16³ cells of 0.25 rad, hence
+    :data:`FACES_MIN_CELLS`. Measured on a pitch band sheet over two free joints of a
+    three-pitch-joint arm (193 x 193 x 12 cells of 0.02 rad, 116 121 in the set, the
+    last axis the pitch: 335 planes): the hulls' union to 1e-8 relative in 1.2 s of CPU,
+    where the hulls took 3.3 s (tests/test_region_area.py holds it to the hulls on a
+    folded grid and on a joint box whose preimages are loops)."""
     parts = []
     for axis in range(3):
         pad = [(0, 0)] * 3
@@ -196,8 +200,8 @@ def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
     union joins them (tens of polygons instead of one per cell); each group is accepted
     only when every strip is valid and the union is a valid region of the group's cells'
     total area. A cell that is not strictly convex (where the map folds: it may cross
-    itself) joins no strip: such cells, made valid, are united onto the strips' union.
-    Any doubt returns None.
+    itself) joins no strip: such cells, made valid, are united together, then with the
+    strips' union. Any doubt returns None.
     """
     x, y = C[..., 0], C[..., 1]  # (n0, n1, 4): the cells' corners, in ring order
     cross = [x[..., k] * y[..., (k + 1) % 4] - x[..., (k + 1) % 4] * y[..., k]
@@ -246,8 +250,12 @@ def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
         if not shapely.is_valid(out) or abs(out.area - total) > 1e-9 * total:
             return None
         parts.append(out)
+    region = parts[0] if len(parts) == 1 else shapely.union_all(parts)
     if odd.any():
+        # the odd cells united first, then onto the strips' union: one union_all of the
+        # groups and the odd cells together lost 2e-6 of a folded cell's area in GEOS
+        # 3.14 (a 22 x 18 grid, test_workspace's strip tests)
         polys, bad = _quads(C[odd])
         polys[bad] = shapely.make_valid(polys[bad])
-        parts.extend(polys[shapely.area(polys) > 0.0])
-    return shapely.make_valid(parts[0] if len(parts) == 1 else shapely.union_all(parts))
+        region = shapely.union(region, shapely.union_all(polys[shapely.area(polys) > 0.0]))
+    return shapely.make_valid(region)

@@ -17,8 +17,9 @@ exactly). Then
   inner) / 2.
 
 For grids of more than two dimensions (a joint box of three joints projected on X-Z, or a
-pitch band over more free joints) the cells' images overlap (each the union of its faces,
-:mod:`amdesign.workspace.cells`): there
+pitch band over more free joints) the cells' images overlap (each its corners' convex
+hull, or the union of its faces for a large 3-D grid: :mod:`amdesign.workspace.cells`):
+there
 ``inner`` is the union of the cells whose corners all pass and ``outer`` the union of the
 cells with any corner passing, at grid resolution. The bound assumes no feature of the
 constraint set is smaller than a (sub-)cell: a constraint that holds at all four corners
