@@ -98,3 +98,11 @@ def test_a_servo_finding_that_fails_by_a_hair_prints_as_a_fail():
     (f,) = servo_findings([joint], "servo_margin_contact", "at the contact pose", 1.5, "FAIL")
     assert f.level == "FAIL"
     assert "= 2.982 N·m > its peak rating 2.981 N·m (margin 1.4998)" in f.message
+
+
+def test_counted_makes_the_noun_plural_unless_one():
+    from amdesign.formatting import counted
+
+    assert counted(1, "warning") == "1 warning"
+    assert [counted(n, "blocking finding") for n in (0, 2)] == \
+        ["0 blocking findings", "2 blocking findings"]

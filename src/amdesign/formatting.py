@@ -120,6 +120,12 @@ def angle(x_rad: float | None) -> str:
     return MISSING if x_rad is None else f"{fixed(float(x_rad), ANGLE_DECIMALS)} rad"
 
 
+def counted(n: int, noun: str) -> str:
+    """A count and its noun, the noun's last word plural unless the count is one:
+    ``1 warning``, ``2 warnings``, ``0 blocking findings``."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
 def load_word(effort_unit: str) -> str:
     """What a joint's load is called for its effort unit: a ``force`` in N (a prismatic
     joint's), else a ``torque``."""

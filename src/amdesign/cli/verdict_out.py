@@ -9,6 +9,7 @@ from rich.text import Text
 
 from amdesign.cli.app import console
 from amdesign.cli.tables import findings as findings_table
+from amdesign.formatting import counted
 from amdesign.verdict import FAIL, Finding, Verdict, has_fail
 
 
@@ -54,5 +55,5 @@ def finish(items: list[Finding], strict: bool) -> None:
     """Exit 1 under ``--strict`` when any finding is FAIL (after the output is printed)."""
     if strict and has_fail(items):
         n = sum(1 for f in items if f.level == FAIL)
-        typer.echo(f"--strict: {n} FAIL finding{'' if n == 1 else 's'}", err=True)
+        typer.echo(f"--strict: {counted(n, 'FAIL finding')}", err=True)
         raise typer.Exit(1)

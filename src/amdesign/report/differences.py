@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from amdesign.assumptions import assumptions
-from amdesign.formatting import digits_apart
+from amdesign.formatting import counted, digits_apart
 
 SAME = "same task and assumptions for every design"
 """What the comparison says when nothing differs."""
@@ -170,7 +170,7 @@ def _numbers(value) -> list[float]:
 
 def changes_title(n: int) -> str:
     """The title of the table of :func:`design_changes` (``n`` rows)."""
-    return f"What the designs change ({n} design field{'' if n == 1 else 's'})"
+    return f"What the designs change ({counted(n, 'design field')})"
 
 
 def _shown(value, digits: int = 4) -> str:

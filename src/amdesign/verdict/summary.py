@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from amdesign.formatting import digits_apart, number
+from amdesign.formatting import counted, digits_apart, number
 from amdesign.sizing.fixes import CONTACT_PEAK, HELD, HELD_ASSUMPTIONS
 from amdesign.verdict.finding import FAIL, LEVELS, OK, WARN, Finding
 
@@ -80,11 +80,11 @@ def _servo_fix_text(sf) -> str:
         return f"no catalogue servos pass: {sf.message}"
     n = len(sf.remaining_fails)
     rest = ("re-checked, the workspace, contact, sizing and statics pass" if sf.passes
-            else f"{n} FAIL{'' if n == 1 else 's'} remain: "
+            else f"{counted(n, 'FAIL')} remain: "
             + "; ".join(sf.remaining_fails[:2]))
     if sf.passes and sf.remaining_warnings:  # a pass with warnings is not a clean one
         w = len(sf.remaining_warnings)
-        rest += (f" with {w} warning{'' if w == 1 else 's'}, on "
+        rest += (f" with {counted(w, 'warning')}, on "
                  + ", ".join(dict.fromkeys(sf.warning_subjects)))
     cog = "" if sf.cog_shift_max_m is None else f", CoG shift {sf.cog_shift_max_m * 1000:.1f} mm"
     area = ("" if sf.application_area_m2 is None
@@ -224,20 +224,19 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
     every = "every check passes" if not unchecked else "every check here passes"
     warns = sum(1 for f in items if f.level == WARN)
     # a warning is no FAIL, but "every check passes" beside warnings reads as none
-    warned = "" if not warns else f" (no FAIL; {warns} warning{'' if warns == 1 else 's'} below)"
+    warned = "" if not warns else f" (no FAIL; {counted(warns, 'warning')} below)"
     if ok:
         headline = (f"The design does its task: every check passes{warned}." if not unchecked
                     else f"Every check of this command passes{warned}; it does not check "
                     + _listed(unchecked) + " (amdesign report checks them all).")
     else:
         n = sum(len(v) for v in blocks.values())
-        headline = (f"The design does not do its task: {n} blocking "
-                    f"finding{'' if n == 1 else 's'} on "
+        headline = (f"The design does not do its task: {counted(n, 'blocking finding')} on "
                     + ", ".join(blocks) + ".")
         if again:  # the findings list every FAIL: say why they hold more than n
             k = len(again)
             where = sorted({PEAK_SCOPE_WORDS[f.code] for f in again})
-            headline += (f" The {k} other FAIL{'' if k == 1 else 's'} in the findings "
+            headline += (f" The {counted(k, 'other FAIL')} in the findings "
                          f"{'is' if k == 1 else 'are'} the same peak check"
                          f"{'' if k == 1 else 's'} {' and '.join(where)}.")
         if unchecked:
@@ -252,7 +251,7 @@ def verdict(items: list[Finding], assumptions: list, fixes=None, servo_fix=None,
             else:
                 w = len(servo_fix.remaining_warnings)
                 warned = ("" if not w else
-                          f" (re-checked: no FAIL; {w} warning{'' if w == 1 else 's'})")
+                          f" (re-checked: no FAIL; {counted(w, 'warning')})")
                 headline += (" With " + " / ".join(servo_fix.servos)
                              + f" it would: {every}{warned}.")
     unrated = list(dict.fromkeys(f.subject for f in items if f.code == "servo_unrated"))
