@@ -137,3 +137,40 @@ def test_a_3d_grid_whose_preimages_are_loops_unites_as_its_hulls():
     ours = _faces_union(P2, np.ones((n, n, n), dtype=bool))
     assert ours.area == pytest.approx(hulls.area, rel=1e-9) and hulls.area > 0.5
     assert shapely.symmetric_difference(ours, hulls).area < 1e-9 * hulls.area
+
+
+def test_a_three_pitch_joint_arm_s_band_unites_by_faces_as_by_hulls(tmp_path, monkeypatch):
+    """The pitch band grid of an arm of three pitch joints (two free joints and the tool
+    pitch, the last joint solved) is where the faces union runs: on a 40 x 40 x 12 block of
+    its densest sheet (real folds: the elbow straightens inside the joint range) the
+    faces give the union of the cells' hulls, and cells_union takes the faces above
+    FACES_MIN_CELLS."""
+    import shapely
+    from chains import chain_urdf
+
+    import amdesign.workspace.cells as cells
+    from amdesign.robot import load_robot
+    from amdesign.workspace.application import application_space
+
+    path = tmp_path / "three_pitch.urdf"
+    path.write_text(chain_urdf([("revolute", "0 1 0")] * 3, step=0.15))
+    robot = load_robot(path, "tip")
+    grid = application_space(robot, robot.design.task, 500).grid
+    assert "pitch band" in grid.method
+    P2, valid = max(grid.sheets, key=lambda s: int(s[1].sum()))
+    every = cells.cell_mask(valid)
+    assert every.shape == (192, 192, 12) and every.sum() > cells.FACES_MIN_CELLS
+    i, j = (int(np.median(ix)) - 20 for ix in np.nonzero(every)[:2])
+    P, mask = P2[i:i + 41, j:j + 41], every[i:i + 40, j:j + 40]
+    assert 5_000 < mask.sum() < mask.size  # the block holds part of the region's edge
+    faces = cells._faces_union(P, mask)
+    corners = [P[a:a + 40, b:b + 40, c:c + 12] for a in (0, 1) for b in (0, 1)
+               for c in (0, 1)]
+    hulls = shapely.union_all(shapely.convex_hull(shapely.multipoints(
+        np.stack(corners, axis=-2)[mask])))
+    assert faces.area == pytest.approx(hulls.area, rel=1e-7)
+    assert shapely.symmetric_difference(faces, hulls).area < 1e-7 * hulls.area
+    below = cells.cells_union(P, cells=mask)  # at most FACES_MIN_CELLS: the hulls
+    assert shapely.symmetric_difference(below, hulls).area < 1e-12 * hulls.area
+    monkeypatch.setattr(cells, "FACES_MIN_CELLS", int(mask.sum()) - 1)
+    assert shapely.equals_exact(cells.cells_union(P, cells=mask), faces, 0.0)
