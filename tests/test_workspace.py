@@ -252,3 +252,24 @@ def test_strip_union_unites_non_convex_cells_one_by_one(case, monkeypatch):
     assert fast is not None and slow.area > 0.05
     assert fast.area == pytest.approx(slow.area, rel=1e-12)
     assert shapely.symmetric_difference(fast, slow).area < 1e-12 * slow.area
+
+
+def test_a_folded_cell_s_repair_leaves_no_line_in_the_region():
+    """A cell whose corners double back (its repair is a triangle and a line where it
+    collapses) gives a region of polygons only, alone (the cell-by-cell union) and beside
+    a convex cell (the strips): a line kept beside a region was drawn and meshed."""
+    import shapely
+
+    from amdesign.workspace.cells import cells_union
+
+    # cell (0, 0), ring order (0, 0) (2, 0) (1, 0) (1, 1): a triangle with a spike to (2, 0);
+    # cell (0, 1) a convex quadrilateral over the triangle, clear of the spike
+    P2 = np.array([[[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+                   [[2.0, 0.0], [1.0, 0.0], [0.0, -1.0]]])
+    assert shapely.make_valid(shapely.Polygon([(0, 0), (2, 0), (1, 0), (1, 1)])).geom_type \
+        == "GeometryCollection"  # what a plain repair gives: the triangle and the spike
+    alone = cells_union(P2[:, :2])
+    beside = cells_union(P2)
+    for region, area in ((alone, 0.5), (beside, 1.5)):
+        assert region.geom_type in ("Polygon", "MultiPolygon"), region.geom_type
+        assert region.area == pytest.approx(area, rel=1e-12)

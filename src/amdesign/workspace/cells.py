@@ -83,7 +83,7 @@ def cells_union(P2: np.ndarray, valid: np.ndarray | None = None, any_corner: boo
     Cv = C.reshape(-1, C.shape[-2], 2)[valid_cells]
     if k == 2:
         polys, bad = _quads(Cv)
-        polys[bad] = shapely.make_valid(polys[bad])
+        polys[bad] = _repaired(polys[bad])
     else:
         polys = shapely.convex_hull(shapely.multipoints(Cv))
     areas = shapely.area(polys)
@@ -155,6 +155,18 @@ def _quads(quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if unsure.size:
         bad[unsure] = ~shapely.is_valid(polys[unsure])
     return polys, bad
+
+
+def _repaired(polys: np.ndarray) -> np.ndarray:
+    """Folded quadrilaterals made valid, only their polygonal parts kept: a fold's repair
+    can leave a line where the quadrilateral collapses, which a union keeps beside the
+    region (a 3 mm line on a three-pitch-joint arm's band); a region is 2-D."""
+    fixed = shapely.make_valid(polys)
+    for k in np.flatnonzero(shapely.get_type_id(fixed) == shapely.GeometryType.GEOMETRYCOLLECTION):
+        parts = [p for p in shapely.get_parts(fixed[k])
+                 if p.geom_type in ("Polygon", "MultiPolygon")]
+        fixed[k] = shapely.union_all(parts) if parts else shapely.Polygon()
+    return fixed
 
 
 def _coverage_union(quads: np.ndarray, polys: np.ndarray, areas: np.ndarray,
@@ -256,6 +268,6 @@ def _strip_union(P2: np.ndarray, C: np.ndarray, ok: np.ndarray):
         # groups and the odd cells together lost 2e-6 of a folded cell's area in GEOS
         # 3.14 (a 22 x 18 grid, test_workspace's strip tests)
         polys, bad = _quads(C[odd])
-        polys[bad] = shapely.make_valid(polys[bad])
+        polys[bad] = _repaired(polys[bad])
         region = shapely.union(region, shapely.union_all(polys[shapely.area(polys) > 0.0]))
     return shapely.make_valid(region)
