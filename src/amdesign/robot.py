@@ -44,6 +44,7 @@ from amdesign.urdf_read import (
     check_arm_joints,
     check_urdf_file,
     resolve_frame,
+    slides,
 )
 
 MAX_ARM_JOINTS = 100
@@ -61,17 +62,6 @@ def _package_dirs(urdf_path: Path) -> list[str]:
     except metadata.PackageNotFoundError:
         pass
     return dirs
-
-
-PRISMATIC_JOINTS = frozenset({"JointModelPX", "JointModelPY", "JointModelPZ",
-                              "JointModelPrismaticUnaligned"})
-"""Pinocchio's sliding joint models (their ``shortname()``)."""
-
-
-def slides(joint) -> bool:
-    """Whether a Pinocchio joint model is prismatic (:data:`PRISMATIC_JOINTS`): its value
-    in m and its effort in N."""
-    return joint.shortname() in PRISMATIC_JOINTS
 
 
 @dataclass(frozen=True)

@@ -34,6 +34,15 @@ MAX_NAME_CHARS = 200
 """Longest robot, link, joint or referenced name, characters (example-robot-data's longest
 is 56)."""
 
+PRISMATIC_JOINTS = frozenset({"JointModelPX", "JointModelPY", "JointModelPZ",
+                              "JointModelPrismaticUnaligned"})
+"""Pinocchio's sliding joint models (their ``shortname()``)."""
+
+
+def slides(joint) -> bool:
+    """Whether a Pinocchio joint model is prismatic (:data:`PRISMATIC_JOINTS`): its value
+    in m and its effort in N."""
+    return joint.shortname() in PRISMATIC_JOINTS
 
 def _too_big(path: Path, what: str, count: int, limit: int) -> UrdfError:
     return UrdfError(f"URDF '{path}' has {count} {what}; at most {limit} are read")
@@ -255,8 +264,7 @@ def check_arm_joints(urdf, model: pin.Model, renamed: dict[str, str], path: Path
                 "end-effector frame before it")
     for k, name in enumerate(arm):
         lo, hi = float(model.lowerPositionLimit[k]), float(model.upperPositionLimit[k])
-        unit = "m" if "Prismatic" in model.joints[k + 1].shortname() or \
-            model.joints[k + 1].shortname().startswith("JointModelP") else "rad"
+        unit = "m" if slides(model.joints[k + 1]) else "rad"
         if max(abs(lo), abs(hi)) > ARM_LIMIT:
             raise UrdfError(f"URDF '{path}': joint '{name}' <limit lower=\"{lo:g}\" "
                             f"upper=\"{hi:g}\">: an arm joint's limits lie within "

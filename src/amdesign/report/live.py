@@ -97,7 +97,7 @@ def rotation_wxyz(R: np.ndarray) -> tuple[float, float, float, float]:
 
 def _slider_units(robot: Robot, j: int) -> tuple[str, float]:
     """Label suffix and factor from SI to slider units for joint ``j``."""
-    if robot.model.joints[j + 1].shortname().startswith("JointModelP"):  # PX, PY, PZ, Prismatic
+    if robot.joint_units.prismatic[j]:
         return "mm", 1000.0
     return "°", 180.0 / math.pi
 
