@@ -232,7 +232,7 @@ def envelope_findings(env, approach=None) -> list[Finding]:
     WARN (the states are approaches; the static and servo checks judge the task's force).
     Value: the surviving fraction."""
     survived = bool(env.feasible.any()) or (approach is not None and approach.feasible)
-    unresolved = int(np.sum(env.first_cause == "not_resolved"))
+    unresolved = int(np.sum(env.first_cause == Cause.NOT_RESOLVED.value))
     tail = (f" ({unresolved} not resolved by the integration, no result)" if unresolved
             else "")
     if approach is not None:
