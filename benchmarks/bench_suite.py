@@ -17,8 +17,9 @@ workload and states the suite's times in units of it:
   and everything it waited for: the pytest-xdist workers, the commands the tests start,
   the browser; ``RUSAGE_CHILDREN``) and the cores' use (CPU / (wall x cores)); with
   ``--fresh`` also the wall time pytest reports for itself (the install excluded);
-- the suite in loops: its wall and CPU divided by the loop's mean (the figures to compare
-  between runs), and the loop time at which the suite's wall time would be ``--target``
+- the suite in loops: its wall time (pytest's own with ``--fresh``) and CPU divided by the
+  loop's mean (the figures to compare between runs; the CPU includes the install with
+  ``--fresh``), and the loop time at which the suite's wall time would be ``--target``
   seconds if it scaled with the loop (a machine whose loop is faster meets the target).
 
 Run: ``PYTHONPATH=src python benchmarks/bench_suite.py [--fresh] [--target 150]
@@ -125,7 +126,8 @@ def main() -> None:
     print(f"loop ({LOOP_SAMPLES} configurations, best of 3): {before:.3f} s before, "
           f"{after:.3f} s after ({steady}: x{after / before:.2f})")
     timed = pytest_s if args.fresh and pytest_s else wall
-    print(f"suite in loops: wall {timed / loop:.0f} loops, CPU {cpu / loop:.0f} loops")
+    print(f"suite in loops: wall {timed / loop:.0f} loops, CPU {cpu / loop:.0f} loops"
+          + (" (the install included)" if args.fresh else ""))
     print(f"the suite's wall time would be {args.target:g} s on a machine whose loop takes "
           f"{loop * args.target / timed:.3f} s (here {loop:.3f} s: "
           f"{'met' if timed <= args.target else 'missed'} at this speed, "
