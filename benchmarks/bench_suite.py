@@ -1,9 +1,9 @@
 """Benchmark: the test suite's wall and CPU time, against the plain Pinocchio loop timed in
 the same run (issue 24, item 5: the suite under 150 s of wall time on the 2-core machine).
 
-The machine changes speed by up to 1.4x within minutes (README, Development: the same
-work took 306 s and 418 s of CPU four minutes apart), so a suite time alone cannot be
-compared between runs. This script brackets the suite with a fixed single-threaded
+The machine changes speed by up to 1.4x within minutes (on 2026-12-21 the same work, a
+fresh clone's ``.ci/run``, took 306 s and then 418 s of CPU), so a suite time alone cannot
+be compared between runs. This script brackets the suite with a fixed single-threaded
 workload and states the suite's times in units of it:
 
 - the loop: the plain Pinocchio FK + Jacobian loop of ``bench_optimize.py``
@@ -15,12 +15,16 @@ workload and states the suite's times in units of it:
   ``--fresh`` the whole of ``.ci/run`` in a fresh clone of HEAD (a new venv, the lock
   installed: what CI runs), as a child process: its wall time, its CPU (user + system of it
   and everything it waited for: the pytest-xdist workers, the commands the tests start,
-  the browser; ``RUSAGE_CHILDREN``) and the cores' use (CPU / (wall x cores)); with
-  ``--fresh`` also the wall time pytest reports for itself (the install excluded);
-- the suite in loops: its wall time (pytest's own with ``--fresh``) and CPU divided by the
-  loop's mean (the figures to compare between runs; the CPU includes the install with
-  ``--fresh``), and the loop time at which the suite's wall time would be ``--target``
-  seconds if it scaled with the loop (a machine whose loop is faster meets the target).
+  the browser; ``RUSAGE_CHILDREN``), the cores' use (CPU / (wall x cores)) and the time
+  pytest reports for itself (its last line, "N passed in T s": collection included, the
+  interpreter's start and with ``--fresh`` the install excluded). ``--fresh`` gives the
+  child this environment less ``PYTHONPATH``, ``PYTEST_ADDOPTS`` and ``VIRTUAL_ENV``, so
+  it tests the clone with the clone's venv;
+- the suite in loops: pytest's own time and the CPU (the install included with
+  ``--fresh``) divided by the loop's mean (the figures to compare between runs), and the
+  loop time at which pytest's time would be ``--target`` seconds if it scaled with the loop
+  (a machine whose loop is faster meets the target). A suite that did not pass is not
+  judged against the target.
 
 Run: ``PYTHONPATH=src python benchmarks/bench_suite.py [--fresh] [--target 150]
 [-- PYTEST ARGS]`` (arguments after ``--`` go to pytest; not with ``--fresh``, which runs
@@ -30,9 +34,11 @@ Run: ``PYTHONPATH=src python benchmarks/bench_suite.py [--fresh] [--target 150]
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -67,8 +73,14 @@ def loop_s(Q, robot, repeat: int = 3) -> float:
 
 def run_suite(fresh: bool, pytest_args: list[str]) -> tuple[float, float, int, str]:
     """(wall s, CPU s, exit code, output) of the suite as a child process: pytest here, or
-    ``.ci/run`` in a fresh clone of HEAD (``fresh``; the clone removed after)."""
+    ``.ci/run`` in a fresh clone of HEAD (``fresh``; the clone removed after, also when
+    this script is stopped: the child's whole process group is stopped first)."""
     where = Path(tempfile.mkdtemp(prefix="bench-suite-")) if fresh else None
+    env = dict(os.environ)
+    if where is not None:  # the clone's own code and venv, as CI runs them
+        for name in ("PYTHONPATH", "PYTEST_ADDOPTS", "VIRTUAL_ENV"):
+            env.pop(name, None)
+    proc = None
     try:
         if where is not None:
             subprocess.run(["git", "clone", "-q", str(ROOT), str(where / "repo")], check=True)
@@ -77,30 +89,53 @@ def run_suite(fresh: bool, pytest_args: list[str]) -> tuple[float, float, int, s
             argv, cwd = [sys.executable, "-m", "pytest", *pytest_args], ROOT
         before = children_cpu_s()
         t0 = time.perf_counter()
-        r = subprocess.run(argv, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           text=True, check=False)
+        proc = subprocess.Popen(argv, cwd=cwd, env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        output, _ = proc.communicate()
         wall = time.perf_counter() - t0
-        return wall, children_cpu_s() - before, r.returncode, r.stdout
+        return wall, children_cpu_s() - before, proc.returncode, output
     finally:
+        if proc is not None and proc.returncode is None:  # stopped: stop the whole run
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
         if where is not None:
             shutil.rmtree(where, ignore_errors=True)
+            if where.exists():
+                print(f"could not remove the clone at {where}", file=sys.stderr)
+
+
+SUMMARY = re.compile(r"^=*\s*((?:no tests ran|\d+ \w+(?:, \d+ \w+)*) in ([\d.]+)s\b.*?)"
+                     r"\s*=*$")
+"""pytest's summary line: "1377 passed in 176.57s (0:02:56)", "== 3 failed, 10 passed in
+2.01s ==", "no tests ran in 0.01s"."""
+
+ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
 
 def pytest_summary(output: str) -> tuple[str, float | None]:
-    """pytest's last summary line ("1377 passed in 176.57s ...") and its seconds (None:
-    no such line)."""
-    lines = [ln for ln in output.splitlines() if re.search(r"\b(passed|failed|error)", ln)
-             and re.search(r" in [\d.]+s", ln)]
-    if not lines:
-        return "(no pytest summary line)", None
-    return lines[-1].strip("= "), float(re.search(r" in ([\d.]+)s", lines[-1]).group(1))
+    """pytest's summary line (the last one of ``output`` that is one) and its seconds;
+    ("(no pytest summary line)", None) when there is none."""
+    for line in reversed(ANSI.sub("", output).splitlines()):
+        m = SUMMARY.match(line.strip())
+        if m:
+            return m.group(1), float(m.group(2))
+    return "(no pytest summary line)", None
+
+
+def _positive(text: str) -> float:
+    """A positive finite number of seconds (argparse type)."""
+    value = float(text)
+    if not (value > 0.0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number of seconds")
+    return value
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fresh", action="store_true",
                     help="run .ci/run in a fresh clone of HEAD (venv and lock install)")
-    ap.add_argument("--target", type=float, default=150.0,
+    ap.add_argument("--target", type=_positive, default=150.0,
                     help="the suite's target wall time, s (default 150: issue 24)")
     ap.add_argument("pytest_args", nargs="*", help="after --: arguments for pytest")
     args = ap.parse_args()
@@ -122,20 +157,33 @@ def main() -> None:
     what = ".ci/run in a fresh clone (install included)" if args.fresh else "python -m pytest"
     print(f"suite: {what}: exit {code}; {summary}")
     print(f"  wall {wall:.1f} s, CPU {cpu:.1f} s, the cores' use {cpu / (wall * cores):.0%}"
-          + (f"; pytest's own time {pytest_s:.1f} s" if args.fresh and pytest_s else ""))
+          + (f"; pytest's own time {pytest_s:.1f} s" if pytest_s else ""))
     print(f"loop ({LOOP_SAMPLES} configurations, best of 3): {before:.3f} s before, "
           f"{after:.3f} s after ({steady}: x{after / before:.2f})")
-    timed = pytest_s if args.fresh and pytest_s else wall
-    print(f"suite in loops: wall {timed / loop:.0f} loops, CPU {cpu / loop:.0f} loops"
-          + (" (the install included)" if args.fresh else ""))
-    print(f"the suite's wall time would be {args.target:g} s on a machine whose loop takes "
-          f"{loop * args.target / timed:.3f} s (here {loop:.3f} s: "
-          f"{'met' if timed <= args.target else 'missed'} at this speed, "
-          f"{timed:.1f} s)")
+    install = " (the install included)" if args.fresh else ""
+    if pytest_s:
+        print(f"suite in loops: pytest's time {pytest_s / loop:.0f} loops, CPU "
+              f"{cpu / loop:.0f} loops{install}")
+    else:
+        print(f"suite in loops: pytest's time unknown, CPU {cpu / loop:.0f} loops{install}")
+    if code == 0 and pytest_s:
+        print(f"pytest's time would be {args.target:g} s on a machine whose loop takes "
+              f"{loop * args.target / pytest_s:.3f} s (here {loop:.3f} s: "
+              f"{'met' if pytest_s <= args.target else 'missed'} at this speed, "
+              f"{pytest_s:.1f} s)")
+    else:
+        print(f"not judged against {args.target:g} s: the suite did not pass "
+              f"(exit {code}) or printed no time")
     if code != 0:
         print(output[-3000:], file=sys.stderr)
-        sys.exit(code)
+        sys.exit(code if code > 0 else 128 - code)  # a signal -N exits 128 + N
+
+
+def _stop(signum, frame) -> None:
+    """SIGTERM ends the script as Ctrl-C does: through run_suite's cleanup."""
+    raise SystemExit(128 + signum)
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGTERM, _stop)
     main()
