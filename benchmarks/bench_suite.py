@@ -3,14 +3,21 @@ the same run (issue 24, item 5: the suite under 150 s of wall time on the 2-core
 
 The machine changes speed by up to 1.4x within minutes (on 2026-12-21 the same work, a
 fresh clone's ``.ci/run``, took 306 s and then 418 s of CPU), so a suite time alone cannot
-be compared between runs. This script brackets the suite with a fixed single-threaded
-workload and states the suite's times in units of it:
+be compared between runs. This script brackets the suite with two fixed workloads and states
+the suite's time in units of each:
 
 - the loop: the plain Pinocchio FK + Jacobian loop of ``bench_optimize.py``
   (``framesForwardKinematics`` + ``computeFrameJacobian``) over 200,000 configurations of the
   default design, CPU time of this process, best of 3, before and after the suite; its
   after/before ratio is how far the machine's speed moved during the run (a run that moved
   by more than :data:`UNSTEADY` is marked unsteady: its figures mix two speeds);
+- the report: the default design's ``amdesign report`` as a child process (its whole CPU,
+  as ``bench_report.py`` times it), once before and once after the suite. The suite's
+  work is the report's kind (reports are about a third of its CPU; Python, numpy,
+  Pinocchio and matplotlib), and it tracks the suite where the loop does not: on
+  2026-12-21 between 20:16 and 21:00 the loop slowed 1.6x (0.20 -> 0.32 s), the report
+  1.1x (10.5 -> 11.0-12.3 s of CPU) and the suite from a fresh clone 1.2x (154.6-162.0 ->
+  186.9 s);
 - the suite: the README's test command (``python -m pytest``) in this environment, or with
   ``--fresh`` the whole of ``.ci/run`` in a fresh clone of HEAD (a new venv, the lock
   installed: what CI runs), as a child process: its wall time, its CPU (user + system of it
@@ -20,11 +27,11 @@ workload and states the suite's times in units of it:
   interpreter's start and with ``--fresh`` the install excluded). ``--fresh`` gives the
   child this environment less ``PYTHONPATH``, ``PYTEST_ADDOPTS`` and ``VIRTUAL_ENV``, so
   it tests the clone with the clone's venv;
-- the suite in loops: pytest's own time and the CPU (the install included with
-  ``--fresh``) divided by the loop's mean (the figures to compare between runs), and the
-  loop time at which pytest's time would be ``--target`` seconds if it scaled with the loop
-  (a machine whose loop is faster meets the target). A suite that did not pass is not
-  judged against the target.
+- the suite in loops and in reports: pytest's own time (and the CPU, the install included
+  with ``--fresh``) divided by the loop's mean and by the report's (the figures to compare
+  between runs), and the report CPU time at which pytest's time would be ``--target``
+  seconds if it scaled with the report (a machine whose report is faster meets the
+  target). A suite that did not pass is not judged against the target.
 
 Run: ``PYTHONPATH=src python benchmarks/bench_suite.py [--fresh] [--target 150]
 [-- PYTEST ARGS]`` (arguments after ``--`` go to pytest; not with ``--fresh``, which runs
@@ -46,6 +53,7 @@ import time
 from pathlib import Path
 
 from bench_optimize import bare_loop, children_cpu_s
+from bench_report import AMDESIGN, cpu_of
 
 from amdesign.design import default_design
 from amdesign.robot import robot_from_design
@@ -69,6 +77,19 @@ def loop_s(Q, robot, repeat: int = 3) -> float:
         bare_loop(robot, Q)
         best = min(best, time.process_time() - t0)
     return best
+
+
+def report_cpu_s() -> float:
+    """CPU time (s) of the default report as a child process (``bench_report.py``'s way:
+    the checkout's ``src``, the bytecode cache used), its folder removed after."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    work = Path(tempfile.mkdtemp(prefix="bench-suite-report-"))
+    try:
+        return cpu_of([sys.executable, "-c", AMDESIGN, "-q", "report", "-o",
+                       str(work / "report")], env)[0]
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def run_suite(fresh: bool, pytest_args: list[str]) -> tuple[float, float, int, str]:
@@ -146,13 +167,14 @@ def main() -> None:
     bare_loop(robot, Q[:200])  # warm-up
     cores = os.cpu_count() or 1
     print(f"load average before: {os.getloadavg()}; {cores} cores")
-    before = loop_s(Q, robot)
+    before, report_before = loop_s(Q, robot), report_cpu_s()
     wall, cpu, code, output = run_suite(args.fresh, args.pytest_args)
-    after = loop_s(Q, robot)
+    after, report_after = loop_s(Q, robot), report_cpu_s()
     print(f"load average after: {os.getloadavg()}")
     summary, pytest_s = pytest_summary(output)
     moved = max(after / before, before / after)
     loop = 0.5 * (before + after)
+    report = 0.5 * (report_before + report_after)
     steady = "steady" if moved <= UNSTEADY else f"UNSTEADY (moved by more than {UNSTEADY}x)"
     what = ".ci/run in a fresh clone (install included)" if args.fresh else "python -m pytest"
     print(f"suite: {what}: exit {code}; {summary}")
@@ -160,15 +182,16 @@ def main() -> None:
           + (f"; pytest's own time {pytest_s:.1f} s" if pytest_s else ""))
     print(f"loop ({LOOP_SAMPLES} configurations, best of 3): {before:.3f} s before, "
           f"{after:.3f} s after ({steady}: x{after / before:.2f})")
+    print(f"default report (whole process, CPU): {report_before:.2f} s before, "
+          f"{report_after:.2f} s after (x{report_after / report_before:.2f})")
     install = " (the install included)" if args.fresh else ""
-    if pytest_s:
-        print(f"suite in loops: pytest's time {pytest_s / loop:.0f} loops, CPU "
-              f"{cpu / loop:.0f} loops{install}")
-    else:
-        print(f"suite in loops: pytest's time unknown, CPU {cpu / loop:.0f} loops{install}")
+    for unit, size, digits in (("loops", loop, 0), ("reports", report, 1)):
+        took = f"{pytest_s / size:.{digits}f}" if pytest_s else "unknown"
+        print(f"suite in {unit}: pytest's time {took} {unit}, CPU {cpu / size:.{digits}f} "
+              f"{unit}{install}")
     if code == 0 and pytest_s:
-        print(f"pytest's time would be {args.target:g} s on a machine whose loop takes "
-              f"{loop * args.target / pytest_s:.3f} s (here {loop:.3f} s: "
+        print(f"pytest's time would be {args.target:g} s on a machine whose default report "
+              f"takes {report * args.target / pytest_s:.2f} s of CPU (here {report:.2f} s: "
               f"{'met' if pytest_s <= args.target else 'missed'} at this speed, "
               f"{pytest_s:.1f} s)")
     else:
