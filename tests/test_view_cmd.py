@@ -63,3 +63,30 @@ def test_view_serves_on_loopback_and_stops_on_ctrl_c():
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def test_ctrl_c_while_the_viewer_is_announced_stops_it(monkeypatch):
+    """A Ctrl-C that lands while the URL is printed (the server is up; the line can reach
+    the terminal before the print returns) stops the server and exits 0, as one during the
+    wait does. It exited 130 with the server left running, seen once in a loaded suite
+    (the test above, SIGINT sent as soon as the line was read)."""
+    import amdesign.cli.view_cmd as view_cmd
+
+    stopped = []
+
+    class Viewer:  # the live viewer without its server
+        url = f"http://{LOOPBACK}:1"
+
+        def __init__(self, *args, **kwargs) -> None:
+            pass
+
+        def stop(self) -> None:
+            stopped.append(True)
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt("SIGINT")
+
+    monkeypatch.setattr("amdesign.report.live.LiveViewer", Viewer)
+    monkeypatch.setattr(view_cmd.console, "print", interrupted)
+    res = _run("--samples", "1000")
+    assert res.exit_code == 0 and stopped == [True], res.output

@@ -80,11 +80,10 @@ def view_command(
     q0, ws = a.contact_config, a.workspace  # before the server binds: a bad value binds none
     viewer = LiveViewer(robot, task, ws, q0, port=port if port is not None else DEFAULT_PORT,
                         seed=seed)
-    console.print(f"live viewer for [bold]{escape(robot.name)}[/] at {escape(viewer.url)} "
-                  "(Ctrl-C stops)",
-                  highlight=False, soft_wrap=True)
-    sys.stdout.flush()
-    try:
+    try:  # from here a Ctrl-C stops the server, also one that lands while the URL prints
+        console.print(f"live viewer for [bold]{escape(robot.name)}[/] at "
+                      f"{escape(viewer.url)} (Ctrl-C stops)", highlight=False, soft_wrap=True)
+        sys.stdout.flush()
         while True:
             time.sleep(0.5)
     except KeyboardInterrupt:
