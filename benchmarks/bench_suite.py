@@ -11,6 +11,9 @@ the suite's time in units of each:
   default design, CPU time of this process, best of 3, before and after the suite; its
   after/before ratio is how far the machine's speed moved during the run (a run that moved
   by more than :data:`UNSTEADY` is marked unsteady: its figures mix two speeds);
+- the loop on every core at once: as many copies of the loop as the machine has cores,
+  run together in forked processes, wall time, best of 3, before and after (the suite runs
+  on every core; a host that gives fewer shows here, not in one process's CPU time);
 - the report: the default design's ``amdesign report`` as a child process (its whole CPU,
   as ``bench_report.py`` times it), once before and once after the suite. The suite's
   work is the report's kind (reports are about a third of its CPU; Python, numpy,
@@ -42,6 +45,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import multiprocessing
 import os
 import re
 import shutil
@@ -76,6 +80,23 @@ def loop_s(Q, robot, repeat: int = 3) -> float:
         t0 = time.process_time()
         bare_loop(robot, Q)
         best = min(best, time.process_time() - t0)
+    return best
+
+
+def parallel_loop_s(Q, robot, cores: int, repeat: int = 3) -> float:
+    """Wall time (s) of ``cores`` copies of the loop over ``Q`` run at once in forked
+    processes, best of ``repeat``: what every core gives at once (the suite runs on all of
+    them; a host that schedules fewer shows here, not in one process's CPU time)."""
+    ctx = multiprocessing.get_context("fork")
+    best = float("inf")
+    for _ in range(repeat):
+        procs = [ctx.Process(target=bare_loop, args=(robot, Q)) for _ in range(cores)]
+        t0 = time.perf_counter()
+        for p in procs:
+            p.start()
+        for p in procs:
+            p.join()
+        best = min(best, time.perf_counter() - t0)
     return best
 
 
@@ -168,13 +189,16 @@ def main() -> None:
     cores = os.cpu_count() or 1
     print(f"load average before: {os.getloadavg()}; {cores} cores")
     before, report_before = loop_s(Q, robot), report_cpu_s()
+    par_before = parallel_loop_s(Q, robot, cores)
     wall, cpu, code, output = run_suite(args.fresh, args.pytest_args)
     after, report_after = loop_s(Q, robot), report_cpu_s()
+    par_after = parallel_loop_s(Q, robot, cores)
     print(f"load average after: {os.getloadavg()}")
     summary, pytest_s = pytest_summary(output)
     moved = max(after / before, before / after)
     loop = 0.5 * (before + after)
     report = 0.5 * (report_before + report_after)
+    parallel = 0.5 * (par_before + par_after)
     steady = "steady" if moved <= UNSTEADY else f"UNSTEADY (moved by more than {UNSTEADY}x)"
     what = ".ci/run in a fresh clone (install included)" if args.fresh else "python -m pytest"
     print(f"suite: {what}: exit {code}; {summary}")
@@ -182,10 +206,13 @@ def main() -> None:
           + (f"; pytest's own time {pytest_s:.1f} s" if pytest_s else ""))
     print(f"loop ({LOOP_SAMPLES} configurations, best of 3): {before:.3f} s before, "
           f"{after:.3f} s after ({steady}: x{after / before:.2f})")
+    print(f"the loop on {cores} cores at once (wall, best of 3): {par_before:.3f} s before, "
+          f"{par_after:.3f} s after (x{par_after / par_before:.2f})")
     print(f"default report (whole process, CPU): {report_before:.2f} s before, "
           f"{report_after:.2f} s after (x{report_after / report_before:.2f})")
     install = " (the install included)" if args.fresh else ""
-    for unit, size, digits in (("loops", loop, 0), ("reports", report, 1)):
+    for unit, size, digits in (("loops", loop, 0), (f"{cores}-core loops", parallel, 0),
+                               ("reports", report, 1)):
         took = f"{pytest_s / size:.{digits}f}" if pytest_s else "unknown"
         print(f"suite in {unit}: pytest's time {took} {unit}, CPU {cpu / size:.{digits}f} "
               f"{unit}{install}")
