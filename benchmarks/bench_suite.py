@@ -14,6 +14,8 @@ the suite's time in units of each:
 - the loop on every core at once: as many copies of the loop as the machine has cores,
   run together in forked processes, wall time, best of 3, before and after (the suite runs
   on every core; a host that gives fewer shows here, not in one process's CPU time);
+- the host's steal during the suite (``/proc/stat``): the share of the cores' time the
+  host gave to other guests, the direct measure of a shared machine;
 - the report: the default design's ``amdesign report`` as a child process (its whole CPU,
   as ``bench_report.py`` times it), once before and once after the suite. The suite's
   work is the report's kind (reports are about a third of its CPU; Python, numpy,
@@ -81,6 +83,17 @@ def loop_s(Q, robot, repeat: int = 3) -> float:
         bare_loop(robot, Q)
         best = min(best, time.process_time() - t0)
     return best
+
+
+def cpu_ticks() -> tuple[int, int] | None:
+    """(steal, total) jiffies of every core from ``/proc/stat`` (None where there is none):
+    steal is the time the host ran something else while this machine had work."""
+    try:
+        with open("/proc/stat") as f:
+            fields = [int(v) for v in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    return (fields[7] if len(fields) > 7 else 0), sum(fields[:8])
 
 
 def parallel_loop_s(Q, robot, cores: int, repeat: int = 3) -> float:
@@ -190,7 +203,9 @@ def main() -> None:
     print(f"load average before: {os.getloadavg()}; {cores} cores")
     before, report_before = loop_s(Q, robot), report_cpu_s()
     par_before = parallel_loop_s(Q, robot, cores)
+    ticks = cpu_ticks()
     wall, cpu, code, output = run_suite(args.fresh, args.pytest_args)
+    ticks_after = cpu_ticks()
     after, report_after = loop_s(Q, robot), report_cpu_s()
     par_after = parallel_loop_s(Q, robot, cores)
     print(f"load average after: {os.getloadavg()}")
@@ -204,6 +219,9 @@ def main() -> None:
     print(f"suite: {what}: exit {code}; {summary}")
     print(f"  wall {wall:.1f} s, CPU {cpu:.1f} s, the cores' use {cpu / (wall * cores):.0%}"
           + (f"; pytest's own time {pytest_s:.1f} s" if pytest_s else ""))
+    if ticks is not None and ticks_after is not None and ticks_after[1] > ticks[1]:
+        stolen = (ticks_after[0] - ticks[0]) / (ticks_after[1] - ticks[1])
+        print(f"  the cores' time stolen by the host during the suite: {stolen:.0%}")
     print(f"loop ({LOOP_SAMPLES} configurations, best of 3): {before:.3f} s before, "
           f"{after:.3f} s after ({steady}: x{after / before:.2f})")
     print(f"the loop on {cores} cores at once (wall, best of 3): {par_before:.3f} s before, "
