@@ -3,8 +3,8 @@ the same run (issue 24, item 5: the suite under 150 s of wall time on the 2-core
 
 The machine changes speed by up to 1.4x within minutes (on 2026-12-21 the same work, a
 fresh clone's ``.ci/run``, took 306 s and then 418 s of CPU), so a suite time alone cannot
-be compared between runs. This script brackets the suite with two fixed workloads and states
-the suite's time in units of each:
+be compared between runs. This script brackets the suite with three fixed workloads and
+the host's steal, and states the suite's time in units of each workload:
 
 - the loop: the plain Pinocchio FK + Jacobian loop of ``bench_optimize.py``
   (``framesForwardKinematics`` + ``computeFrameJacobian``) over 200,000 configurations of the
@@ -17,12 +17,12 @@ the suite's time in units of each:
 - the host's steal during the suite (``/proc/stat``): the share of the cores' time the
   host gave to other guests, the direct measure of a shared machine;
 - the report: the default design's ``amdesign report`` as a child process (its whole CPU,
-  as ``bench_report.py`` times it), once before and once after the suite. The suite's
-  work is the report's kind (reports are about a third of its CPU; Python, numpy,
-  Pinocchio and matplotlib), and it tracks the suite where the loop does not: on
-  2026-12-21 between 20:16 and 21:00 the loop slowed 1.6x (0.20 -> 0.32 s), the report
-  1.1x (10.5 -> 11.0-12.3 s of CPU) and the suite from a fresh clone 1.2x (154.6-162.0 ->
-  186.9 s);
+  as ``bench_report.py`` times it), once before and once after the suite: the suite's
+  kind of work (reports are about a third of its CPU), and the unit the target is stated
+  in. None of the three tracks the suite on a busy host: on 2026-12-21 from 20:12 to
+  21:20 the suite slowed 2.3x (142.4 -> 331.9 s), the loop 1.9x and the report 1.3x,
+  while the host took about a fifth of the cores' time; the steal line says when that is
+  so;
 - the suite: the README's test command (``python -m pytest``) in this environment, or with
   ``--fresh`` the whole of ``.ci/run`` in a fresh clone of HEAD (a new venv, the lock
   installed: what CI runs), as a child process: its wall time, its CPU (user + system of it
@@ -32,11 +32,11 @@ the suite's time in units of each:
   interpreter's start and with ``--fresh`` the install excluded). ``--fresh`` gives the
   child this environment less ``PYTHONPATH``, ``PYTEST_ADDOPTS`` and ``VIRTUAL_ENV``, so
   it tests the clone with the clone's venv;
-- the suite in loops and in reports: pytest's own time (and the CPU, the install included
-  with ``--fresh``) divided by the loop's mean and by the report's (the figures to compare
-  between runs), and the report CPU time at which pytest's time would be ``--target``
-  seconds if it scaled with the report (a machine whose report is faster meets the
-  target). A suite that did not pass is not judged against the target.
+- the suite in units: pytest's own time (and the CPU, the install included with
+  ``--fresh``) divided by each workload's mean (the figures to compare between runs), and
+  the report CPU time at which pytest's time would be ``--target`` seconds if it scaled
+  with the report (a machine whose report is faster meets the target). A suite that did
+  not pass is not judged against the target.
 
 Run: ``PYTHONPATH=src python benchmarks/bench_suite.py [--fresh] [--target 150]
 [-- PYTEST ARGS]`` (arguments after ``--`` go to pytest; not with ``--fresh``, which runs
