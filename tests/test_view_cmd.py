@@ -68,7 +68,7 @@ def test_view_serves_on_loopback_and_stops_on_ctrl_c():
 def test_ctrl_c_while_the_viewer_is_announced_stops_it(monkeypatch):
     """A Ctrl-C that lands while the URL is printed (the server is up; the line can reach
     the terminal before the print returns) stops the server and exits 0, as one during the
-    wait does. It exited 130 with the server left running, seen once in a loaded suite
+    wait does. It exited 130 without stopping the server, seen once in a loaded suite
     (the test above, SIGINT sent as soon as the line was read)."""
     import amdesign.cli.view_cmd as view_cmd
 
