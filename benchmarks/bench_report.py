@@ -78,6 +78,15 @@ def cpu_of(argv: list[str], env: dict) -> tuple[float, float]:
     return cpu, wall
 
 
+def child_env(src: Path) -> dict:
+    """The commands' environment: this one with ``src`` (a checkout's source folder) on
+    ``PYTHONPATH`` and the bytecode cache on (the children write and read it, as an
+    installed package has it)."""
+    env = dict(os.environ, PYTHONPATH=str(src.resolve()))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
@@ -88,8 +97,7 @@ def main() -> None:
                          "map, the 3-D envelope and approach): a second, wider reference")
     ap.add_argument("--src", type=Path, default=ROOT / "src", help="the checkout to time")
     args = ap.parse_args()
-    env = dict(os.environ, PYTHONPATH=str(args.src.resolve()))
-    env.pop("PYTHONDONTWRITEBYTECODE", None)  # children use the bytecode cache
+    env = child_env(args.src)
     py = [sys.executable, "-c", AMDESIGN, "-q"]
     work = Path(tempfile.mkdtemp(prefix="bench_report_"))
     print(f"load average before: {os.getloadavg()}")

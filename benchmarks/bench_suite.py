@@ -59,7 +59,7 @@ import time
 from pathlib import Path
 
 from bench_optimize import bare_loop, children_cpu_s
-from bench_report import AMDESIGN, cpu_of
+from bench_report import AMDESIGN, child_env, cpu_of
 
 from amdesign.design import default_design
 from amdesign.robot import robot_from_design
@@ -116,8 +116,7 @@ def parallel_loop_s(Q, robot, cores: int, repeat: int = 3) -> float:
 def report_cpu_s() -> float:
     """CPU time (s) of the default report as a child process (``bench_report.py``'s way:
     the checkout's ``src``, the bytecode cache used), its folder removed after."""
-    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
-    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env = child_env(ROOT / "src")
     work = Path(tempfile.mkdtemp(prefix="bench-suite-report-"))
     try:
         return cpu_of([sys.executable, "-c", AMDESIGN, "-q", "report", "-o",
