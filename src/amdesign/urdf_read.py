@@ -44,6 +44,7 @@ def slides(joint) -> bool:
     in m and its effort in N."""
     return joint.shortname() in PRISMATIC_JOINTS
 
+
 def _too_big(path: Path, what: str, count: int, limit: int) -> UrdfError:
     return UrdfError(f"URDF '{path}' has {count} {what}; at most {limit} are read")
 
