@@ -202,6 +202,30 @@ def test_cells_merge_to_the_cells_of_all_points():
     np.testing.assert_array_equal(a.keys, want)
 
 
+def test_pixel_region_is_the_pixels_valid_and_polygonal():
+    """Scattered points give pixels that touch only at corners (the coverage union's
+    invalid rings): the region is valid, polygons only, of area the pixel count times
+    pitch², and the same point set as the pixels' cascaded union."""
+    import shapely
+
+    from amdesign.workspace.occupancy import pixel_region
+
+    rng = np.random.default_rng(7)
+    acc = CellAccumulator(2, 64)
+    acc.add(rng.uniform(-1.0, 1.0, size=(600, 2)) * [0.3, 0.2])
+    region, pitch = pixel_region(acc)
+    occ, base = acc.grid()
+    assert shapely.is_valid(region) and region.geom_type in ("Polygon", "MultiPolygon")
+    assert region.area == pytest.approx(occ.sum() * pitch**2, rel=1e-12)
+    lo = base + np.argwhere(occ) * pitch
+    boxes = shapely.unary_union(shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + pitch,
+                                            lo[:, 1] + pitch))
+    assert shapely.symmetric_difference(region, boxes).area <= 1e-12 * region.area
+    touching = shapely.coverage_union_all(shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + pitch,
+                                                      lo[:, 1] + pitch))
+    assert not shapely.is_valid(touching), "no corner-touching pixels: the case is not tried"
+
+
 def test_memory_does_not_grow_with_the_sample_count(default_robot):
     """tracemalloc peak at 20,000 and 200,000 samples with few kept rows: the blocks'
     buffers and the reductions, not the samples."""
