@@ -10,8 +10,6 @@ from helpers import invoke as run
 from helpers import invoke_main
 from helpers import one_line_error as _one_line_error
 
-from amdesign.cli.app import app
-
 COMMITTED = Path(__file__).resolve().parents[1] / "urdf" / "m100_rrr.urdf"
 
 
@@ -276,14 +274,8 @@ def test_library_errors_name_the_quantity_and_the_cli_its_flag(params):
         simulate(params, CASE_A, duration_s=-1.0)
     assert "--" not in str(info.value) and info.value.quantity == "duration_s"
     assert message(info.value) == "--duration = -1.0: must be a positive time in s"
-    from amdesign.cli.lazy import load_all
+    from amdesign.cli.lazy import COMMANDS, load_command
 
-    load_all()  # commands register on first use
-    assert set(FLAGS.values()) <= {p for c in app.registered_commands for p in _flags(c)}
-
-
-def _flags(command) -> set[str]:
-    import typer.main
-
-    click_cmd = typer.main.get_command(app).commands[command.name or command.callback.__name__]
-    return {opt for p in click_cmd.params for opt in getattr(p, "opts", [])}
+    flags = {opt for name in COMMANDS for p in load_command(name).params
+             for opt in getattr(p, "opts", [])}
+    assert set(FLAGS.values()) <= flags

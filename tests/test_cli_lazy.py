@@ -14,7 +14,7 @@ def test_summaries_are_the_docstrings() -> None:
     for name, (module, summary) in COMMANDS.items():
         command = load_command(name)
         assert command.callback.__module__ == module
-        infos = [i for i in app.registered_commands if i.name == name]
+        infos = [i for i in app.lazy_commands if i.name == name]
         assert inspect.getdoc(infos[0].callback).split("\n\n")[0] == summary, name
 
 
@@ -22,7 +22,7 @@ def test_every_registered_command_is_listed() -> None:
     from amdesign.cli.lazy import load_all
 
     load_all()
-    assert {i.name for i in app.registered_commands} == set(COMMANDS)
+    assert {i.name for i in app.lazy_commands} == set(COMMANDS)
 
 
 def test_help_imports_no_analysis() -> None:
@@ -35,3 +35,25 @@ def test_help_imports_no_analysis() -> None:
                          check=True).stdout
     assert "HEAVY []" in out, out
     assert "workspace" in out and "optimize" in out
+
+
+def test_a_call_builds_only_the_command_it_runs(monkeypatch) -> None:
+    """With every command imported (a process that has run several), a call builds the
+    click command of the one it runs, not of all twelve (amdesign.cli.lazy's docstring)."""
+    import typer.main
+    from helpers import runner
+
+    from amdesign.cli.lazy import load_all
+
+    load_all()
+    built = []
+    build = typer.main.get_command_from_info
+
+    def counted(*args, **kwargs):
+        built.append((args[0] if args else kwargs["command_info"]).name)
+        return build(*args, **kwargs)
+
+    monkeypatch.setattr(typer.main, "get_command_from_info", counted)
+    res = runner.invoke(app, ["dh", "--json"])
+    assert res.exit_code == 0, res.output
+    assert built == ["dh"]

@@ -86,14 +86,10 @@ def test_task_overrides_are_accepted_by_every_command():
         assert doc["task"]["force_N"] == 5.0 and doc["task"]["friction_coefficient"] == 0.4
         assert doc["task"]["clearance_m"] == 0.04
         assert doc["task"]["orientation_tolerance_rad"] == pytest.approx(0.10471975511965977)
-    import typer
+    from amdesign.cli.lazy import load_command
 
-    from amdesign.cli.lazy import load_all
-
-    load_all()  # the commands are imported on first use
-    group = typer.main.get_command(app)
     for cmd in ("report", "optimize", "size", "statics", "simulate", "workspace"):
-        flags = {o for p in group.commands[cmd].params for o in p.opts}
+        flags = {o for p in load_command(cmd).params for o in p.opts}
         for flag in ("--force", "--mu", "--wall-normal", "--tool-axis",
                      "--orientation-tolerance", "--clearance"):
             assert flag in flags, (cmd, flag)

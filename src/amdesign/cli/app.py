@@ -30,10 +30,10 @@ from amdesign.cli.edge import (  # noqa: F401 (the names every command module im
     oserror_message,
     print_json,
 )
-from amdesign.cli.lazy import LazyGroup, serve
+from amdesign.cli.lazy import LazyGroup, LazyTyper, serve
 from amdesign.cli.progress import set_quiet
 
-app = typer.Typer(
+app = LazyTyper(
     name="amdesign",
     help="Design aerial manipulators: workspace, CoG shift, servo sizing, contact control.",
     add_completion=True,  # typer's --install-completion / --show-completion

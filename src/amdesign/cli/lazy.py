@@ -5,6 +5,14 @@ its top, as usual. The root group knows the commands by name, module and one-lin
 (:data:`COMMANDS`) and imports a command's module only when that command runs or shows
 its own ``--help``; the root ``--help`` lists the commands from the table. A test holds
 each summary equal to the first paragraph of the command's docstring.
+
+The application is a :class:`LazyTyper`: the commands its modules register are kept
+aside, so that typer builds the root group without them at every call and the group
+builds only the command a call runs. typer builds a click command from every registered
+command whenever the application is called (each option's type hints evaluated): with
+all twelve imported, as in a process that has run several (a test worker, a notebook),
+that was ~30 ms a call against ~3 ms for the one command run (measured 2026-12-21; the
+suite's 900 calls spent ~30 s of CPU on it).
 """
 
 from __future__ import annotations
@@ -12,6 +20,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+import typer
 from typer.core import TyperCommand, TyperGroup
 
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -69,11 +78,33 @@ def load_command(name: str) -> Any:
         raise LookupError("no application served: import amdesign.cli.app first")
     app = _APP[0]
     importlib.import_module(COMMANDS[name][0])
-    for info in app.registered_commands:
+    for info in app.lazy_commands:
         if info.name == name:
             return get_command_from_info(info, pretty_exceptions_short=app.pretty_exceptions_short,
                                          rich_markup_mode=app.rich_markup_mode)
     raise LookupError(f"module {COMMANDS[name][0]} does not register command '{name}'")
+
+
+class LazyTyper(typer.Typer):
+    """A typer application whose commands are registered aside (:attr:`lazy_commands`),
+    not in ``registered_commands``: typer's root group is built without them, and
+    :class:`LazyGroup` builds the one a call runs (module docstring)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.lazy_commands: list[Any] = []
+        """Every command registered so far (typer's ``CommandInfo``), in order."""
+
+    def command(self, *args: Any, **kwargs: Any) -> Any:
+        """typer's ``command`` decorator, the registration moved to :attr:`lazy_commands`."""
+        register = super().command(*args, **kwargs)
+
+        def decorator(f: Any) -> Any:
+            out = register(f)
+            self.lazy_commands.append(self.registered_commands.pop())
+            return out
+
+        return decorator
 
 
 class LazyGroup(TyperGroup):
