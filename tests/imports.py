@@ -26,7 +26,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
      "amdesign.robot_source", "amdesign.optimize_ranges", "amdesign.platform", "amdesign.design"),
     # the vehicle: layout, model, URDF, Robot
     ("amdesign.inertia", "amdesign.layout", "amdesign.model", "amdesign.urdf",
-     "amdesign.compose", "amdesign.urdf_cache", "amdesign.robot",
+     "amdesign.compose", "amdesign.urdf_cache", "amdesign.meshes", "amdesign.robot",
      "amdesign.sampling"),
     ("amdesign.kinematics",),
     ("amdesign.equilibrium", "amdesign.statics"),

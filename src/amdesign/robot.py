@@ -33,6 +33,7 @@ from amdesign.formatting import JointUnits
 from amdesign.gravity import set_gravity
 from amdesign.io import atomic_write_text, captured_native_stderr, note_input, safe_file_name
 from amdesign.layout import EE_FRAME, design_layout
+from amdesign.meshes import geometry_from_urdf
 from amdesign.model import build_model
 from amdesign.robot_source import example_robot_data_dir, example_robot_urdf  # noqa: F401
 from amdesign.urdf_cache import cached_urdf
@@ -307,9 +308,7 @@ def _load_robot(path: Path, ee_frame: str, design: Design | None, from_design: b
                     path)
     lock = [j for j in range(1, full.njoints) if j not in chain]
     try:
-        geom_full = (pin.buildGeomFromUrdf(full, str(path), pin.COLLISION, package_dirs=pkg)
-                     if xml is None else
-                     pin.buildGeomFromUrdfString(full, xml, pin.COLLISION, package_dirs=pkg))
+        geom_full = geometry_from_urdf(full, path, pin.COLLISION, pkg, xml)
     except (RuntimeError, ValueError) as err:
         raise UrdfError(f"URDF '{path}': collision geometry cannot be loaded: {err}") from None
     if lock:

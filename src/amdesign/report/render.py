@@ -18,6 +18,7 @@ from matplotlib.axes import Axes
 from matplotlib.patches import Polygon
 from scipy.spatial import ConvexHull, QhullError
 
+from amdesign.meshes import geometry_from_urdf
 from amdesign.robot import Robot, _package_dirs
 
 
@@ -49,12 +50,8 @@ def _local_points(geometry) -> np.ndarray | None:
 
 def _visual_model(robot: Robot) -> pin.GeometryModel:
     try:
-        return pin.buildGeomFromUrdf(
-            robot.model,
-            str(robot.urdf_file()),
-            pin.VISUAL,
-            package_dirs=_package_dirs(robot.urdf_file()),
-        )
+        path = robot.urdf_file()
+        return geometry_from_urdf(robot.model, path, pin.VISUAL, _package_dirs(path))
     except (RuntimeError, ValueError):
         return robot.collision_model
 
