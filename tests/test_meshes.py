@@ -1,9 +1,10 @@
-"""URDF meshes read once per process (amdesign.meshes): a reload reuses them, a changed
-file is read again."""
+"""The collision meshes of example-robot-data's URDFs read once per process
+(amdesign.meshes); a user's meshes read at every load, as before."""
 
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import trimesh
@@ -37,21 +38,49 @@ def _vertices(robot) -> int:
     return int(obj.geometry.num_vertices)
 
 
-def test_a_reload_reuses_the_mesh_and_a_changed_mesh_is_read_again(tmp_path):
-    """The cache goes by the file's name and modification time: new bytes under the old
-    time are not read (so the mesh was not read again), a new time is."""
+def test_a_user_s_changed_mesh_is_read_again_even_under_the_old_time(tmp_path):
+    """A user's meshes are not cached (coal's cache compares whole seconds): new bytes
+    under the old modification time are read."""
     stl = tmp_path / "body.stl"
     trimesh.creation.box(extents=(0.3, 0.3, 0.1)).export(stl)
     (tmp_path / "robot.urdf").write_text(_URDF)
-    first = load_robot(tmp_path / "robot.urdf", "tip")
-    again = load_robot(tmp_path / "robot.urdf", "tip")
-    assert _vertices(first) == _vertices(again) == 8
-    np.testing.assert_allclose(again.collision_model.geometryObjects[0].geometry.vertices(),
-                               first.collision_model.geometryObjects[0].geometry.vertices())
+    assert _vertices(load_robot(tmp_path / "robot.urdf", "tip")) == 8
     written = os.stat(stl).st_mtime
     trimesh.creation.icosphere(subdivisions=1, radius=0.2).export(stl)
-    os.utime(stl, (written, written))  # new bytes, the old time: the mesh read before
-    assert _vertices(load_robot(tmp_path / "robot.urdf", "tip")) == 8
-    later = written + 10.0  # the cache compares whole seconds
-    os.utime(stl, (later, later))
+    os.utime(stl, (written, written))
     assert _vertices(load_robot(tmp_path / "robot.urdf", "tip")) == 42
+
+
+def test_only_example_robot_data_s_collision_meshes_go_through_the_cache(tmp_path,
+                                                                         monkeypatch):
+    """The shared loader is given to the collision build of an installed
+    example-robot-data URDF, and to nothing else (a user's URDF, any visual build); the
+    geometry it gives equals a build without it."""
+    import pinocchio as pin
+
+    from amdesign import meshes
+    from amdesign.robot import _package_dirs, example_robot_urdf
+
+    borinot = example_robot_urdf("borinot_description/urdf/borinot_flying_arm_2.urdf")
+    plain = load_robot(borinot, "flying_arm_2__ee")
+    calls = []
+    build = pin.buildGeomFromUrdf
+
+    def recorded(model, path, kind, **kwargs):
+        calls.append((Path(path).name, kind, kwargs.get("mesh_loader")))
+        return build(model, path, kind, **kwargs)
+
+    monkeypatch.setattr(meshes.pin, "buildGeomFromUrdf", recorded)
+    cached = load_robot(borinot, "flying_arm_2__ee")
+    (tmp_path / "robot.urdf").write_text(_URDF)
+    trimesh.creation.box(extents=(0.3, 0.3, 0.1)).export(tmp_path / "body.stl")
+    load_robot(tmp_path / "robot.urdf", "tip")
+    meshes.geometry_from_urdf(plain.model, borinot, pin.VISUAL, _package_dirs(borinot))
+    assert [(name, loader is meshes._LOADER) for name, _, loader in calls] == [
+        (borinot.name, True), ("robot.urdf", False), (borinot.name, False)]
+    shapes = [(a.geometry, b.geometry) for a, b in zip(
+        plain.collision_model.geometryObjects, cached.collision_model.geometryObjects,
+        strict=True) if hasattr(a.geometry, "vertices")]
+    assert shapes, "borinot has no collision mesh: the cache is not tried"
+    for a, b in shapes:
+        np.testing.assert_array_equal(np.asarray(a.vertices()), np.asarray(b.vertices()))
