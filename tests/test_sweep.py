@@ -202,11 +202,13 @@ def test_cells_merge_to_the_cells_of_all_points():
     np.testing.assert_array_equal(a.keys, want)
 
 
-def test_pixel_region_is_the_pixels_valid_and_polygonal():
-    """Scattered points give pixels that touch only at corners (the coverage union's
-    invalid rings): the region is valid, polygons only, of area the pixel count times
-    pitch², and the same point set as the pixels' cascaded union."""
+def test_pixel_region_is_the_pixels_valid_and_in_one_piece_per_component():
+    """Scattered points give pixels that touch at corners and edges: the region is valid,
+    polygons only, of area the pixel count times pitch², the same point set as the
+    pixels' cascaded union in metres, and one polygon per edge-connected group of pixels
+    (repairing the union of squares placed in metres left it in slivers)."""
     import shapely
+    from scipy import ndimage
 
     from amdesign.workspace.occupancy import pixel_region
 
@@ -220,10 +222,10 @@ def test_pixel_region_is_the_pixels_valid_and_polygonal():
     lo = base + np.argwhere(occ) * pitch
     boxes = shapely.unary_union(shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + pitch,
                                             lo[:, 1] + pitch))
-    assert shapely.symmetric_difference(region, boxes).area <= 1e-12 * region.area
-    touching = shapely.coverage_union_all(shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + pitch,
-                                                      lo[:, 1] + pitch))
-    assert not shapely.is_valid(touching), "no corner-touching pixels: the case is not tried"
+    assert abs(shapely.symmetric_difference(region, boxes).area) <= 1e-12 * region.area
+    groups = ndimage.label(occ)[1]  # edge-connected (scipy's default structure)
+    assert groups > 10, "too few groups of pixels: the case is not tried"
+    assert len(getattr(region, "geoms", [region])) == groups
 
 
 def test_memory_does_not_grow_with_the_sample_count(default_robot):

@@ -170,18 +170,22 @@ def voxel_mesh(points: np.ndarray, divisions: int = VOXEL_DIVISIONS
 def pixel_region(acc: CellAccumulator):
     """The occupied X-Z pixels as one shapely geometry (m) and the pitch (m).
 
-    The pixels' coverage union is invalid where two pixels touch only at a corner (its
-    ring touches itself there). It is repaired with GEOS's "structure" method, which
-    rebuilds polygons from the rings as given: for axis-aligned boxes meeting at corners
-    it keeps the same area (to 1e-15 relative) with no collapsed lines. The "linework"
-    method (shapely's default) re-nodes every edge: measured on a 4-joint planar chain's
-    11 699 pixels, 2.3 s against 0.25 s, 83 % of that workspace analysis."""
+    The pixels are united as unit squares on their integer cell indices, where their
+    edges meet exactly, and the union is then scaled by the pitch and moved to the grid's
+    origin. Squares placed in metres (``origin + i * pitch``) do not quite meet in
+    floating point, which made GEOS's coverage union invalid: repairing it with
+    ``make_valid`` took 2.3 s on a 4-joint planar chain's 11 699 pixels (83 % of that
+    workspace analysis) and left the region in hundreds of slivers. On integer squares the
+    union is valid (checked: every 4 x 4 pattern of pixels) and takes ~0.03 s; a union
+    that is not is still repaired."""
     pitch = acc.pitch if acc.pitch is not None else 1e-3
     if acc.empty:
         return shapely.Polygon(), pitch
     occ, base = acc.grid()
-    cells = np.argwhere(occ)
-    lo = base + cells * pitch
-    boxes = shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + pitch, lo[:, 1] + pitch)
-    return shapely.make_valid(shapely.coverage_union_all(boxes), method="structure",
-                              keep_collapsed=False), pitch
+    cells = np.argwhere(occ).astype(float)
+    unit = shapely.coverage_union_all(shapely.box(cells[:, 0], cells[:, 1],
+                                                  cells[:, 0] + 1.0, cells[:, 1] + 1.0))
+    region = shapely.transform(unit, lambda c: base + c * pitch)
+    if not shapely.is_valid(region):
+        region = shapely.make_valid(region)
+    return region, pitch
