@@ -176,8 +176,9 @@ def pixel_region(acc: CellAccumulator):
     floating point, which made GEOS's coverage union invalid: repairing it with
     ``make_valid`` took 2.3 s on a 4-joint planar chain's 11 699 pixels (83 % of that
     workspace analysis) and left the region in hundreds of slivers. On integer squares the
-    union is valid (checked: every 4 x 4 pattern of pixels) and takes ~0.03 s; a union
-    that is not is still repaired."""
+    union is valid (a review checked every 4 x 4 pattern of pixels; test_sweep counts one
+    polygon per edge-connected group) and takes 0.044 s there; a union that is not valid
+    is still repaired."""
     pitch = acc.pitch if acc.pitch is not None else 1e-3
     if acc.empty:
         return shapely.Polygon(), pitch
