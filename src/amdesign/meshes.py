@@ -64,8 +64,9 @@ def geometry_from_urdf(model: pin.Model, path: Path, kind: pin.GeometryType,
     Raises what Pinocchio raises (RuntimeError, ValueError)."""
     path = Path(path).absolute()
     kwargs: dict = {"package_dirs": [str(Path(d).absolute()) for d in package_dirs]}
+    cached = kind == pin.COLLISION and _installed(path)  # file-system reads: outside the lock
     with _LOCK:
-        if kind == pin.COLLISION and _installed(path):
+        if cached:
             kwargs["mesh_loader"] = _LOADER
         if xml is None:
             return pin.buildGeomFromUrdf(model, str(path), kind, **kwargs)
