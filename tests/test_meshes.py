@@ -84,3 +84,29 @@ def test_only_example_robot_data_s_collision_meshes_go_through_the_cache(tmp_pat
     assert shapes, "borinot has no collision mesh: the cache is not tried"
     for a, b in shapes:
         np.testing.assert_array_equal(np.asarray(a.vertices()), np.asarray(b.vertices()))
+
+
+def test_the_side_view_draws_a_scaled_mesh_at_its_scaled_size(tmp_path):
+    """A mesh given ``scale="0.5 0.5 0.5"`` is drawn at half its file's size: coal scales the
+    vertices as it loads them, so the side view must not scale them again (it did: a
+    quarter of the size)."""
+    import matplotlib.pyplot as plt
+
+    from amdesign.report.render import draw_side_view
+
+    trimesh.creation.box(extents=(0.4, 0.4, 0.2)).export(tmp_path / "body.stl")
+    scaled = _URDF.replace('<collision><geometry><mesh filename="body.stl"/>',
+                           '<visual><geometry><mesh filename="body.stl" scale="0.5 0.5 0.5"/>'
+                           '</geometry></visual>\n    <collision><geometry>'
+                           '<mesh filename="body.stl"/>')
+    assert scaled != _URDF
+    (tmp_path / "robot.urdf").write_text(scaled)
+    robot = load_robot(tmp_path / "robot.urdf", "tip")
+    fig, ax = plt.subplots()
+    try:
+        draw_side_view(robot, np.zeros(robot.nq), ax, frames=False)
+        (body,) = [p.get_xy() for p in ax.patches]  # the arm link has no visual
+    finally:
+        plt.close(fig)
+    extent = body.max(axis=0) - body.min(axis=0)  # x and z, m
+    np.testing.assert_allclose(extent, [0.2, 0.1], rtol=0, atol=1e-6)  # STL: float32

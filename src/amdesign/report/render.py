@@ -70,9 +70,9 @@ def draw_side_view(robot: Robot, q, ax: Axes, frames: bool = True) -> None:
         if pts is None:
             continue
         M = gdata.oMg[k]
-        world = pts @ np.asarray(M.rotation).T * np.asarray(obj.meshScale) + np.asarray(
-            M.translation
-        )
+        # a mesh's vertices come scaled (the URDF's scale="…": coal applies it as it
+        # loads; obj.meshScale only records it), so the placement alone puts them
+        world = pts @ np.asarray(M.rotation).T + np.asarray(M.translation)
         xz = world[:, [0, 2]]
         try:
             hull = xz[ConvexHull(xz).vertices]
