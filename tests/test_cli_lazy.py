@@ -57,3 +57,18 @@ def test_a_call_builds_only_the_command_it_runs(monkeypatch) -> None:
     res = runner.invoke(app, ["dh", "--json"])
     assert res.exit_code == 0, res.output
     assert built == ["dh"]
+
+
+def test_a_mistyped_command_is_answered_with_the_close_ones() -> None:
+    """A name close to a command's gets click's "Did you mean" over every command (typer
+    draws on the commands built, which with lazy loading is none); a name close to none
+    gets the plain error; both one line, exit 2."""
+    from helpers import invoke_main
+
+    for typo, meant in (("repot", "'report'"), ("worksapce", "'workspace'"),
+                        ("simulat", "'simulate'"), ("f", "'fk'"), ("xyz", None)):
+        code, _, err = invoke_main([typo])
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        said = f" Did you mean {meant}?" if meant else ""
+        assert code == 2 and len(lines) == 1, (typo, err)
+        assert lines[0].startswith(f"error: No such command {typo!r}.{said} (see '"), lines

@@ -18,6 +18,7 @@ suite's 900 calls spent ~30 s of CPU on it).
 from __future__ import annotations
 
 import importlib
+from difflib import get_close_matches
 from typing import Any
 
 import typer
@@ -134,8 +135,17 @@ class LazyGroup(TyperGroup):
                 formatter.write_dl(rows)
 
     def resolve_command(self, ctx: Any, args: list[str]):
+        """Load the command ``args[0]`` names; for an unknown name, click's error with the
+        close matches among every command (typer suggests from the commands built so far,
+        which here is none)."""
         if args and args[0] in COMMANDS and args[0] not in self.commands:
             self.commands[args[0]] = load_command(args[0])
+        elif (args and not args[0].startswith("-") and args[0] not in self.commands
+              and not ctx.resilient_parsing):
+            matches = get_close_matches(args[0], self.list_commands(ctx))
+            if matches:
+                ctx.fail(f"No such command {args[0]!r}. Did you mean "
+                         f"{', '.join(repr(m) for m in matches)}?")
         return super().resolve_command(ctx, args)
 
 
