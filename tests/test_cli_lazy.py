@@ -72,3 +72,20 @@ def test_a_mistyped_command_is_answered_with_the_close_ones() -> None:
         said = f" Did you mean {meant}?" if meant else ""
         assert code == 2 and len(lines) == 1, (typo, err)
         assert lines[0].startswith(f"error: No such command {typo!r}.{said} (see '"), lines
+
+
+def test_completion_after_a_mistyped_command_completes_nothing_and_says_nothing() -> None:
+    """Shell completion parses resiliently: after an unknown command it offers nothing,
+    exit 0, no error on the terminal (the suggestion is for a run, not a tab)."""
+    import os
+
+    env = {**os.environ, "_AMDESIGN_COMPLETE": "complete_bash", "COMP_CWORD": "2"}
+    done = {}
+    for words in ("amdesign repot --sa", "amdesign report --sa"):
+        proc = subprocess.run([sys.executable, "-c", "import sys; from amdesign.cli import "
+                               "main; sys.argv = ['amdesign']; main()"],
+                              env={**env, "COMP_WORDS": words}, capture_output=True,
+                              text=True, timeout=60)
+        assert proc.returncode == 0 and proc.stderr == "", (words, proc.stderr)
+        done[words] = proc.stdout.split()
+    assert done == {"amdesign repot --sa": [], "amdesign report --sa": ["--samples"]}

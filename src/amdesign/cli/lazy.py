@@ -137,11 +137,12 @@ class LazyGroup(TyperGroup):
     def resolve_command(self, ctx: Any, args: list[str]):
         """Load the command ``args[0]`` names; for an unknown name, click's error with the
         close matches among every command (typer suggests from the commands built so far,
-        which here is none)."""
+        which here is none; its ``suggest_commands=False``, from typer 0.20, turns this off
+        too). Shell completion (resilient parsing) gets no error: it completes nothing."""
         if args and args[0] in COMMANDS and args[0] not in self.commands:
             self.commands[args[0]] = load_command(args[0])
         elif (args and not args[0].startswith("-") and args[0] not in self.commands
-              and not ctx.resilient_parsing):
+              and not ctx.resilient_parsing and getattr(self, "suggest_commands", True)):
             matches = get_close_matches(args[0], self.list_commands(ctx))
             if matches:
                 ctx.fail(f"No such command {args[0]!r}. Did you mean "
