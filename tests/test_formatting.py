@@ -106,3 +106,15 @@ def test_counted_makes_the_noun_plural_unless_one():
     assert counted(1, "warning") == "1 warning"
     assert [counted(n, "blocking finding") for n in (0, 2)] == \
         ["0 blocking findings", "2 blocking findings"]
+
+
+def test_number_up_never_prints_below_the_value():
+    """A least value that passes is printed rounded up at its third digit, so the printed
+    value passes too; zero, negatives and NaN print as number() prints them."""
+    from amdesign.formatting import number_up
+
+    assert [number_up(x) for x in (3.5501, 3.55, 999.5, 0.090123, 1.0, 4.1165)] == \
+        ["3.56", "3.55", "1000", "0.0902", "1", "4.12"]
+    for x in (3.5501, 0.090123, 4.1165, 123.456, 7.0e-5):
+        assert float(number_up(x)) >= x and float(number_up(x)) <= x * 1.01
+    assert (number_up(0.0), number_up(-2.5), number_up(float("nan"))) == ("0", "-2.5", MISSING)

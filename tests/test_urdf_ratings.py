@@ -7,6 +7,7 @@ file with ``[robot]`` borrows its safety factor and says so."""
 from __future__ import annotations
 
 import json
+import re
 from importlib import resources
 
 import helpers
@@ -29,16 +30,18 @@ DEFAULT_TOML = (resources.files("amdesign.data") / "default_design.toml").read_t
 LIMIT = '<limit lower="-2.0" upper="2.0" effort="5" velocity="3"/>'
 
 
-def arm_urdf(elbow_effort: float = 5.0) -> str:
-    """A body with a fixed arm mount, joints ``shoulder`` and ``elbow`` (effort 5 N·m, the
-    elbow's ``elbow_effort``), a fixed ``tip``."""
+def arm_urdf(elbow_effort: float = 5.0, shoulder_effort: float = 5.0) -> str:
+    """A body with a fixed arm mount, joints ``shoulder`` and ``elbow`` (effort limits
+    ``shoulder_effort`` and ``elbow_effort``, N·m), a fixed ``tip``."""
     links = BODY + "".join(link_xml(n, m) for n, m in (("arm_mount", 0.05), ("upper", 0.1),
                                                         ("fore", 0.1))) + link_xml("tip", None)
     elbow = joint_xml("elbow", "revolute", "upper", "fore", "0.2 0 0", "0 0 0", "0 1 0",
-                      -2.0, 2.0).replace('effort="5"', f'effort="{elbow_effort:g}"')
+                      -2.0, 2.0).replace('effort="5"', f'effort="{elbow_effort!r}"')
+    shoulder = joint_xml("shoulder", "revolute", "arm_mount", "upper", "0 0 0", "0 0 0",
+                         "0 1 0", -1.5, 1.5).replace('effort="5"',
+                                                     f'effort="{shoulder_effort!r}"')
     joints = (joint_xml("mount", "fixed", "body", "arm_mount", "0.1 0 -0.05", "0 0 0")
-              + joint_xml("shoulder", "revolute", "arm_mount", "upper", "0 0 0", "0 0 0",
-                          "0 1 0", -1.5, 1.5)
+              + shoulder
               + elbow + joint_xml("tip_fixed", "fixed", "fore", "tip", "0.15 0 0", "0 0 0"))
     return f'<robot name="a2">{links}{joints}</robot>'
 
@@ -96,6 +99,42 @@ def test_a_rated_urdf_arm_has_no_unrated_finding_and_the_urdfs_ratings(tmp_path)
     assert sf["source"] == "borrowed from the design 'my-lender'"
     assert sf["value"] == "1.8 on the peak check"
 
+
+
+def _least(rating: dict) -> dict[str, tuple[float, str]]:
+    """The least effort limits the 'servo ratings' assumption gives: {joint: (N·m, check)}."""
+    found = re.findall(r"(\w+) ([0-9.e+-]+) N·m \((peak|heat)\)", rating["break_even"])
+    return {name: (float(value), check) for name, value, check in found}
+
+
+def test_the_effort_limits_at_which_a_urdf_arm_s_checks_turn_are_given_and_hold(tmp_path):
+    """A URDF-rated arm's verdict says at which effort limit each joint's checks turn (the
+    value rounded up, the check that decides; a figure taken at face value from the URDF is
+    what the verdict rests on). With every limit alike (the margins' contact pose stays), the
+    checks of each joint pass at its value; 1.5 % below it, that joint fails the check named.
+    The arm's two joints are decided one by the peak check, the other by the heat check."""
+    path = tmp_path / "arm.urdf"
+    run = ["size", "--samples", "3000", "--urdf", str(path), "--ee-frame", "tip"]
+    path.write_text(arm_urdf())
+    (rating,) = [a for a in _verdict(run)["assumptions"] if a["name"] == "servo ratings"]
+    least = _least(rating)
+    assert set(least) == {"shoulder", "elbow"}, rating["break_even"]
+    assert ("(now 5 N·m on each; the larger of peak × safety factor 1.5 and RMS / 0.2; at "
+            "this contact pose, which the servo margins choose") in rating["break_even"]
+    assert {check for _, check in least.values()} == {"peak", "heat"}  # both rules tried
+
+    def levels(effort: float, joint: str) -> dict[str, str]:
+        """{code: level} of ``joint``'s servo checks with every effort limit ``effort``."""
+        path.write_text(arm_urdf(elbow_effort=effort, shoulder_effort=effort))
+        return {f["code"]: f["level"] for f in _verdict(run)["findings"] if f["subject"] ==
+                joint and f["code"] in ("servo_margin", "servo_margin_contact", "servo_heat")}
+
+    for joint, (value, check) in least.items():
+        at = levels(value, joint)
+        assert len(at) == 3 and set(at.values()) == {"OK"}, (joint, at)
+        below = levels(0.985 * value, joint)
+        named = {"servo_heat"} if check == "heat" else {"servo_margin", "servo_margin_contact"}
+        assert {c for c, level in below.items() if level == "FAIL"} & named, (joint, below)
 
 def test_the_default_design_keeps_its_servos_ratings_and_its_own_safety_factor():
     v = _verdict(["statics"])

@@ -342,7 +342,8 @@ class Assessment(WholeBodyStages):
         sf = self.servo_fix if (with_fixes and sized and failing) else None
         unchecked = tuple(w for k, w in SCOPE_WORDS.items() if k not in scope)
         rests_on = assumptions(self.vehicle, self.task, self.overrides, fx, servos=sized,
-                               heat="sizing" in scope)
+                               heat="sizing" in scope,
+                               sizing=self.sizing if "sizing" in scope else None)
         return verdict(items, rests_on, fx, sf, unchecked)
 
 

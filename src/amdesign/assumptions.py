@@ -3,7 +3,10 @@
 The force and where it comes from, the friction and its direction, the servo rating rule,
 the safety factor, the duty cycle, and every estimated figure of the servos the sizing
 uses, each with its value and, where a servo check fails, the value at which the answer
-changes (from :mod:`amdesign.sizing.fixes`). Nothing is judged here.
+changes (from :mod:`amdesign.sizing.fixes`). Where a URDF's effort limits rate the joints,
+the rating row gives, pass or fail, the effort limit at which each joint's checks turn: a
+figure taken at face value from a URDF (often a placeholder) is then one a user can hold
+against the real servo's datasheet. Nothing is judged here.
 """
 
 from __future__ import annotations
@@ -11,10 +14,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from amdesign.formatting import number_up
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
 from amdesign.robot_source import ARM_BORROWED
-from amdesign.sizing.fixes import CONTACT_PEAK, HELD, HELD_ASSUMPTIONS, Fixes
+from amdesign.sizing.analysis import SizingReport
+from amdesign.sizing.fixes import CONTACT_PEAK, HELD, HELD_ASSUMPTIONS, Fixes, least_ratings
 from amdesign.sizing.rating import ratings
 from amdesign.task import Task
 
@@ -75,14 +80,46 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
     return "; ".join(parts) or None
 
 
+def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float,
+                       heat: bool) -> str | None:
+    """Where a URDF's effort limits rate the joints, the effort limit at which each
+    joint's checks turn ('each joint passes at an effort limit of at least: shoulder_pan
+    3.56 N·m (heat); …'), so that a verdict resting on the URDF's figures says what the
+    real servos must give; None without a sizing."""
+    if sizing is None:
+        return None
+    least = least_ratings(sizing, rule, heat)
+    if not least:
+        return None
+    units = robot.joint_units
+    now = ratings(robot).peak_Nm
+    current = {n: float(p) for n, p in zip(robot.joint_names, now, strict=True)}
+    each = "; ".join(f"{x.joint} {number_up(x.value_Nm)} {units.effort_of(x.joint)} "
+                     f"({x.check})" for x in least)
+    given = sorted({current[x.joint] for x in least})
+    unit = units.effort_of(least[0].joint)
+    now_text = (f"now {given[0]:g} {unit} on each" if len(given) == 1 and
+                all(units.effort_of(x.joint) == unit for x in least) else "now as the URDF gives")
+    rule_text = (f"the larger of peak × safety factor {sizing.safety_factor:g} and RMS / "
+                 f"{rule:g}" if heat else f"peak × safety factor {sizing.safety_factor:g}")
+    # the contact pose with the largest minimum margin stays where every limit scales
+    # alike; limits in other proportions may choose another pose (its loads, its heat)
+    moves = ("; at this contact pose, which the servo margins choose: limits in other "
+             "proportions may choose another, re-check at the values"
+             if "largest minimum servo margin" in sizing.contact_rule else "")
+    return (f"each joint passes at an effort limit of at least: {each} ({now_text}; "
+            f"{rule_text}{moves})")
+
+
 def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
-                fixes: Fixes | None = None, servos: bool = True, heat: bool = True
-                ) -> list[Assumption]:
+                fixes: Fixes | None = None, servos: bool = True, heat: bool = True,
+                sizing: SizingReport | None = None) -> list[Assumption]:
     """What the verdict of ``robot`` pressing ``task`` rests on (``overrides``: what the
     command line changed, in the user's words). ``servos``: the verdict checks the servos'
     peaks (their ratings and the safety factor count); ``heat``: it makes the heat check
     (the duty cycle and the continuous ratings count). A servo's mass counts for every
-    verdict (the vehicle's mass, CoG and equilibrium)."""
+    verdict (the vehicle's mass, CoG and equilibrium). ``sizing``: the sizing the verdict
+    judged, for the effort limits at which a URDF-rated joint's checks turn."""
     changed = {o.split(" ", 1)[0] for o in overrides}
     d = robot.design
     where = f"the design '{d.name}' ([task])" if robot.from_design or d.robot is not None \
@@ -110,13 +147,14 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
                    src("--mu", "friction_coefficient"),
                    break_even=_break_even(fixes, "friction_coefficient", "", made)),
     ]
+    urdf_rated = all(s is None for s in r.servo)
     unrated = [n for n, p in zip(robot.joint_names, r.peak_Nm, strict=True)
                if not math.isfinite(p)]
     rated_by = ("peak = the URDF's effort limits; continuous = "
                 f"{r.continuous_rule:g} × effort" + (
                     f" (none for {', '.join(repr(n) for n in unrated)}: effort 0 or missing, "
                     "not checked)" if unrated else "")
-                if all(s is None for s in r.servo) else
+                if urdf_rated else
                 "peak = the stall torque; continuous = the maker's continuous torque where "
                 f"published, else {r.continuous_rule:g} × stall")
     # a design file with [robot] has no [arm]: its safety factor is the default design's; a
@@ -125,7 +163,9 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
         d.robot is None or ARM_BORROWED in d.robot.borrowed)
     lender = "the default design" if d.robot is not None else f"the design '{d.name}'"
     rating_rows = [
-        Assumption("servo ratings", rated_by, r.rule_source),
+        Assumption("servo ratings", rated_by, r.rule_source,
+                   break_even=_effort_break_even(robot, sizing, r.continuous_rule, heat)
+                   if urdf_rated and (servos or heat) else None),
         Assumption("safety factor", f"{r.safety_factor:g} on the peak check",
                    f"borrowed from {lender}" if sf_borrowed
                    else "the design's arm.safety_factor",

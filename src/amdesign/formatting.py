@@ -46,6 +46,16 @@ def number(x, digits: int = 3) -> str:
     return _plain(f"{v:.{digits}g}")
 
 
+
+def number_up(x: float, digits: int = 3) -> str:
+    """A positive ``x`` rounded *up* at its ``digits``-th significant digit (a least value
+    that passes, printed so that the printed value still passes), else as :func:`number`."""
+    v = float(x)
+    if not (math.isfinite(v) and v > 0.0):
+        return number(v, digits)
+    step = 10.0 ** (math.floor(math.log10(v)) - digits + 1)
+    return number(math.ceil(v / step) * step, digits + 1)
+
 def torque(x, digits: int = 3) -> str:
     """A torque, N·m, as :func:`number`, but 0 below :data:`NO_LOAD_NM`: a joint that
     carries nothing (the yaw joint of an arm pressing square) computes 9e-15 N·m, the

@@ -221,6 +221,41 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
                  min(presses) if presses else None, held=sizing.mode == "worst_case")
 
 
+@dataclass(frozen=True)
+class LeastRating:
+    """The least peak rating with which one joint rated by its URDF effort limit passes
+    every servo check the sizing made (its continuous rating the rule × the effort, as
+    :func:`~amdesign.sizing.rating.ratings` takes it): the larger of the safety factor ×
+    its peak demand (the peak checks) and its RMS over the duty cycle / the rule (the heat
+    check). ``value_Nm`` in N·m (N at a prismatic joint); ``check``: "peak" or "heat", the
+    one that needs more."""
+
+    joint: str
+    value_Nm: float
+    check: str
+
+
+def least_ratings(sizing: SizingReport, rule: float, heat: bool = True) -> list[LeastRating]:
+    """Per rated joint of ``sizing`` (unrated ones are not checked), the effort limit at
+    which its checks turn (:class:`LeastRating`): the peak checks over the configurations
+    the verdict judges (those searched, and the contact pose beside a set) and, with
+    ``heat``, the heat check with continuous = ``rule`` × effort."""
+    sf = float(sizing.safety_factor)
+    rows = list(sizing.joints) + (list(sizing.contact_joints) if sizing.mode == "worst_case"
+                                  else [])
+    peak: dict[str, float] = {}
+    for j in rows:
+        if j.margin is not None:
+            peak[j.name] = max(peak.get(j.name, 0.0), sf * abs(float(j.torque_total_Nm)))
+    warm = {h.name: float(h.rms_torque_Nm) / rule for h in sizing.heat
+            if heat and rule > 0.0 and h.heat_margin is not None}
+    out = []
+    for name, p in peak.items():
+        h = warm.get(name, -math.inf)
+        out.append(LeastRating(name, max(p, h), "heat" if h > p else "peak"))
+    return out
+
+
 def _heat_capacity(robot: Robot, task: Task, attitude: str, at_contact: _Kinematics,
                    rest: np.ndarray, duty: float, continuous: np.ndarray,
                    engine: BatchStatics) -> float | None:
