@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+import pytest
 import trimesh
 
 from amdesign.robot import load_robot
@@ -86,18 +87,27 @@ def test_only_example_robot_data_s_collision_meshes_go_through_the_cache(tmp_pat
         np.testing.assert_array_equal(np.asarray(a.vertices()), np.asarray(b.vertices()))
 
 
-def test_the_side_view_draws_a_scaled_mesh_at_its_scaled_size(tmp_path):
-    """A mesh given ``scale="0.5 0.5 0.5"`` is drawn at half its file's size: coal scales the
-    vertices as it loads them, so the side view must not scale them again (it did: a
-    quarter of the size)."""
+_C, _S = np.cos(0.5), np.sin(0.5)
+
+
+@pytest.mark.parametrize(("scale", "rpy", "extent"), [
+    ("0.5 0.5 0.5", "0 0 0", (0.2, 0.1)),
+    # scaled in the mesh's own axes (0.2 x 0.4 x 0.05 m, mirrored in y), then turned 0.5 rad
+    # about y: the silhouette of that box, not of the turned box scaled in world axes
+    ("0.5 -1 0.25", "0 0.5 0", (0.2 * _C + 0.05 * _S, 0.2 * _S + 0.05 * _C)),
+])
+def test_the_side_view_draws_a_scaled_mesh_at_its_scaled_size(tmp_path, scale, rpy, extent):
+    """A mesh given ``scale="…"`` is drawn at its scaled size: coal scales the vertices as
+    it loads them, in the mesh's own axes, so the side view must not scale them again (it
+    did, in world axes after the rotation: a quarter of the size at 0.5)."""
     import matplotlib.pyplot as plt
 
     from amdesign.report.render import draw_side_view
 
     trimesh.creation.box(extents=(0.4, 0.4, 0.2)).export(tmp_path / "body.stl")
     scaled = _URDF.replace('<collision><geometry><mesh filename="body.stl"/>',
-                           '<visual><geometry><mesh filename="body.stl" scale="0.5 0.5 0.5"/>'
-                           '</geometry></visual>\n    <collision><geometry>'
+                           f'<visual><origin rpy="{rpy}"/><geometry><mesh filename="body.stl" '
+                           f'scale="{scale}"/></geometry></visual>\n    <collision><geometry>'
                            '<mesh filename="body.stl"/>')
     assert scaled != _URDF
     (tmp_path / "robot.urdf").write_text(scaled)
@@ -108,5 +118,5 @@ def test_the_side_view_draws_a_scaled_mesh_at_its_scaled_size(tmp_path):
         (body,) = [p.get_xy() for p in ax.patches]  # the arm link has no visual
     finally:
         plt.close(fig)
-    extent = body.max(axis=0) - body.min(axis=0)  # x and z, m
-    np.testing.assert_allclose(extent, [0.2, 0.1], rtol=0, atol=1e-6)  # STL: float32
+    drawn = body.max(axis=0) - body.min(axis=0)  # x and z, m
+    np.testing.assert_allclose(drawn, extent, rtol=0, atol=1e-6)  # STL: float32
