@@ -115,6 +115,8 @@ def test_number_up_never_prints_below_the_value():
 
     assert [number_up(x) for x in (3.5501, 3.55, 999.5, 0.090123, 1.0, 4.1165)] == \
         ["3.56", "3.55", "1000", "0.0902", "1", "4.12"]
+    # already at three digits, though the division computes 112.00000000000001 (review)
+    assert [number_up(x) for x in (1.12, 2.49, 0.333)] == ["1.12", "2.49", "0.333"]
     for x in (3.5501, 0.090123, 4.1165, 123.456, 7.0e-5):
         assert float(number_up(x)) >= x and float(number_up(x)) <= x * 1.01
     assert (number_up(0.0), number_up(-2.5), number_up(float("nan"))) == ("0", "-2.5", MISSING)

@@ -101,40 +101,84 @@ def test_a_rated_urdf_arm_has_no_unrated_finding_and_the_urdfs_ratings(tmp_path)
 
 
 
-def _least(rating: dict) -> dict[str, tuple[float, str]]:
-    """The least effort limits the 'servo ratings' assumption gives: {joint: (N·m, check)}."""
-    found = re.findall(r"(\w+) ([0-9.e+-]+) N·m \((peak|heat)\)", rating["break_even"])
-    return {name: (float(value), check) for name, value, check in found}
+def _least(rating: dict) -> dict[str, tuple[float, str, str]]:
+    """The effort limits the 'servo ratings' assumption gives: {joint: (value, unit,
+    check that decides)}."""
+    found = re.findall(r"(\w+) ([0-9.e+-]+) (N·m|N) \(now [^;]+; the (peak|heat) check "
+                       r"decides\)", rating["break_even"])
+    return {name: (float(value), unit, check) for name, value, unit, check in found}
 
 
-def test_the_effort_limits_at_which_a_urdf_arm_s_checks_turn_are_given_and_hold(tmp_path):
-    """A URDF-rated arm's verdict says at which effort limit each joint's checks turn (the
-    value rounded up, the check that decides; a figure taken at face value from the URDF is
-    what the verdict rests on). With every limit alike (the margins' contact pose stays), the
-    checks of each joint pass at its value; 1.5 % below it, that joint fails the check named.
-    The arm's two joints are decided one by the peak check, the other by the heat check."""
+SERVO_CHECKS = ("servo_margin", "servo_margin_contact", "servo_heat")
+"""The servo checks a verdict can fail on (the workspace and application-space ones warn)."""
+
+
+def _levels(run: list[str], path, shoulder: float, elbow: float) -> dict[tuple[str, str], str]:
+    """{(joint, code): level} of the servo checks with those effort limits (N·m)."""
+    path.write_text(arm_urdf(elbow_effort=elbow, shoulder_effort=shoulder))
+    return {(f["subject"], f["code"]): f["level"] for f in _verdict(run)["findings"]
+            if f["code"] in SERVO_CHECKS}
+
+
+def _named(check: str) -> set[str]:
+    return {"servo_heat"} if check == "heat" else {"servo_margin", "servo_margin_contact"}
+
+
+def test_the_effort_limits_with_which_a_urdf_arm_s_checks_pass_are_given_and_hold(tmp_path):
+    """A URDF-rated arm's verdict gives the effort limits with which its peak and heat
+    checks pass (a figure taken at face value from the URDF is what the verdict rests on:
+    say what the real servos must give), each rounded up, with the check that decides.
+    Together they suffice: with both joints at their values every servo check passes. The
+    pose of the largest minimum margin stays where every limit scales alike, so with both
+    limits at one joint's value that joint's checks pass, and 1.5 % below it, it fails the
+    check named. The arm's two joints are decided one by the peak check, one by heat."""
     path = tmp_path / "arm.urdf"
     run = ["size", "--samples", "3000", "--urdf", str(path), "--ee-frame", "tip"]
     path.write_text(arm_urdf())
     (rating,) = [a for a in _verdict(run)["assumptions"] if a["name"] == "servo ratings"]
     least = _least(rating)
     assert set(least) == {"shoulder", "elbow"}, rating["break_even"]
-    assert ("(now 5 N·m on each; the larger of peak × safety factor 1.5 and RMS / 0.2; at "
-            "this contact pose, which the servo margins choose") in rating["break_even"]
-    assert {check for _, check in least.values()} == {"peak", "heat"}  # both rules tried
-
-    def levels(effort: float, joint: str) -> dict[str, str]:
-        """{code: level} of ``joint``'s servo checks with every effort limit ``effort``."""
-        path.write_text(arm_urdf(elbow_effort=effort, shoulder_effort=effort))
-        return {f["code"]: f["level"] for f in _verdict(run)["findings"] if f["subject"] ==
-                joint and f["code"] in ("servo_margin", "servo_margin_contact", "servo_heat")}
-
-    for joint, (value, check) in least.items():
-        at = levels(value, joint)
+    assert {check for _, _, check in least.values()} == {"peak", "heat"}
+    assert "(now 5; the " in rating["break_even"] and "Together they suffice" in \
+        rating["break_even"]
+    both = _levels(run, path, least["shoulder"][0], least["elbow"][0])
+    assert len(both) == 6 and set(both.values()) == {"OK"}, both
+    for joint, (value, _, check) in least.items():
+        at = {c: lv for (s, c), lv in _levels(run, path, value, value).items() if s == joint}
         assert len(at) == 3 and set(at.values()) == {"OK"}, (joint, at)
-        below = levels(0.985 * value, joint)
-        named = {"servo_heat"} if check == "heat" else {"servo_margin", "servo_margin_contact"}
-        assert {c for c, level in below.items() if level == "FAIL"} & named, (joint, below)
+        below = _levels(run, path, 0.985 * value, 0.985 * value)
+        assert {c for (s, c), lv in below.items() if s == joint and lv == "FAIL"} & \
+            _named(check), (joint, below)
+
+
+def test_at_a_given_contact_pose_each_joint_s_effort_limit_is_its_own(tmp_path):
+    """With ``--config`` the pose does not move with the limits: each joint passes at its
+    value and fails 1.5 % below it, the other joint's limit as the URDF gives it."""
+    path = tmp_path / "arm.urdf"
+    run = ["size", "--samples", "3000", "--urdf", str(path), "--ee-frame", "tip",
+           "--config=-0.4,0.1"]
+    path.write_text(arm_urdf())
+    (rating,) = [a for a in _verdict(run)["assumptions"] if a["name"] == "servo ratings"]
+    least = _least(rating)
+    assert set(least) == {"shoulder", "elbow"} and "each is the joint's own" in \
+        rating["break_even"], rating["break_even"]
+    for joint, (value, _, check) in least.items():
+        limits = {"shoulder": 5.0, "elbow": 5.0}
+        at = _levels(run, path, **{**limits, joint: value})
+        assert {lv for (s, _), lv in at.items() if s == joint} == {"OK"}, (joint, at)
+        below = _levels(run, path, **{**limits, joint: 0.985 * value})
+        assert {c for (s, c), lv in below.items() if s == joint and lv == "FAIL"} & \
+            _named(check), (joint, below)
+
+
+def test_an_unrated_joint_is_left_out_of_the_effort_limits(unrated_path):
+    """The elbow (effort 0) is not checked, so no limit is given for it; the shoulder's
+    says its own limit now."""
+    v = _verdict(["size", "--samples", "3000", "--urdf", str(unrated_path), "--ee-frame",
+                  "tip"])
+    (rating,) = [a for a in v["assumptions"] if a["name"] == "servo ratings"]
+    assert set(_least(rating)) == {"shoulder"} and "elbow" not in rating["break_even"]
+    assert "shoulder" in rating["break_even"] and "(now 5; the " in rating["break_even"]
 
 def test_the_default_design_keeps_its_servos_ratings_and_its_own_safety_factor():
     v = _verdict(["statics"])

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from amdesign.formatting import number_up
+from amdesign.formatting import NO_LOAD_NM, number, number_up
 from amdesign.results import dataclass_dict
 from amdesign.robot import Robot
 from amdesign.robot_source import ARM_BORROWED
@@ -80,35 +80,45 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
     return "; ".join(parts) or None
 
 
-def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float,
-                       heat: bool) -> str | None:
-    """Where a URDF's effort limits rate the joints, the effort limit at which each
-    joint's checks turn ('each joint passes at an effort limit of at least: shoulder_pan
-    3.56 N·m (heat); …'), so that a verdict resting on the URDF's figures says what the
-    real servos must give; None without a sizing."""
+def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float) -> str | None:
+    """Where a URDF's effort limits rate the joints, the effort limits with which the peak
+    and heat checks pass ('the peak and heat checks pass with effort limits of at least:
+    shoulder 4.12 N·m (now 5; the peak check decides); …'), so that a verdict resting on the
+    URDF's figures says what the real servos must give; None without a sizing.
+
+    With every joint at or above its value the checks pass in any proportions: at the
+    contact pose the sizing chose every margin is then at least 1, and the pose of the
+    largest minimum margin has no smaller one. Where that rule chose the pose, less can pass
+    on a joint when the pose moves, so the values are said to suffice, not to be least;
+    at a given or fallback pose each is the joint's own turning point."""
     if sizing is None:
         return None
-    least = least_ratings(sizing, rule, heat)
+    least = least_ratings(sizing, rule)
     if not least:
         return None
     units = robot.joint_units
-    now = ratings(robot).peak_Nm
-    current = {n: float(p) for n, p in zip(robot.joint_names, now, strict=True)}
-    each = "; ".join(f"{x.joint} {number_up(x.value_Nm)} {units.effort_of(x.joint)} "
-                     f"({x.check})" for x in least)
-    given = sorted({current[x.joint] for x in least})
-    unit = units.effort_of(least[0].joint)
-    now_text = (f"now {given[0]:g} {unit} on each" if len(given) == 1 and
-                all(units.effort_of(x.joint) == unit for x in least) else "now as the URDF gives")
-    rule_text = (f"the larger of peak × safety factor {sizing.safety_factor:g} and RMS / "
-                 f"{rule:g}" if heat else f"peak × safety factor {sizing.safety_factor:g}")
-    # the contact pose with the largest minimum margin stays where every limit scales
-    # alike; limits in other proportions may choose another pose (its loads, its heat)
-    moves = ("; at this contact pose, which the servo margins choose: limits in other "
-             "proportions may choose another, re-check at the values"
-             if "largest minimum servo margin" in sizing.contact_rule else "")
-    return (f"each joint passes at an effort limit of at least: {each} ({now_text}; "
-            f"{rule_text}{moves})")
+    now = dict(zip(robot.joint_names, ratings(robot).peak_Nm, strict=True))
+
+    def one(x) -> str:
+        decides = f"the {x.check} check decides"
+        if x.value_Nm < NO_LOAD_NM:  # a joint that carries nothing: any limit passes
+            return f"{x.joint}: any (no load)"
+        return (f"{x.joint} {number_up(x.value_Nm)} {units.effort_of(x.joint)} (now "
+                f"{number(now[x.joint])}; {decides})")
+
+    heat = any(h.heat_margin is not None for h in sizing.heat)
+    rule_text = (f"the larger of safety factor {sizing.safety_factor:g} × its peak and its "
+                 f"RMS over the duty cycle / {rule:g}" if heat else
+                 f"safety factor {sizing.safety_factor:g} × its peak")
+    moves = "largest minimum servo margin" in sizing.contact_rule
+    held = (". Together they suffice; with limits in other proportions the contact pose "
+            "(the one of largest minimum margin) can move, and less may pass on a joint: "
+            "re-check at your values." if moves else
+            ". The contact pose does not move with the limits here (it is not chosen by "
+            "the margins), so each is the joint's own: below it, that joint fails.")
+    return (f"the peak{' and heat' if heat else ''} checks pass with effort limits of at least: "
+            + "; ".join(one(x) for x in least)
+            + f". Each is {rule_text}, rounded up{held}")
 
 
 def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
@@ -164,8 +174,8 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
     lender = "the default design" if d.robot is not None else f"the design '{d.name}'"
     rating_rows = [
         Assumption("servo ratings", rated_by, r.rule_source,
-                   break_even=_effort_break_even(robot, sizing, r.continuous_rule, heat)
-                   if urdf_rated and (servos or heat) else None),
+                   break_even=_effort_break_even(robot, sizing, r.continuous_rule)
+                   if urdf_rated and heat else None),
         Assumption("safety factor", f"{r.safety_factor:g} on the peak check",
                    f"borrowed from {lender}" if sf_borrowed
                    else "the design's arm.safety_factor",

@@ -54,7 +54,10 @@ def number_up(x: float, digits: int = 3) -> str:
     if not (math.isfinite(v) and v > 0.0):
         return number(v, digits)
     step = 10.0 ** (math.floor(math.log10(v)) - digits + 1)
-    return number(math.ceil(v / step) * step, digits + 1)
+    k = v / step
+    # a value already at the digits (1.12 computes k = 112.00000000000001) stays there
+    k = round(k) if abs(k - round(k)) <= 1e-12 * k else math.ceil(k)
+    return number(k * step, digits + 1)
 
 def torque(x, digits: int = 3) -> str:
     """A torque, N·m, as :func:`number`, but 0 below :data:`NO_LOAD_NM`: a joint that

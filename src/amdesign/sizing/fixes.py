@@ -235,11 +235,12 @@ class LeastRating:
     check: str
 
 
-def least_ratings(sizing: SizingReport, rule: float, heat: bool = True) -> list[LeastRating]:
+def least_ratings(sizing: SizingReport, rule: float) -> list[LeastRating]:
     """Per rated joint of ``sizing`` (unrated ones are not checked), the effort limit at
-    which its checks turn (:class:`LeastRating`): the peak checks over the configurations
-    the verdict judges (those searched, and the contact pose beside a set) and, with
-    ``heat``, the heat check with continuous = ``rule`` × effort."""
+    which its checks turn at the sizing's contact pose (:class:`LeastRating`): the peak
+    checks the verdict can fail on (over the configurations searched, and at the contact
+    pose beside a set; not the WARN-only workspace and application-space ones) and the heat
+    check (when the sizing made one) with continuous = ``rule`` × effort."""
     sf = float(sizing.safety_factor)
     rows = list(sizing.joints) + (list(sizing.contact_joints) if sizing.mode == "worst_case"
                                   else [])
@@ -248,7 +249,7 @@ def least_ratings(sizing: SizingReport, rule: float, heat: bool = True) -> list[
         if j.margin is not None:
             peak[j.name] = max(peak.get(j.name, 0.0), sf * abs(float(j.torque_total_Nm)))
     warm = {h.name: float(h.rms_torque_Nm) / rule for h in sizing.heat
-            if heat and rule > 0.0 and h.heat_margin is not None}
+            if rule > 0.0 and h.heat_margin is not None}
     out = []
     for name, p in peak.items():
         h = warm.get(name, -math.inf)

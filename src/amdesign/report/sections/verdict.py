@@ -33,7 +33,7 @@ def verdict_section(ctx: ReportContext) -> Part:
                             ["subject", "finding"], passes))
     tables.append(Table(
         "The assumptions the verdict rests on (estimates marked; where a check fails, the "
-        "value at which the answer changes)",
+        "value at which the answer changes; for a URDF's effort limits, those that pass)",
         ["assumption", "value", "source", "answer changes at"],
         [[a.name + (" (estimate)" if a.estimate else ""), a.value, a.source,
           a.break_even or "—"] for a in v.assumptions]))
