@@ -32,7 +32,7 @@ from amdesign.sizing.loads import (
     make_load_case,
     worst_torques,
 )
-from amdesign.sizing.rating import ratings, rms_torque
+from amdesign.sizing.rating import JointSizing, ratings, rms_torque
 from amdesign.task import Task
 
 HELD = ("with this application space and contact pose (both move with F and μ, through the "
@@ -158,6 +158,19 @@ def _torques_for(robot: Robot, task: Task, attitude: str, kin: _Kinematics,
                          load.force_N, load.friction_force_N, gravity)
 
 
+def judged_peaks(sizing: SizingReport) -> list[tuple[JointSizing, str, bool]]:
+    """The peak checks a verdict can fail on, as (row, check name, whether it is the contact
+    pose's check beside a set): the check over the set the sizing searched, and at the
+    contact pose on its own beside a set. A sizing at the contact pose or at a given
+    configuration searched that pose alone: its check is the pose's, named as the contact
+    one at the contact pose. (The workspace's and, at a given pose, the application
+    space's checks only warn.)"""
+    rows = [(j, CONTACT_PEAK if sizing.mode == "contact" else "peak", False)
+            for j in sizing.joints]
+    if sizing.mode == "worst_case":
+        rows += [(j, CONTACT_PEAK, True) for j in sizing.contact_joints]
+    return rows
+
 def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
           engine: BatchStatics) -> Fixes:
     """The fixes of ``sizing`` (of ``robot`` pressing ``task``) over ``configs`` (N, nq)
@@ -190,14 +203,9 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
                 BreakEven("force_N", F0, _largest_passing(
                     lambda f: passes(i, force_N=f), F0), "N")]
 
-    # the peak check over the set it searched, and at the contact pose on its own beside a
-    # set (a sizing at the contact pose or at a given configuration searched that pose
-    # alone: its check is the pose's, named as the contact one at the contact pose)
-    peak_rows = [(j, CONTACT_PEAK if sizing.mode == "contact" else "peak", peak_check(at_set))
-                 for j in sizing.joints]
-    if sizing.mode == "worst_case":
-        peak_rows += [(j, CONTACT_PEAK, peak_check(at_contact)) for j in sizing.contact_joints]
-    for j, check, passes in peak_rows:
+    checks = {False: peak_check(at_set), True: peak_check(at_contact)}
+    for j, check, beside in judged_peaks(sizing):
+        passes = checks[beside]
         if j.ok is False:
             i = robot.joint_names.index(j.name)
             out.append(JointFix(j.name, check, task_break_evens(passes, i)
@@ -242,10 +250,8 @@ def least_ratings(sizing: SizingReport, rule: float) -> list[LeastRating]:
     pose beside a set; not the WARN-only workspace and application-space ones) and the heat
     check (when the sizing made one) with continuous = ``rule`` × effort."""
     sf = float(sizing.safety_factor)
-    rows = list(sizing.joints) + (list(sizing.contact_joints) if sizing.mode == "worst_case"
-                                  else [])
     peak: dict[str, float] = {}
-    for j in rows:
+    for j, _, _ in judged_peaks(sizing):
         if j.margin is not None:
             peak[j.name] = max(peak.get(j.name, 0.0), sf * abs(float(j.torque_total_Nm)))
     warm = {h.name: float(h.rms_torque_Nm) / rule for h in sizing.heat
