@@ -102,11 +102,19 @@ def test_a_rated_urdf_arm_has_no_unrated_finding_and_the_urdfs_ratings(tmp_path)
 
 
 def _least(rating: dict) -> dict[str, tuple[float, str, str]]:
-    """The effort limits the 'servo ratings' assumption gives: {joint: (value, unit,
-    check that decides)}."""
+    """The effort limits the 'servo ratings' assumption gives, as printed: {joint: (value,
+    unit, check that decides)}; the JSON's figures say the same (the value exact there, the
+    text's rounded up, by at most 1 %)."""
     found = re.findall(r"(\w+) ([0-9.e+-]+) (N·m|N) \(now [^;]+; the (peak|heat) check "
                        r"decides\)", rating["break_even"])
-    return {name: (float(value), unit, check) for name, value, unit, check in found}
+    printed = {name: (float(value), unit, check) for name, value, unit, check in found}
+    figures = {x["joint"]: x for x in rating["limits"]}
+    assert set(figures) == set(printed), (figures, printed)
+    for name, (value, unit, check) in printed.items():
+        x = figures[name]
+        assert (x["unit"], x["check"]) == (unit, check) and x["value"] <= value <= \
+            1.01 * x["value"], (x, printed[name])
+    return printed
 
 
 SERVO_CHECKS = ("servo_margin", "servo_margin_contact", "servo_heat")

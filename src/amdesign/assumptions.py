@@ -36,6 +36,11 @@ class Assumption:
     estimate: bool = False
     break_even: str | None = None
     servo: str | None = None
+    limits: list[dict] | None = None
+    """The figures of ``break_even`` where it gives a URDF-rated arm's effort limits: per
+    joint ``joint``, ``value`` (the exact least value, N·m or N), ``unit``, ``check`` ("peak"
+    or "heat": the one that decides) and ``now`` (the URDF's); None elsewhere (and left out
+    of the JSON)."""
 
     @property
     def short_source(self) -> str:
@@ -50,6 +55,8 @@ class Assumption:
     def to_dict(self) -> dict:
         d = dataclass_dict(self)
         d["short_source"] = self.short_source
+        if self.limits is None:
+            del d["limits"]
         return d
 
 
@@ -80,11 +87,13 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
     return "; ".join(parts) or None
 
 
-def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float) -> str | None:
+def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float
+                       ) -> tuple[str, list[dict]] | None:
     """Where a URDF's effort limits rate the joints, the effort limits with which the peak
     and heat checks pass ('the peak and heat checks pass with effort limits of at least:
     shoulder 4.12 N·m (now 5; the peak check decides); …'), so that a verdict resting on the
-    URDF's figures says what the real servos must give; None without a sizing.
+    URDF's figures says what the real servos must give, and their figures
+    (:attr:`Assumption.limits`); None without a sizing.
 
     With every joint at or above its value the checks pass in any proportions: at the
     contact pose the sizing chose every margin is then at least 1, and the pose of the
@@ -116,9 +125,10 @@ def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float) -
             "re-check at your values." if moves else
             ". The contact pose does not move with the limits here (it is not chosen by "
             "the margins), so each is the joint's own: below it, that joint fails.")
-    return (f"the peak{' and heat' if heat else ''} checks pass with effort limits of at least: "
-            + "; ".join(one(x) for x in least)
-            + f". Each is {rule_text}, rounded up{held}")
+    text = (f"the peak{' and heat' if heat else ''} checks pass with effort limits of at least: "
+            + "; ".join(one(x) for x in least) + f". Each is {rule_text}, rounded up{held}")
+    return text, [{"joint": x.joint, "value": x.value_Nm, "unit": units.effort_of(x.joint),
+                   "check": x.check, "now": float(now[x.joint])} for x in least]
 
 
 def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
@@ -172,10 +182,12 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
     sf_borrowed = not robot.from_design and (
         d.robot is None or ARM_BORROWED in d.robot.borrowed)
     lender = "the default design" if d.robot is not None else f"the design '{d.name}'"
+    limits = _effort_break_even(robot, sizing, r.continuous_rule) if urdf_rated and heat \
+        else None
     rating_rows = [
         Assumption("servo ratings", rated_by, r.rule_source,
-                   break_even=_effort_break_even(robot, sizing, r.continuous_rule)
-                   if urdf_rated and heat else None),
+                   break_even=None if limits is None else limits[0],
+                   limits=None if limits is None else limits[1]),
         Assumption("safety factor", f"{r.safety_factor:g} on the peak check",
                    f"borrowed from {lender}" if sf_borrowed
                    else "the design's arm.safety_factor",
