@@ -4,9 +4,9 @@ The force and where it comes from, the friction and its direction, the servo rat
 the safety factor, the duty cycle, and every estimated figure of the servos the sizing
 uses, each with its value and, where a servo check fails, the value at which the answer
 changes (from :mod:`amdesign.sizing.fixes`). Where a URDF's effort limits rate the joints,
-the rating row gives, pass or fail, the effort limit at which each joint's checks turn: a
-figure taken at face value from a URDF (often a placeholder) is then one a user can hold
-against the real servo's datasheet. Nothing is judged here.
+the rating row gives, pass or fail, the effort limits with which every joint's peak and
+heat checks pass: a figure taken at face value from a URDF (often a placeholder) is then
+one a user can hold against the real servo's datasheet. Nothing is judged here.
 """
 
 from __future__ import annotations
@@ -38,9 +38,9 @@ class Assumption:
     servo: str | None = None
     limits: list[dict] | None = None
     """The figures of ``break_even`` where it gives a URDF-rated arm's effort limits: per
-    joint ``joint``, ``value`` (the exact least value, N·m or N), ``unit``, ``check`` ("peak"
-    or "heat": the one that decides) and ``now`` (the URDF's); None elsewhere (and left out
-    of the JSON)."""
+    joint ``joint``, ``value`` (exact, at the sizing's contact pose; N·m, or N at a slide),
+    ``unit``, ``check`` ("peak" or "heat": the one that decides) and ``now`` (the URDF's);
+    None elsewhere (and left out of the JSON)."""
 
     @property
     def short_source(self) -> str:
@@ -139,7 +139,7 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
     peaks (their ratings and the safety factor count); ``heat``: it makes the heat check
     (the duty cycle and the continuous ratings count). A servo's mass counts for every
     verdict (the vehicle's mass, CoG and equilibrium). ``sizing``: the sizing the verdict
-    judged, for the effort limits at which a URDF-rated joint's checks turn."""
+    judged, for the effort limits with which a URDF-rated arm's checks pass."""
     changed = {o.split(" ", 1)[0] for o in overrides}
     d = robot.design
     where = f"the design '{d.name}' ([task])" if robot.from_design or d.robot is not None \

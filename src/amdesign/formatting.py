@@ -46,7 +46,6 @@ def number(x, digits: int = 3) -> str:
     return _plain(f"{v:.{digits}g}")
 
 
-
 def number_up(x: float, digits: int = 3) -> str:
     """A positive ``x`` rounded *up* at its ``digits``-th significant digit (a least value
     that passes, printed so that the printed value still passes), else as :func:`number`."""
@@ -58,6 +57,7 @@ def number_up(x: float, digits: int = 3) -> str:
     # a value already at the digits (1.12 computes k = 112.00000000000001) stays there
     k = round(k) if abs(k - round(k)) <= 1e-12 * k else math.ceil(k)
     return number(k * step, digits + 1)
+
 
 def torque(x, digits: int = 3) -> str:
     """A torque, N·m, as :func:`number`, but 0 below :data:`NO_LOAD_NM`: a joint that

@@ -171,6 +171,7 @@ def judged_peaks(sizing: SizingReport) -> list[tuple[JointSizing, str, bool]]:
         rows += [(j, CONTACT_PEAK, True) for j in sizing.contact_joints]
     return rows
 
+
 def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
           engine: BatchStatics) -> Fixes:
     """The fixes of ``sizing`` (of ``robot`` pressing ``task``) over ``configs`` (N, nq)
@@ -232,7 +233,8 @@ def fixes(robot: Robot, task: Task, sizing: SizingReport, configs: np.ndarray,
 @dataclass(frozen=True)
 class LeastRating:
     """The least peak rating with which one joint rated by its URDF effort limit passes
-    every servo check the sizing made (its continuous rating the rule × the effort, as
+    every servo check the sizing made, at its contact pose (the continuous rating the rule ×
+    the effort, as
     :func:`~amdesign.sizing.rating.ratings` takes it): the larger of the safety factor ×
     its peak demand (the peak checks) and its RMS over the duty cycle / the rule (the heat
     check). ``value_Nm`` in N·m (N at a prismatic joint); ``check``: "peak" or "heat", the
