@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import json
 from pathlib import Path
 
@@ -174,6 +175,14 @@ def test_report_on_a_bare_urdf_names_it_and_what_it_borrowed(bare_urdf_report):
     # an application space, or the reason there is none
     assert a["sampled_configs"] > 0 or a["empty_reason"]
     assert doc["contact_config_rad"] is not None  # the report's one contact pose
+    # the URDF's effort limits rate its joints: the rating row gives the limits that pass,
+    # the same in the JSON, report.md and index.html (test_urdf_ratings: that they hold)
+    (rating,) = [a for a in doc["verdict"]["assumptions"] if a["name"] == "servo ratings"]
+    assert {x["joint"] for x in rating["limits"]} == {"flying_arm_2__j_bl_link1",
+                                                      "flying_arm_2__j_link1_link2"}
+    lead = "the peak and heat checks pass with effort limits of at least: "
+    assert rating["break_even"].startswith(lead) and rating["break_even"] in text
+    assert rating["break_even"] in html.unescape((folder / "index.html").read_text())
 
 
 def test_rotor_tips_from_the_design_when_it_gives_them(tmp_path):
