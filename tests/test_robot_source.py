@@ -180,7 +180,7 @@ def test_report_on_a_bare_urdf_names_it_and_what_it_borrowed(bare_urdf_report):
     (rating,) = [a for a in doc["verdict"]["assumptions"] if a["name"] == "servo ratings"]
     assert {x["joint"] for x in rating["limits"]} == {"flying_arm_2__j_bl_link1",
                                                       "flying_arm_2__j_link1_link2"}
-    lead = "the peak and heat checks pass with effort limits of at least: "
+    lead = "the peak and heat checks all pass with these effort limits or higher: "
     assert rating["break_even"].startswith(lead) and rating["break_even"] in text
     assert rating["break_even"] in html.unescape((folder / "index.html").read_text())
 

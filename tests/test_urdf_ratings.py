@@ -168,7 +168,7 @@ def test_at_a_given_contact_pose_each_joint_s_effort_limit_is_its_own(tmp_path):
     path.write_text(arm_urdf())
     (rating,) = [a for a in _verdict(run)["assumptions"] if a["name"] == "servo ratings"]
     least = _least(rating)
-    assert set(least) == {"shoulder", "elbow"} and "each is the joint's own" in \
+    assert set(least) == {"shoulder", "elbow"} and "(given, not searched) does not move" in \
         rating["break_even"], rating["break_even"]
     for joint, (value, _, check) in least.items():
         limits = {"shoulder": 5.0, "elbow": 5.0}

@@ -90,8 +90,8 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
 def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float
                        ) -> tuple[str, list[dict]] | None:
     """Where a URDF's effort limits rate the joints, the effort limits with which the peak
-    and heat checks pass ('the peak and heat checks pass with effort limits of at least:
-    shoulder 4.12 N·m (now 5; the peak check decides); …'), so that a verdict resting on the
+    and heat checks pass ('the peak and heat checks all pass with these effort limits or
+    higher: shoulder 4.12 N·m (now 5; the peak check decides); …'), so that a verdict resting on the
     URDF's figures says what the real servos must give, and their figures
     (:attr:`Assumption.limits`); None without a sizing.
 
@@ -120,13 +120,15 @@ def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float
                  f"RMS over the duty cycle / {rule:g}" if heat else
                  f"safety factor {sizing.safety_factor:g} × its peak")
     moves = "largest minimum servo margin" in sizing.contact_rule
-    held = (". Together they suffice; with limits in other proportions the contact pose "
-            "(the one of largest minimum margin) can move, and less may pass on a joint: "
-            "re-check at your values." if moves else
-            ". The contact pose does not move with the limits here (it is not chosen by "
-            "the margins), so each is the joint's own: below it, that joint fails.")
-    text = (f"the peak{' and heat' if heat else ''} checks pass with effort limits of at least: "
-            + "; ".join(one(x) for x in least) + f". Each is {rule_text}, rounded up{held}")
+    held = (". Together they suffice; they are not each joint's least: with limits in other "
+            "proportions the contact pose (the one of largest minimum margin) can move, and "
+            "less may pass on a joint, or another joint fail: re-check at your values."
+            if moves else
+            f". The contact pose ({sizing.contact_rule}) does not move with the limits, so "
+            "each is the joint's own: below it, that joint fails.")
+    text = (f"the peak{' and heat' if heat else ''} checks all pass with these effort limits "
+            "or higher: " + "; ".join(one(x) for x in least)
+            + f". Each is {rule_text}, rounded up{held}")
     return text, [{"joint": x.joint, "value": x.value_Nm, "unit": units.effort_of(x.joint),
                    "check": x.check, "now": float(now[x.joint])} for x in least]
 
