@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 import subprocess
 import sys
@@ -401,3 +402,24 @@ def test_the_estimate_leaves_the_start_up_out(monkeypatch):
     clock[0] += 0.5  # two more points in 1 s after the first: 0.5 s a point
     assert est.left(3 / 8) == pytest.approx(5 * 0.5)
     assert est.left(3 / 8 - 1e-12) is not None and est.left(1 / 8) is None
+
+
+def test_a_printed_pose_on_a_joint_limit_is_read_back():
+    """borinot's contact pose prints as (1.671, 0.074) rad, its first joint on the limit
+    1.6708 rad (pi/2 + 0.1): given back to --config it is read as that limit, with a hint
+    (within half the printed last digit, 0.0005); past that it is outside the limits, and
+    the error names the joint and the limit (helper-31's new-user pass: it was refused,
+    suggesting --degrees)."""
+    from pathlib import Path
+
+    design = str(Path(__file__).parents[1] / "examples" / "borinot.toml")
+    code, out, err = invoke_main(["fk", "--design", design, "--config", "1.671,0.074",
+                                  "--json"])
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["q"][0] == pytest.approx(math.pi / 2 + 0.1, abs=1e-12) and doc["within_limits"]
+    assert "as its limit 1.6708 rad" in " ".join(err.split())
+    code, _, err = invoke_main(["fk", "--design", design, "--config", "1.672,0.074"])
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 1 and len(lines) == 1, err
+    assert "flying_arm_2__j_bl_link1 = 1.672 rad > its upper limit 1.6708" in lines[0]

@@ -23,7 +23,7 @@ from amdesign.errors import (
     LengthsFormError,
     UrdfError,
 )
-from amdesign.formatting import number
+from amdesign.formatting import ANGLE_DECIMALS, number
 from amdesign.numbers import parse_number
 from amdesign.robot import Robot, load_robot, robot_from_design
 from amdesign.task import Task
@@ -148,16 +148,55 @@ def parse_config(text: str, robot: Robot, degrees: bool = False) -> np.ndarray:
                 f"--config: {name} = {v} is not allowed; joint values must be finite {unit}"
             )
     q = np.array(values, dtype=float)
+    if not degrees:
+        q = _onto_limits(q, robot)
     hint = None if degrees else degrees_hint(q, robot)
     if hint is not None and not robot.within_limits(q):
         raise ConfigurationError(f"--config '{text}' is outside the joint limits read as "
-                                 f"radians {hint}")
+                                 f"radians ({_past_limit(q, robot)}) {hint}")
     if hint is not None:
         if not quiet():
             err_console.print(f"[yellow]hint:[/] {escape('--config is read in radians ' + hint)}",
                               highlight=False)
     return _from_degrees(q, robot) if degrees else q
 
+
+PRINTED_SLACK = 0.5 * 10.0 ** -ANGLE_DECIMALS
+"""How far past a joint limit a ``--config`` value in rad (m at a slide) is read as that
+limit: half the last digit of a pose as the tool prints it (:data:`ANGLE_DECIMALS`), so
+that a printed pose that sits on a limit is read back (borinot's contact pose prints
+1.671 rad for its limit 1.6708). Any farther is outside the limits, as before."""
+
+
+def _onto_limits(q: np.ndarray, robot: Robot) -> np.ndarray:
+    """``q`` with each value past a limit by at most :data:`PRINTED_SLACK` set on that
+    limit, said in a hint on stderr (unless ``-q``)."""
+    out, moved = q.copy(), []
+    units = robot.joint_units
+    for i, name in enumerate(robot.joint_names):
+        for limit, past in ((robot.q_upper[i], q[i] - robot.q_upper[i]),
+                            (robot.q_lower[i], robot.q_lower[i] - q[i])):
+            if 0.0 < past <= PRINTED_SLACK * (1.0 + 1e-9):
+                out[i] = limit
+                moved.append(f"{name} {q[i]:g} as its limit {limit:.6g} {units.value(i)}")
+    if moved and not quiet():
+        err_console.print("[yellow]hint:[/] " + escape(
+            f"--config read {'; '.join(moved)} (within the printed poses' rounding, "
+            f"{PRINTED_SLACK:g})"), highlight=False)
+    return out
+
+
+def _past_limit(q: np.ndarray, robot: Robot) -> str:
+    """'j1 = 1.672 rad > its upper limit 1.6708' for the first joint of ``q`` outside its
+    limits ('' when none is)."""
+    units = robot.joint_units
+    for i, name in enumerate(robot.joint_names):
+        lo, hi, u = robot.q_lower[i], robot.q_upper[i], units.value(i)
+        if q[i] > hi:
+            return f"{name} = {q[i]:g} {u} > its upper limit {hi:.6g}"
+        if q[i] < lo:
+            return f"{name} = {q[i]:g} {u} < its lower limit {lo:.6g}"
+    return ""
 
 def _from_degrees(q: np.ndarray, robot: Robot) -> np.ndarray:
     """``q`` with its revolute joints' values converted from degrees to rad (a prismatic
