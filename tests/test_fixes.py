@@ -144,6 +144,11 @@ def test_a_heat_finding_whose_hold_alone_overheats_allows_no_press():
                               "above its continuous rating")
     (g,) = _heat([{**joint, "longest_press_s": 1.3}], {"press_s": 5.0, "cycle_s": 30.0})
     assert g.message.endswith("it allows presses of up to 1.3 s per cycle")
+    # just short of the task's press: as many decimals as it takes to tell them apart
+    # (helper-31: a FAIL said 'up to 5.0 s' for 4.97 s of a 5 s press)
+    (h,) = _heat([{**joint, "heat_margin": 0.99, "longest_press_s": 4.97}],
+                 {"press_s": 5.0, "cycle_s": 30.0})
+    assert h.message.endswith("it allows presses of up to 4.97 s per cycle")
 
 
 def test_a_joint_with_no_load_prints_what_it_needs():

@@ -85,7 +85,10 @@ def _heat(heat, duty, units: JointUnits | None = None) -> list[Finding]:
         src = ("the maker's" if _get(h, "continuous_source") == "maker"
                else "the rule × stall" if _get(h, "servo") else "the rule × effort limit")
         press = _get(h, "longest_press_s")
-        allows = (f"it allows presses of up to {press:.1f} s per cycle" if press > 0.0 else
+        # as many decimals as it takes for the allowed press to compare with the task's
+        # as it does (a FAIL at 4.97 s of 5 s is not 'up to 5.0 s')
+        p = decimals_apart(press, press_s, 1)
+        allows = (f"it allows presses of up to {press:.{p}f} s per cycle" if press > 0.0 else
                   "no press length passes: the hold between touches alone is above its "
                   "continuous rating")
         d = decimals_apart(rms, cont)
