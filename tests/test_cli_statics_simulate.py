@@ -6,6 +6,7 @@ import json
 import math
 import re
 from importlib import resources
+from pathlib import Path
 
 import pytest
 from helpers import ok_json as _json
@@ -89,6 +90,30 @@ def test_simulate_default_is_the_vertical_balance_model(soft_design):
     assert doc["feasible"] and doc["causes"] == []
     assert doc["final_contact_force_N"] == pytest.approx(doc["force_N"], rel=0.01)
 
+
+@pytest.mark.parametrize(("example", "reason", "extra"), [
+    ("hextilt", "no application space", []),
+    ("z1_m600", "cannot hover", []),
+    ("z1_m600", "cannot hover", ["--sweep", "xdot0,theta0,thetadot0"]),
+])
+def test_simulate_3d_does_not_fly_what_the_report_does_not(example, reason, extra, tmp_path):
+    """Where the report's in-flight sections say 'Not run' (no pose touches the wall ahead
+    of the rotors: hextilt; the vehicle cannot hover with the arm at the contact pose: z1),
+    ``simulate --model 3d`` says so too, as a WARN and ``run`` false, and writes nothing
+    (helper-31: it ran them, from inside the wall or a fall, and printed OK servo peaks of
+    0.00 N·m and an applied thrust above the limit); ``--strict`` does not fail on it."""
+    design = str(Path(__file__).parents[1] / "examples" / f"{example}.toml")
+    out = tmp_path / "s3"
+    r = runner.invoke(app, ["simulate", "--model", "3d", "--design", design, *extra,
+                            "--json", "-o", str(out), "--strict"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["run"] is False and doc["reason"] == reason
+    (f,) = doc["findings"]
+    assert (f["level"], f["code"]) == ("WARN", "fullsystem_not_run")
+    assert ("cannot hover" if reason == "cannot hover" else "cannot touch the wall") in \
+        f["message"]
+    assert not out.exists()
 
 def test_simulate_3d_json_and_files(tmp_path):
     out = tmp_path / "s3"

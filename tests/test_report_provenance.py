@@ -85,9 +85,9 @@ def test_hover_margin(robot):
 
 def test_a_vehicle_that_cannot_hover_skips_the_in_flight_sections(robot, tmp_path,
                                                                  monkeypatch):
-    from amdesign.report import context
+    from amdesign import assessment_3d
 
-    monkeypatch.setattr(context, "hover_margin_N", lambda vehicle, q=None: -6.0)
+    monkeypatch.setattr(assessment_3d, "hover_margin_N", lambda vehicle, q=None: -6.0)
     ran = []
     monkeypatch.setattr(build, "SECTIONS", tuple(
         (step, (lambda ctx, f=f: ran.append(f) or f(ctx)) if step in build.IN_FLIGHT else f)

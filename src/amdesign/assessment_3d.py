@@ -13,6 +13,8 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
+from amdesign.equilibrium import hover_margin_N
+from amdesign.formatting import angles, number
 from amdesign.fullsystem.cases import CASE_A, InitialState
 from amdesign.fullsystem.wholebody.approach import Approach, gentlest_approach
 from amdesign.fullsystem.wholebody.contact import simulated_wall
@@ -32,16 +34,66 @@ from amdesign.fullsystem.wholebody.scenario import (
 )
 from amdesign.fullsystem.wholebody.touchdown import run_touchdown
 from amdesign.verdict import Finding, envelope_findings, run_3d_findings, run_3d_words
+from amdesign.workspace.summary import empty_reason
 
 
 class WholeBodyStages:
     """The 3-D stages (a mixin of :class:`~amdesign.assessment.Assessment`: it reads
-    ``vehicle``, ``task``, ``contact``, ``contact_config`` and the ``_runs`` memo)."""
+    ``vehicle``, ``task``, ``contact``, ``contact_config``, ``workspace`` and the ``_runs``
+    memo), and whether the runs that start from flight apply at all."""
 
     @property
     def simulates_3d(self) -> bool:
         """Whether the 3-D model simulates the task's wall (else its runs are refused)."""
         return simulated_wall(self.task.wall_normal)
+
+    @property
+    def hover_margin_N(self) -> float:
+        """The vehicle's thrust margin hovering at the contact pose (N; < 0: it cannot),
+        remembered."""
+        if "hover_margin_N" not in self._runs:
+            self._runs["hover_margin_N"] = hover_margin_N(self.vehicle, self.contact_config)
+        return self._runs["hover_margin_N"]
+
+    @property
+    def flies(self) -> bool:
+        """Whether the vehicle can hover at the contact pose."""
+        return self.hover_margin_N >= 0.0
+
+    @property
+    def touches(self) -> bool:
+        """Whether the tool can touch the wall ahead of the rotors, facing it: the contact
+        pose is in the application space, or the space is not empty (a ``--config`` the
+        user gave outside it still runs: its runs say what it breaks). False when no pose
+        reaches the wall so: the contact pose is then a fallback (the neutral pose)."""
+        return bool(self.contact.in_application_space) or not empty_reason(
+            self.workspace.summary.application_space)
+
+    @property
+    def runs_in_flight(self) -> bool:
+        """Whether the runs that start from flight or from the touch apply (the report's
+        in-flight sections, ``simulate --model 3d``): the vehicle hovers at the contact
+        pose and the tool can touch the wall there."""
+        return self.flies and self.touches
+
+    def not_flown(self) -> str | None:
+        """Why the in-flight runs do not apply, in one clause (None: they do): the hover's
+        thrust margin (the runs start from flight), or why no pose touches the wall (they
+        start from that touch). The report's 'Not run' and ``simulate --model 3d`` say it."""
+        if not self.flies:
+            limit = self.vehicle.design.platform.thrust_limit_N
+            return (f"the vehicle cannot hover with the arm at the contact pose "
+                    f"{angles(self.contact.config_rad, units=self.vehicle.joint_units)}: a "
+                    f"rotor group would need {number(-self.hover_margin_N)} N beyond its "
+                    f"range, 0 to {number(limit)} N (whole vehicle "
+                    f"{number(self.vehicle.total_mass_kg())} kg)")
+        if not self.touches:
+            why = empty_reason(self.workspace.summary.application_space)
+            return (f"the tool cannot touch the wall ahead of the rotors facing it at any pose "
+                    f"({why}); the contact pose "
+                    f"{angles(self.contact.config_rad, units=self.vehicle.joint_units)} "
+                    f"({self.contact.description}) is not a contact")
+        return None
 
     def scenario_3d(self, scenario: Scenario | None = None) -> Scenario3DResult:
         """The 3-D scenario (hover → approach → press → hold → retract) at the contact pose

@@ -37,6 +37,7 @@ from amdesign.fullsystem.wholebody.scenario import Scenario
 from amdesign.io import write_files
 from amdesign.optimize.execution import runner
 from amdesign.verdict import sort_findings
+from amdesign.verdict.simulations import not_run_finding
 
 
 def _fmt(v) -> str:
@@ -51,6 +52,27 @@ def table_of(title: str, rows: dict):
     return t
 
 
+def _not_flown(a: Assessment, mode: str, json_output: bool, strict: bool) -> bool:
+    """When the runs that start from flight do not apply to ``a`` (it cannot hover at the
+    contact pose, or no pose touches the wall: :meth:`.Assessment.not_flown`), say so as the
+    report does (a WARN finding; JSON ``run`` false with the reason) and return True: a run
+    from there would start inside the wall or in a fall, and its numbers would not
+    describe the task."""
+    why = a.not_flown()
+    if why is None:
+        return False
+    start = "flight" if not a.flies else "that touch"
+    items = [not_run_finding(f"{why}; the 3-D runs start from {start}, so they do not apply")]
+    if json_output:
+        print_json({"robot": a.vehicle.name, "task": a.task.to_dict(), "mode": mode,
+                    "run": False, "reason": "cannot hover" if not a.flies
+                    else "no application space",
+                    "findings": [f.to_dict() for f in items]})
+    else:
+        print_findings(items)
+    finish(items, strict)
+    return True
+
 def simulate_3d(a: Assessment, start: str, controller: str | None, state: InitialState,
                 duration: float | None, phases: tuple, json_output: bool, out,
                 strict: bool) -> None:
@@ -64,6 +86,9 @@ def simulate_3d(a: Assessment, start: str, controller: str | None, state: Initia
     law = Scenario.controller if controller is None else controller
     usage_check(check_controller, law)  # not one of the choices: exit 2, as the planar path
     robot = a.vehicle
+    if _not_flown(a, "touchdown-3d" if start == "touchdown" else "scenario-3d",
+                  json_output, strict):
+        return
     if start == "touchdown":
         dur = 3.0 if duration is None else duration
         res, sc = a.touchdown_3d(state, dur, law), None
@@ -176,6 +201,8 @@ def envelope_3d(a: Assessment, sweep: str, grid: int | None, ranges: str | None,
     rng, _ = parse_envelope(sweep, ranges)
     if dask is not None and not dask.strip():
         raise AmdesignError("--dask: give a scheduler address (tcp://host:port) or 'local'")
+    if _not_flown(a, "envelope-3d", json_output, strict):
+        return
     grid_n = DEFAULT_GRID if grid is None else (grid, grid, grid)
     total = int(np.prod(grid_n))
     with progress(json_output, "touch-downs", total, counts=True) as bar:

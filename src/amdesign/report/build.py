@@ -14,7 +14,7 @@ from pathlib import Path
 
 from amdesign.assessment import Assessment
 from amdesign.report.context import Part, ReportContext
-from amdesign.report.document import ReportDocument, Section, angles, cell
+from amdesign.report.document import ReportDocument, Section
 from amdesign.report.fullsystem_section import fullsystem_part
 from amdesign.report.plots import write_plot_assets
 from amdesign.report.sections.contact import (
@@ -30,7 +30,6 @@ from amdesign.report.sections.verdict import verdict_section
 from amdesign.report.sections.view3d import view3d_section
 from amdesign.report.sections.workspace import cog_section, workspace_section
 from amdesign.verdict import sort_findings
-from amdesign.workspace.summary import empty_reason
 
 __all__ = ["SECTIONS", "STEPS", "STEP_SECONDS", "build_report"]
 
@@ -71,12 +70,7 @@ def grounded_part(a: Assessment, margin_N: float) -> Part:
     """What the report says instead of the in-flight sections when the vehicle cannot
     hover with the arm at the contact pose (``margin_N`` < 0,
     :func:`amdesign.equilibrium.hover_margin_N`)."""
-    limit = a.vehicle.design.platform.thrust_limit_N
-    text = (f"Not run: the vehicle cannot hover with the arm at the contact pose "
-            f"{angles(a.contact.config_rad, units=a.vehicle.joint_units)}: a rotor group "
-            f"would need {cell(-margin_N)} N "
-            f"beyond its range, 0 to {cell(limit)} N (whole vehicle "
-            f"{cell(a.vehicle.total_mass_kg())} kg). The touch-down cases, the transition "
+    text = (f"Not run: {a.not_flown()}. The touch-down cases, the transition "
             "from free flight, the feasibility map and the full-system runs all start from "
             "flight, so they do not apply; a lighter arm, a pose nearer the body or a vehicle "
             "with more thrust would.")
@@ -88,11 +82,7 @@ def grounded_part(a: Assessment, margin_N: float) -> Part:
 def untouched_part(a: Assessment) -> Part:
     """What the report says instead of the in-flight sections when no pose is in the
     application space (:func:`amdesign.workspace.summary.empty_reason` says why)."""
-    why = empty_reason(a.workspace.summary.application_space)
-    text = (f"Not run: the tool cannot touch the wall ahead of the rotors facing it at any "
-            f"pose ({why}); the contact pose "
-            f"{angles(a.contact.config_rad, units=a.vehicle.joint_units)} "
-            f"({a.contact.description}) is not a contact. The touch-down cases, the "
+    text = (f"Not run: {a.not_flown()}. The touch-down cases, the "
             "transition from free "
             "flight, the feasibility map and the full-system runs all start from that "
             "touch, so they do not apply; the workspace section says what would give an "

@@ -13,12 +13,10 @@ from functools import cached_property
 from pathlib import Path
 
 from amdesign.assessment import Assessment
-from amdesign.equilibrium import hover_margin_N
 from amdesign.report.document import Finding, Section
 from amdesign.report.runs import CAPTIONS, report_simulations
 from amdesign.robot import Robot
 from amdesign.verdict import Verdict
-from amdesign.workspace.summary import empty_reason
 
 POSE_SECTION = "One contact pose, several models"
 """The title of the section that states the contact pose and its rule in full."""
@@ -64,30 +62,20 @@ class ReportContext:
         """The vehicle (its URDF file written)."""
         return self.a.vehicle
 
-    @cached_property
+    @property
     def hover_margin_N(self) -> float:
         """The vehicle's thrust margin hovering at the contact pose (N; < 0: it cannot)."""
-        return hover_margin_N(self.a.vehicle, self.a.contact_config)
+        return self.a.hover_margin_N
 
     @property
     def flies(self) -> bool:
         """Whether the vehicle can hover at the contact pose."""
-        return self.hover_margin_N >= 0.0
-
-    @property
-    def touches(self) -> bool:
-        """Whether the tool can touch the wall ahead of the rotors, facing it: the contact
-        pose is in the application space, or the space is not empty (a ``--config`` the
-        user gave outside it still runs: its runs say what it breaks). False when no pose
-        reaches the wall so: the contact pose is then a fallback (the neutral pose)."""
-        return bool(self.a.contact.in_application_space) or not empty_reason(
-            self.a.workspace.summary.application_space)
+        return self.a.flies
 
     @property
     def runs(self) -> bool:
-        """Whether the in-flight sections run: the vehicle hovers at the contact pose and
-        the tool can touch the wall there (each starts from flight or from that touch)."""
-        return self.flies and self.touches
+        """Whether the in-flight sections run (:attr:`.Assessment.runs_in_flight`)."""
+        return self.a.runs_in_flight
 
     @cached_property
     def verdict(self) -> Verdict:
