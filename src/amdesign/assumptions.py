@@ -91,8 +91,8 @@ def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float
                        ) -> tuple[str, list[dict]] | None:
     """Where a URDF's effort limits rate the joints, the effort limits with which the peak
     and heat checks pass ('the peak and heat checks all pass with these effort limits or
-    higher: shoulder 4.12 N·m (now 5; the peak check decides); …'), so that a verdict resting on the
-    URDF's figures says what the real servos must give, and their figures
+    higher: shoulder 4.12 N·m (now 5; the peak check decides); …'), so that a verdict
+    resting on the URDF's figures says what the real servos must give, and their figures
     (:attr:`Assumption.limits`); None without a sizing.
 
     With every joint at or above its value the checks pass in any proportions: at the

@@ -198,6 +198,7 @@ def _past_limit(q: np.ndarray, robot: Robot) -> str:
             return f"{name} = {q[i]:g} {u} < its lower limit {lo:.6g}"
     return ""
 
+
 def _from_degrees(q: np.ndarray, robot: Robot) -> np.ndarray:
     """``q`` with its revolute joints' values converted from degrees to rad (a prismatic
     joint's value, m, unchanged)."""

@@ -73,6 +73,7 @@ def _not_flown(a: Assessment, mode: str, json_output: bool, strict: bool) -> boo
     finish(items, strict)
     return True
 
+
 def simulate_3d(a: Assessment, start: str, controller: str | None, state: InitialState,
                 duration: float | None, phases: tuple, json_output: bool, out,
                 strict: bool) -> None:
