@@ -99,7 +99,7 @@ _C, _S = np.cos(0.5), np.sin(0.5)
 def test_the_side_view_draws_a_scaled_mesh_at_its_scaled_size(tmp_path, scale, rpy, extent):
     """A mesh given ``scale="…"`` is drawn at its scaled size: coal scales the vertices as
     it loads them, in the mesh's own axes, so the side view must not scale them again (it
-    did, in world axes after the rotation: a quarter of the size at 0.5)."""
+    did, in world axes after the rotation: half its size at 0.5, a quarter of the file's)."""
     import matplotlib.pyplot as plt
 
     from amdesign.report.render import draw_side_view
