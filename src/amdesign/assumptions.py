@@ -20,7 +20,7 @@ from amdesign.robot import Robot
 from amdesign.robot_source import ARM_BORROWED
 from amdesign.sizing.analysis import SizingReport
 from amdesign.sizing.fixes import CONTACT_PEAK, HELD, HELD_ASSUMPTIONS, Fixes, least_ratings
-from amdesign.sizing.rating import ratings
+from amdesign.sizing.rating import Rating, ratings
 from amdesign.task import Task
 
 
@@ -87,13 +87,14 @@ def _break_even(fixes: Fixes | None, assumption: str, unit: str,
     return "; ".join(parts) or None
 
 
-def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float
+def _effort_break_even(robot: Robot, sizing: SizingReport | None, r: Rating
                        ) -> tuple[str, list[dict]] | None:
     """Where a URDF's effort limits rate the joints, the effort limits with which the peak
     and heat checks pass ('the peak and heat checks all pass with these effort limits or
     higher: shoulder 4.12 N·m (now 5; the peak check decides); …'), so that a verdict
     resting on the URDF's figures says what the real servos must give, and their figures
-    (:attr:`Assumption.limits`); None without a sizing.
+    (:attr:`Assumption.limits`), from the ratings ``r`` the verdict used; None without a
+    sizing.
 
     With every joint at or above its value the checks pass in any proportions: at the
     contact pose the sizing chose every margin is then at least 1, and the pose of the
@@ -102,11 +103,12 @@ def _effort_break_even(robot: Robot, sizing: SizingReport | None, rule: float
     at a given or fallback pose each is the joint's own turning point."""
     if sizing is None:
         return None
+    rule = r.continuous_rule
     least = least_ratings(sizing, rule)
     if not least:
         return None
     units = robot.joint_units
-    now = dict(zip(robot.joint_names, ratings(robot).peak_Nm, strict=True))
+    now = dict(zip(robot.joint_names, r.peak_Nm, strict=True))
 
     def one(x) -> str:
         decides = f"the {x.check} check decides"
@@ -184,7 +186,7 @@ def assumptions(robot: Robot, task: Task, overrides: tuple[str, ...] = (),
     sf_borrowed = not robot.from_design and (
         d.robot is None or ARM_BORROWED in d.robot.borrowed)
     lender = "the default design" if d.robot is not None else f"the design '{d.name}'"
-    limits = _effort_break_even(robot, sizing, r.continuous_rule) if urdf_rated and heat \
+    limits = _effort_break_even(robot, sizing, r) if urdf_rated and heat \
         else None
     rating_rows = [
         Assumption("servo ratings", rated_by, r.rule_source,
